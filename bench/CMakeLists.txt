@@ -1,0 +1,2 @@
+add_executable(bench_terrain bench_terrain.cc)
+target_link_libraries(bench_terrain PRIVATE travsim_terrain benchmark::benchmark travsim_warnings)

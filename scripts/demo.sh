@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds travsim and runs the main job on the built-in default terrain
+# (the regression course). Outputs go to out/demo/ (override with the first argument).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+./scripts/setup-deps.sh
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$jobs" --target travsim
+travsim=build/src/cli/travsim
+out=${1:-out/demo}
+mkdir -p "$out"
+
+echo "== terrain: the regression course (seed 0)"
+"$travsim" terrain generate --kind course --resolution-m 0.05 --seed 0 -o "$out/terrain.tif"
+"$travsim" terrain info "$out/terrain.tif"
+"$travsim" terrain info --json "$out/terrain.tif" > "$out/terrain_info.json"
+echo "== features of every 0.65 m tile x 8 directions"
+"$travsim" terrain features "$out/terrain.tif" --tile-m 0.65 -o "$out/features.csv"
+echo "== geometric labels (slope < 0.5 rad traversable, > 0.8 rad not)"
+"$travsim" terrain labels "$out/terrain.tif" -o "$out/labels.tif"
+echo "== done: $(ls "$out" | tr '\n' ' ')"

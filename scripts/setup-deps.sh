@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package travsim needs to build, test and run.
+# Idempotent: when everything is present it only runs dpkg-query and exits.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake pkg-config
+  # terrain: rasters (GDAL, also PNG), linear algebra, JSON
+  libgdal-dev gdal-bin libeigen3-dev nlohmann-json3-dev
+  # command line: subcommands, --help on every level, typed flags
+  libcli11-dev
+  # simulation: MuJoCo 2.2.2 (its CMake config needs qhull), its samples (testspeed)
+  libmujoco-dev libqhull-dev libmujoco-samples
+  # crash-safe stores
+  libsqlite3-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "setup-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "setup-deps: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+  SUDO="sudo"
+fi
+
+echo "setup-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup-deps: done"

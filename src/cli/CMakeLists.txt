@@ -1,0 +1,8 @@
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/version.h @ONLY)
+add_executable(travsim
+  main.cc
+  cli_common.cc
+  cmd_terrain.cc
+)
+target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(travsim PRIVATE travsim_terrain CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)

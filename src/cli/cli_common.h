@@ -1,0 +1,33 @@
+// Shared pieces of the travsim command line: exit codes, errors, parsing helpers.
+#pragma once
+
+#include "terrain/raster_io.h"
+
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+namespace travsim::cli {
+
+/// Exit codes of every travsim command (documented in the README).
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2 };
+
+/// Bad usage found after parsing (conflicting or inapplicable flags, malformed values): exit 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "A,B" -> two finite numbers; throws UsageError naming the flag.
+std::array<double, 2> parsePair(const std::string& flag, const std::string& text);
+
+/// Adds --nodata, --height-scale, --height-offset-m, --input-resolution-m, --band to a command
+/// that reads a terrain file.
+void addRasterLoadOptions(CLI::App& cmd, terrain::RasterLoadOptions& options);
+
+/// Registers `travsim terrain ...`.
+void registerTerrainCommands(CLI::App& app);
+
+}  // namespace travsim::cli

@@ -1,0 +1,66 @@
+// travsim: the command-line front end. Each command group lives in its own cmd_*.cc file; this file
+// only assembles them and turns every failure into one message and an exit code.
+#include "cli/cli_common.h"
+#include "cli/version.h"
+#include "terrain/heightmap.h"
+
+#include <iostream>
+#include <string>
+
+namespace {
+
+// CLI11 reports an unknown command word as "A subcommand is required"; name the word instead.
+void checkCommandWords(CLI::App& app, int argc, char** argv) {
+  CLI::App* level = &app;
+  std::string path = "travsim";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') return;
+    const auto subs = level->get_subcommands([](CLI::App*) { return true; });
+    if (subs.empty()) return;
+    CLI::App* next = nullptr;
+    std::string valid;
+    for (CLI::App* s : subs) {
+      if (s->get_name() == word) next = s;
+      valid += (valid.empty() ? "" : ", ") + s->get_name();
+    }
+    if (!next) {
+      throw travsim::cli::UsageError("unknown command '" + word + "' for '" + path + "' (valid: " +
+                                     valid + ")");
+    }
+    level = next;
+    path += " " + word;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace travsim::cli;
+  CLI::App app{"travsim " TRAVSIM_VERSION
+               " - robot traversal simulator and labelling tool (MuJoCo)\n"
+               "Exit codes: 0 ok, 2 bad usage or bad input, 1 anything else."};
+  app.set_version_flag("--version", std::string("travsim ") + TRAVSIM_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  registerTerrainCommands(app);
+
+  try {
+    checkCommandWords(app, argc, argv);
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "travsim: error: " << e.what() << "\n(run with --help for usage)\n";
+    return kExitBadInput;
+  } catch (const UsageError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const travsim::terrain::TerrainError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "travsim: failed: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}

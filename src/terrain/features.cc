@@ -1,0 +1,295 @@
+#include "terrain/features.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace travsim::terrain {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+
+// Tile index of every cell row/col (-1 in the partial strip), for membership tests on hot loops.
+std::vector<int> tileIndexOfCells(const std::vector<int>& begin, int tiles, int cells) {
+  std::vector<int> index(cells, -1);
+  for (int t = 0; t < tiles; ++t)
+    for (int i = begin[t]; i < begin[t + 1]; ++i) index[i] = t;
+  return index;
+}
+
+}  // namespace
+
+const char* directionName(Direction d) {
+  static const char* const names[] = {"N", "NE", "E", "SE", "S", "SW", "W", "NW"};
+  return names[static_cast<int>(d)];
+}
+
+Direction parseDirection(const std::string& name) {
+  std::string upper = name;
+  for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  for (Direction d : kDirections)
+    if (upper == directionName(d)) return d;
+  throw TerrainError("unknown direction '" + name + "' (valid: N, NE, E, SE, S, SW, W, NW)");
+}
+
+std::array<int, 2> directionOffset(Direction d) {
+  static const std::array<int, 2> offsets[] = {{-1, 0}, {-1, 1}, {0, 1},  {1, 1},
+                                               {1, 0},  {1, -1}, {0, -1}, {-1, -1}};
+  return offsets[static_cast<int>(d)];
+}
+
+std::array<double, 2> directionVector(Direction d) {
+  const auto off = directionOffset(d);
+  const double dx = off[1], dy = -off[0];
+  const double scale = (dx != 0 && dy != 0) ? kInvSqrt2 : 1.0;
+  return {dx * scale, dy * scale};
+}
+
+double directionYawRad(Direction d) {
+  const auto v = directionVector(d);
+  return std::atan2(v[1], v[0]);
+}
+
+TileGrid makeTileGrid(const GridGeometry& geometry, double tile_m) {
+  const double res = geometry.resolution_m;
+  std::ostringstream msg;
+  if (!(tile_m > 0) || !std::isfinite(tile_m)) {
+    msg << "tile size must be a positive number of metres, got " << tile_m;
+    throw TerrainError(msg.str());
+  }
+  if (tile_m < 2 * res - 1e-12) {
+    msg << "tile of " << tile_m << " m spans fewer than 2 cells of " << res
+        << " m; no plane can be fitted";
+    throw TerrainError(msg.str());
+  }
+  TileGrid grid;
+  grid.tile_m = tile_m;
+  grid.terrain_height_m = geometry.heightM();
+  grid.rows = static_cast<int>(std::floor(geometry.heightM() / tile_m + 1e-9));
+  grid.cols = static_cast<int>(std::floor(geometry.widthM() / tile_m + 1e-9));
+  if (grid.rows < 1 || grid.cols < 1) {
+    msg << "tile of " << tile_m << " m is larger than the terrain (" << geometry.widthM() << " x "
+        << geometry.heightM() << " m)";
+    throw TerrainError(msg.str());
+  }
+  // First cell whose centre lies at or beyond the tile edge t * tile_m (from the north/west edge).
+  auto firstCell = [&](int t, int cells) {
+    const double edge_cells = t * tile_m / res - 0.5;
+    return std::clamp(static_cast<int>(std::ceil(edge_cells - 1e-9)), 0, cells);
+  };
+  for (int t = 0; t <= grid.rows; ++t) grid.row_begin.push_back(firstCell(t, geometry.rows));
+  for (int t = 0; t <= grid.cols; ++t) grid.col_begin.push_back(firstCell(t, geometry.cols));
+  return grid;
+}
+
+std::vector<TileStats> computeTileStats(const Heightmap& map, const TileGrid& grid) {
+  std::vector<TileStats> out(static_cast<size_t>(grid.rows) * grid.cols);
+  const GridGeometry& g = map.geometry;
+  for (int tr = 0; tr < grid.rows; ++tr) {
+    for (int tc = 0; tc < grid.cols; ++tc) {
+      TileStats& s = out[static_cast<size_t>(tr) * grid.cols + tc];
+      const int r0 = grid.row_begin[tr], r1 = grid.row_begin[tr + 1];
+      const int c0 = grid.col_begin[tc], c1 = grid.col_begin[tc + 1];
+      const double cx = grid.centerX(tc), cy = grid.centerY(tr);
+      // Normal equations of z = a x + b y + c in coordinates centred on the tile.
+      double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxz = 0, syz = 0, sz = 0;
+      double zmax = -std::numeric_limits<double>::infinity();
+      int n = 0, unknown = 0;
+      for (int r = r0; r < r1; ++r) {
+        const double y = g.cellCenterY(r) - cy;
+        for (int c = c0; c < c1; ++c) {
+          const double z = map.elevation_m(r, c);
+          if (std::isnan(z)) {
+            ++unknown;
+            continue;
+          }
+          const double x = g.cellCenterX(c) - cx;
+          sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
+          sxz += x * z, syz += y * z, sz += z;
+          zmax = std::max(zmax, z);
+          ++n;
+        }
+      }
+      const int total = n + unknown;
+      s.nan_fraction = total > 0 ? static_cast<double>(unknown) / total : 1.0;
+      s.valid = unknown == 0 && n >= 3;
+      if (!s.valid) {
+        s.mean_m = s.max_m = s.grad_x = s.grad_y = s.roughness_m = kNaN;
+        continue;
+      }
+      Eigen::Matrix3d A;
+      A << sxx, sxy, sx, sxy, syy, sy, sx, sy, n;
+      const Eigen::Vector3d coef = A.ldlt().solve(Eigen::Vector3d(sxz, syz, sz));
+      s.grad_x = coef[0];
+      s.grad_y = coef[1];
+      s.mean_m = sz / n;
+      s.max_m = zmax;
+      const double inv_norm = 1.0 / std::sqrt(1.0 + coef[0] * coef[0] + coef[1] * coef[1]);
+      double dist = 0;
+      for (int r = r0; r < r1; ++r) {
+        const double y = g.cellCenterY(r) - cy;
+        for (int c = c0; c < c1; ++c) {
+          const double x = g.cellCenterX(c) - cx;
+          dist += std::abs(map.elevation_m(r, c) - (coef[0] * x + coef[1] * y + coef[2]));
+        }
+      }
+      s.roughness_m = dist * inv_norm / n;
+    }
+  }
+  return out;
+}
+
+const std::vector<std::string>& featureNames() {
+  static const std::vector<std::string> names{"height_diff_m", "slope_rad",  "roughness_m",
+                                              "max_height_m",  "max_step_m", "nan_fraction"};
+  return names;
+}
+
+std::vector<double> TransitionFeatures::values() const {
+  return {height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction};
+}
+
+namespace {
+
+// max |z_p - z_q| over cells p, q of tiles A and B with q = p + offset.
+double maxStep(const Heightmap& map, const TileGrid& grid, const std::vector<int>& row_tile,
+               const std::vector<int>& col_tile, int ar, int ac, int br, int bc, int dr, int dc) {
+  double best = 0;
+  const int rows = map.rows(), cols = map.cols();
+  auto inAB = [&](int r, int c) {
+    if (r < 0 || c < 0 || r >= rows || c >= cols) return false;
+    const int tr = row_tile[r], tc = col_tile[c];
+    return (tr == ar && tc == ac) || (tr == br && tc == bc);
+  };
+  for (const auto& [tr, tc] : {std::pair{ar, ac}, std::pair{br, bc}}) {
+    for (int r = grid.row_begin[tr]; r < grid.row_begin[tr + 1]; ++r)
+      for (int c = grid.col_begin[tc]; c < grid.col_begin[tc + 1]; ++c) {
+        const int qr = r + dr, qc = c + dc;
+        if (!inAB(qr, qc)) continue;
+        best = std::max<double>(best, std::abs(map.elevation_m(qr, qc) - map.elevation_m(r, c)));
+      }
+  }
+  return best;
+}
+
+TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
+                           const std::vector<TileStats>& stats, const std::vector<int>& row_tile,
+                           const std::vector<int>& col_tile, int row, int col, Direction dir) {
+  const auto off = directionOffset(dir);
+  const int nrow = row + off[0], ncol = col + off[1];
+  if (!grid.contains(row, col) || !grid.contains(nrow, ncol)) {
+    std::ostringstream msg;
+    msg << "transition from tile (" << row << ", " << col << ") " << directionName(dir)
+        << " leaves the " << grid.rows << " x " << grid.cols << " tile grid";
+    throw TerrainError(msg.str());
+  }
+  const TileStats& a = stats[static_cast<size_t>(row) * grid.cols + col];
+  const TileStats& b = stats[static_cast<size_t>(nrow) * grid.cols + ncol];
+  TransitionFeatures f;
+  f.row = row;
+  f.col = col;
+  f.dir = dir;
+  f.nan_fraction = 0.5 * (a.nan_fraction + b.nan_fraction);
+  f.valid = a.valid && b.valid;
+  if (!f.valid) {
+    f.height_diff_m = f.slope_rad = f.roughness_m = f.max_height_m = f.max_step_m = kNaN;
+    return f;
+  }
+  const auto u = directionVector(dir);
+  f.height_diff_m = b.mean_m - a.mean_m;
+  f.slope_rad = std::atan(0.5 * ((a.grad_x + b.grad_x) * u[0] + (a.grad_y + b.grad_y) * u[1]));
+  f.roughness_m = 0.5 * (a.roughness_m + b.roughness_m);
+  f.max_height_m = std::max(a.max_m, b.max_m) - a.mean_m;
+  f.max_step_m = maxStep(map, grid, row_tile, col_tile, row, col, nrow, ncol, off[0], off[1]);
+  return f;
+}
+
+}  // namespace
+
+TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid,
+                                      const std::vector<TileStats>& stats, int row, int col,
+                                      Direction dir) {
+  const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
+  const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
+  return combine(map, grid, stats, row_tile, col_tile, row, col, dir);
+}
+
+std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m) {
+  const TileGrid grid = makeTileGrid(map.geometry, tile_m);
+  const std::vector<TileStats> stats = computeTileStats(map, grid);
+  const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
+  const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
+  std::vector<TransitionFeatures> out;
+  out.reserve(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+  for (int r = 0; r < grid.rows; ++r)
+    for (int c = 0; c < grid.cols; ++c)
+      for (Direction d : kDirections) {
+        const auto off = directionOffset(d);
+        if (!grid.contains(r + off[0], c + off[1])) continue;
+        out.push_back(combine(map, grid, stats, row_tile, col_tile, r, c, d));
+      }
+  return out;
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target(path);
+  if (target.has_parent_path()) {
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) throw TerrainError(path + ": cannot create the output directory: " + ec.message());
+  }
+  if (fs::is_directory(target, ec)) throw TerrainError(path + ": is a directory");
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw TerrainError(path + ": cannot open for writing");
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(partial, ec);
+      throw TerrainError(path + ": writing failed (disk full?)");
+    }
+  }
+  fs::rename(partial, target, ec);
+  if (ec) {
+    fs::remove(partial, ec);
+    throw TerrainError(path + ": cannot move the finished file into place: " + ec.message());
+  }
+}
+
+void writeFeaturesCsv(const std::string& path, const TileGrid& grid,
+                      const std::vector<TransitionFeatures>& features) {
+  std::string out = "row,col,dir";
+  for (const std::string& name : featureNames()) out += "," + name;
+  out += ",valid,x_m,y_m\n";
+  out.reserve(out.size() + features.size() * 96);
+  char buf[64];
+  auto num = [&](double v) {
+    if (std::isnan(v)) {
+      out += ",nan";
+    } else {
+      std::snprintf(buf, sizeof buf, ",%.6g", v);
+      out += buf;
+    }
+  };
+  for (const TransitionFeatures& f : features) {
+    out += std::to_string(f.row) + "," + std::to_string(f.col) + "," + directionName(f.dir);
+    for (double v : f.values()) num(v);
+    out += f.valid ? ",1" : ",0";
+    std::snprintf(buf, sizeof buf, ",%.4f,%.4f\n", grid.centerX(f.col), grid.centerY(f.row));
+    out += buf;
+  }
+  writeFileAtomically(path, out);
+}
+
+}  // namespace travsim::terrain

@@ -1,0 +1,105 @@
+// Tiles and the features of a transition between neighbouring tiles.
+//
+// Tiling: square tiles of `tile_m` anchored at the grid's north-west corner, so tile (0, 0) is the
+// north-west tile and tile rows/cols run like raster rows/cols. A cell belongs to the tile its centre
+// falls in; a partial strip at the south or east edge that cannot hold a whole tile is left out.
+// Tile (row, col) has its centre at x = (col + 0.5) * tile_m, y = H - (row + 0.5) * tile_m, with H the
+// terrain's extent along y (local frame, see heightmap.h).
+//
+// Per tile, a least-squares plane z = a*x + b*y + c is fitted to its cells (x, y in metres relative to
+// the tile centre). For a transition from tile A to its neighbour B in direction u (unit vector in the
+// x-y plane; N = +y, E = +x, diagonals at 45°):
+//   height_diff_m = mean(z_B) - mean(z_A)                          (signed, uphill positive)
+//   slope_rad     = atan( 0.5 * (grad_A + grad_B) · u )            (signed slope along the motion)
+//   roughness_m   = 0.5 * (rough_A + rough_B), where rough_T is the mean point-to-plane distance
+//                   |z - (a x + b y + c)| / sqrt(1 + a² + b²) over the cells of tile T
+//   max_height_m  = max(z over A ∪ B) - mean(z_A)                  (highest point ahead, from A)
+// Extras:
+//   max_step_m    = max |z_p - z_q| over cells p, q of A ∪ B adjacent along u (an edge the robot meets)
+//   nan_fraction  = unknown cells / cells of A ∪ B
+// A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
+#pragma once
+
+#include "terrain/heightmap.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace travsim::terrain {
+
+/// The 8 directions of motion, in this order everywhere (files, bands, loops). N = +y (north).
+enum class Direction { N, NE, E, SE, S, SW, W, NW };
+inline constexpr int kDirectionCount = 8;
+inline constexpr std::array<Direction, kDirectionCount> kDirections{
+    Direction::N, Direction::NE, Direction::E, Direction::SE,
+    Direction::S, Direction::SW, Direction::W, Direction::NW};
+
+const char* directionName(Direction d);
+/// Accepts N, NE, ... (any case); throws TerrainError listing the valid names.
+Direction parseDirection(const std::string& name);
+/// Tile (row, col) offset of the neighbour: N is (-1, 0) because row 0 is the north edge.
+std::array<int, 2> directionOffset(Direction d);
+/// Unit vector (x east, y north) of the motion.
+std::array<double, 2> directionVector(Direction d);
+/// Heading of the motion in radians, counter-clockwise from +x (E = 0, N = pi/2).
+double directionYawRad(Direction d);
+
+/// How a grid is cut into tiles. Build with makeTileGrid.
+struct TileGrid {
+  double tile_m = 0.65;
+  int rows = 0, cols = 0;              ///< whole tiles
+  std::vector<int> row_begin, col_begin;  ///< first cell of each tile row / col (size rows+1 / cols+1)
+  double terrain_height_m = 0;         ///< extent along y, to place tile centres
+  double centerX(int col) const { return (col + 0.5) * tile_m; }
+  double centerY(int row) const { return terrain_height_m - (row + 0.5) * tile_m; }
+  bool contains(int row, int col) const { return row >= 0 && col >= 0 && row < rows && col < cols; }
+};
+
+/// Throws TerrainError when tile_m <= 0, spans fewer than 2 cells, or exceeds the terrain.
+TileGrid makeTileGrid(const GridGeometry& geometry, double tile_m);
+
+/// Fitted plane and statistics of one tile.
+struct TileStats {
+  bool valid = false;       ///< no unknown cell
+  double nan_fraction = 0;
+  double mean_m = 0, max_m = 0;
+  double grad_x = 0, grad_y = 0;  ///< plane slope dz/dx, dz/dy (m/m)
+  double roughness_m = 0;         ///< mean point-to-plane distance
+};
+
+/// Stats of every tile, row-major (index row * grid.cols + col).
+std::vector<TileStats> computeTileStats(const Heightmap& map, const TileGrid& grid);
+
+/// Names of the feature columns, in the order of TransitionFeatures::values().
+const std::vector<std::string>& featureNames();
+
+struct TransitionFeatures {
+  int row = 0, col = 0;  ///< source tile
+  Direction dir = Direction::N;
+  bool valid = false;
+  double height_diff_m = 0, slope_rad = 0, roughness_m = 0, max_height_m = 0;
+  double max_step_m = 0, nan_fraction = 0;
+  /// The numeric features in featureNames() order.
+  std::vector<double> values() const;
+};
+
+/// Features of one transition; the neighbour must exist (throws TerrainError otherwise).
+TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid,
+                                      const std::vector<TileStats>& stats, int row, int col,
+                                      Direction dir);
+
+/// Every tile x every direction whose neighbour lies on the grid, in (row, col, dir) order.
+std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m);
+
+/// Writes features as CSV: row,col,dir,height_diff_m,slope_rad,roughness_m,max_height_m,
+/// max_step_m,nan_fraction,valid,x_m,y_m (tile centre, local frame). Invalid features are "nan".
+/// Atomic (temporary file + rename). Throws TerrainError.
+void writeFeaturesCsv(const std::string& path, const TileGrid& grid,
+                      const std::vector<TransitionFeatures>& features);
+
+/// Writes `content` to `path` through a temporary file and a rename; creates parent directories.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
+}  // namespace travsim::terrain

@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# Real terrain data lives beside the repository (../shared/data), never copied into it.
+set(TRAVSIM_TEST_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
+
+function(travsim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main travsim_warnings ${TRAVSIM_TEST_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    TEST_DATA_DIR="${TRAVSIM_TEST_DATA_DIR}"
+    TRAVSIM_EXE="$<TARGET_FILE:travsim>"
+    TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+set(TRAVSIM_TEST_LIBS travsim_terrain GDAL::GDAL)
+travsim_test(test_terrain
+  terrain/test_heightmap.cc
+  terrain/test_raster_io.cc
+  terrain/test_generators.cc
+  terrain/test_features.cc
+  terrain/test_geometric_labels.cc)
+
+set(TRAVSIM_TEST_LIBS nlohmann_json::nlohmann_json)
+travsim_test(test_cli cli/test_cli.cc)
+add_dependencies(test_cli travsim)

@@ -1,0 +1,129 @@
+// The travsim executable end to end: real files, real exit codes.
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace travsim {
+namespace {
+
+using testing::runTravsim;
+using testing::scratchDir;
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void expectBadInput(const std::string& args, const std::string& fragment) {
+  const auto r = runTravsim(args);
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+}
+
+TEST(Cli, HelpOnEveryLevelAndVersion) {
+  for (const char* args : {"--help", "terrain --help", "terrain generate --help", "terrain info --help",
+                           "terrain features --help", "terrain labels --help", "terrain convert --help"}) {
+    const auto r = runTravsim(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << args;
+  }
+  EXPECT_NE(runTravsim("terrain generate --help").output.find("course"), std::string::npos);
+  const auto v = runTravsim("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.output.rfind("travsim ", 0), 0u);
+}
+
+TEST(Cli, GenerateInfoFeaturesLabelsConvert) {
+  const auto dir = scratchDir("cli_pipeline");
+  const std::string tif = (dir / "ramp.tif").string();
+  auto r = runTravsim("terrain generate --kind ramp --slope-deg 20 --size-m 4,3 --resolution-m 0.05 "
+                      "--seed 3 -o " + tif);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  r = runTravsim("terrain info --json " + tif);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(r.output);
+  EXPECT_EQ(info["rows"], 60);
+  EXPECT_EQ(info["cols"], 80);
+  EXPECT_DOUBLE_EQ(info["resolution_m"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(info["width_m"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(info["nan_fraction"].get<double>(), 0.0);
+  EXPECT_NEAR(info["max_m"].get<double>(), 3.975 * std::tan(20 * M_PI / 180), 1e-4);
+  EXPECT_EQ(info["crs"], "local");
+  EXPECT_NE(info["metadata"]["TRAVSIM_GENERATOR"].get<std::string>().find("slope_deg=20"),
+            std::string::npos);
+
+  const auto csv = dir / "features.csv";
+  r = runTravsim("terrain features " + tif + " --tile-m 0.65 -o " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string text = slurp(csv);
+  EXPECT_EQ(text.rfind("row,col,dir,height_diff_m,slope_rad,roughness_m,max_height_m", 0), 0u);
+  std::istringstream lines(text);
+  std::string line;
+  int rows = -1;
+  while (std::getline(lines, line)) ++rows;
+  // 4 x 6 tiles; interior transitions: E/W 4*5*2, N/S 3*6*2, diagonals 3*5*4
+  EXPECT_EQ(rows, 40 + 36 + 60);
+
+  r = runTravsim("terrain labels " + tif + " -o " + (dir / "labels.tif").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("traversable 100 %"), std::string::npos) << r.output;
+
+  r = runTravsim("terrain convert " + tif + " " + (dir / "coarse.tif").string() + " --resolution-m 0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto coarse = nlohmann::json::parse(runTravsim("terrain info --json " + (dir / "coarse.tif").string()).output);
+  EXPECT_EQ(coarse["rows"], 30);
+  EXPECT_EQ(coarse["cols"], 40);
+}
+
+TEST(Cli, SameCommandSameBytes) {
+  const auto dir = scratchDir("cli_determinism");
+  for (const char* name : {"a.tif", "b.tif"}) {
+    ASSERT_EQ(runTravsim("terrain generate --kind rocks --seed 11 --size-m 3,3 -o " + (dir / name).string())
+                  .exit_code,
+              0);
+  }
+  EXPECT_EQ(slurp(dir / "a.tif"), slurp(dir / "b.tif"));
+}
+
+TEST(Cli, BadUsageIsExitTwoWithOneMessage) {
+  const auto dir = scratchDir("cli_bad");
+  const std::string out = (dir / "x.tif").string();
+  expectBadInput("fly", "fly");
+  expectBadInput("terrain generate --kind ramp --bogus 1 -o " + out, "--bogus");
+  expectBadInput("terrain generate --kind ramp", "--output");
+  expectBadInput("terrain generate --kind ramp --slope-deg abc -o " + out, "abc");
+  expectBadInput("terrain generate --kind mountain -o " + out, "unknown terrain kind 'mountain'");
+  expectBadInput("terrain generate --kind step --slope-deg 10 -o " + out, "--slope-deg does not apply");
+  expectBadInput("terrain generate --kind flat --size-m 100000,100000 --resolution-m 1 -o " + out,
+                 "over the limit");
+  expectBadInput("terrain generate --kind flat --size-m 10 -o " + out, "--size-m expects");
+  expectBadInput("terrain generate --kind flat --resolution-m 0 -o " + out, "resolution");
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(Cli, BadTerrainFilesAreExitTwo) {
+  const auto dir = scratchDir("cli_badfiles");
+  expectBadInput("terrain info " + (dir / "missing.tif").string(), "no such file");
+  expectBadInput("terrain info " + dir.string(), "is a directory");
+  std::ofstream(dir / "note.txt") << "hello\n";
+  expectBadInput("terrain info " + (dir / "note.txt").string(), "not a raster");
+  const std::string tif = (dir / "flat.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind flat --size-m 2,2 -o " + tif).exit_code, 0);
+  expectBadInput("terrain features " + tif + " --tile-m 0 -o " + (dir / "f.csv").string(), "tile size");
+  expectBadInput("terrain features " + tif + " --tile-m 5 -o " + (dir / "f.csv").string(), "larger than");
+  expectBadInput("terrain labels " + tif + " --traversable-rad 1 --untraversable-rad 0.5 -o " +
+                     (dir / "l.tif").string(),
+                 "thresholds");
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.csv"));
+}
+
+}  // namespace
+}  // namespace travsim

@@ -1,0 +1,129 @@
+#include "terrain/features.h"
+#include "terrain/generators.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace travsim::terrain {
+namespace {
+
+constexpr double kTile = 0.65;
+
+Heightmap make(TerrainKind kind, void (*tweak)(GeneratorParams&) = nullptr) {
+  GeneratorParams p;
+  p.kind = kind;
+  p.size_x_m = 10.0;
+  p.size_y_m = 10.0;
+  p.resolution_m = 0.05;
+  if (tweak) tweak(p);
+  return generateTerrain(p);
+}
+
+TEST(Directions, NamesOffsetsAndVectors) {
+  EXPECT_STREQ(directionName(Direction::NW), "NW");
+  EXPECT_EQ(parseDirection("se"), Direction::SE);
+  EXPECT_THROW(parseDirection("up"), TerrainError);
+  EXPECT_EQ(directionOffset(Direction::N), (std::array<int, 2>{-1, 0}));  // row 0 is north
+  EXPECT_EQ(directionOffset(Direction::E), (std::array<int, 2>{0, 1}));
+  EXPECT_NEAR(directionVector(Direction::NE)[0], std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(directionVector(Direction::NE)[1], std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(directionYawRad(Direction::N), M_PI / 2, 1e-12);
+}
+
+TEST(Tiles, GridAndErrors) {
+  const Heightmap m = make(TerrainKind::Flat);
+  const TileGrid g = makeTileGrid(m.geometry, kTile);
+  EXPECT_EQ(g.rows, 15);  // 10 m / 0.65 m
+  EXPECT_EQ(g.cols, 15);
+  EXPECT_EQ(g.col_begin[1], 13);
+  EXPECT_NEAR(g.centerX(0), 0.325, 1e-12);
+  EXPECT_NEAR(g.centerY(0), 10 - 0.325, 1e-12);
+  EXPECT_THROW(makeTileGrid(m.geometry, 0), TerrainError);
+  EXPECT_THROW(makeTileGrid(m.geometry, -1), TerrainError);
+  EXPECT_THROW(makeTileGrid(m.geometry, 0.06), TerrainError);   // one cell
+  EXPECT_THROW(makeTileGrid(m.geometry, 10.5), TerrainError);   // larger than the terrain
+}
+
+TEST(Features, TwentyDegreeRamp) {
+  const Heightmap m = make(TerrainKind::Ramp, [](GeneratorParams& p) { p.slope_deg = 20; });
+  const auto features = computeAllTransitionFeatures(m, kTile);
+  ASSERT_FALSE(features.empty());
+  const double slope = 20 * M_PI / 180;
+  int east = 0;
+  for (const TransitionFeatures& f : features) {
+    ASSERT_TRUE(f.valid);
+    if (f.dir == Direction::E) {
+      ++east;
+      EXPECT_NEAR(f.slope_rad, 0.349, 0.01 * 0.349);
+      EXPECT_NEAR(f.height_diff_m, 0.2366, 0.01 * 0.2366);
+      EXPECT_NEAR(f.max_height_m, 0.65 * std::tan(slope) * 1.5 - 0.05 * std::tan(slope) / 2, 0.01);
+    } else if (f.dir == Direction::N || f.dir == Direction::S) {
+      EXPECT_NEAR(f.slope_rad, 0.0, 1e-6);
+      EXPECT_NEAR(f.height_diff_m, 0.0, 1e-5);
+    } else if (f.dir == Direction::W) {
+      EXPECT_NEAR(f.slope_rad, -slope, 1e-4);  // downhill is negative
+    } else if (f.dir == Direction::NE) {
+      EXPECT_NEAR(f.slope_rad, std::atan(std::tan(slope) * std::sqrt(0.5)), 1e-4);
+    }
+    EXPECT_LT(f.roughness_m, 1e-6);  // a plane
+  }
+  EXPECT_EQ(east, 15 * 14);
+}
+
+TEST(Features, StepOnATileBoundary) {
+  // 7 tiles of 0.65 m = 4.55 m: the step edge is the boundary between tile cols 6 and 7.
+  const Heightmap m = make(TerrainKind::Step, [](GeneratorParams& p) {
+    p.step_height_m = 0.15;
+    p.at_m = 4.55;
+  });
+  int crossing = 0;
+  for (const TransitionFeatures& f : computeAllTransitionFeatures(m, kTile)) {
+    const int to_col = f.col + directionOffset(f.dir)[1];
+    if (f.col == 6 && to_col == 7) {
+      ++crossing;
+      EXPECT_NEAR(f.height_diff_m, 0.15, 0.005) << directionName(f.dir);
+      EXPECT_NEAR(f.max_height_m, 0.15, 0.005);
+      EXPECT_NEAR(f.max_step_m, 0.15, 1e-6);
+    } else if (f.col == 7 && to_col == 6) {
+      EXPECT_NEAR(f.height_diff_m, -0.15, 0.005);
+    } else if (f.col != 6 || to_col != 6) {
+      if (f.col == to_col) {
+        EXPECT_NEAR(f.height_diff_m, 0.0, 1e-6);
+        EXPECT_NEAR(f.max_step_m, 0.0, 1e-6);
+      }
+    }
+  }
+  EXPECT_EQ(crossing, 15 + 14 + 14);  // E, NE, SE
+}
+
+TEST(Features, RoughTerrainIsRough) {
+  const Heightmap m = make(TerrainKind::Rough, [](GeneratorParams& p) { p.wavelength_m = 0.5; });
+  double mean_rough = 0;
+  const auto features = computeAllTransitionFeatures(m, kTile);
+  for (const TransitionFeatures& f : features) {
+    EXPECT_GT(f.roughness_m, 0.0);
+    mean_rough += f.roughness_m;
+  }
+  EXPECT_GT(mean_rough / features.size(), 1e-3);
+}
+
+TEST(Features, TilesWithUnknownCellsAreMarkedNotAveraged) {
+  Heightmap m = make(TerrainKind::Flat);
+  m.elevation_m(20, 20) = std::numeric_limits<float>::quiet_NaN();  // tile (1, 1)
+  const TileGrid grid = makeTileGrid(m.geometry, kTile);
+  const auto stats = computeTileStats(m, grid);
+  EXPECT_FALSE(stats[1 * grid.cols + 1].valid);
+  EXPECT_TRUE(stats[0].valid);
+  const TransitionFeatures into = transitionFeatures(m, grid, stats, 1, 0, Direction::E);
+  EXPECT_FALSE(into.valid);
+  EXPECT_TRUE(std::isnan(into.height_diff_m));
+  EXPECT_GT(into.nan_fraction, 0.0);
+  const TransitionFeatures away = transitionFeatures(m, grid, stats, 3, 3, Direction::E);
+  EXPECT_TRUE(away.valid);
+  EXPECT_THROW(transitionFeatures(m, grid, stats, 0, 0, Direction::N), TerrainError);  // off the grid
+}
+
+}  // namespace
+}  // namespace travsim::terrain
