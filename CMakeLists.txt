@@ -15,12 +15,14 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GDAL CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(mujoco 2.2 REQUIRED)
 
 # Warnings live on an interface target so every travsim target gets them without global flags.
 add_library(travsim_warnings INTERFACE)
 target_compile_options(travsim_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(src/terrain)
+add_subdirectory(src/sim)
 add_subdirectory(src/cli)
 
 if(TRAVSIM_BUILD_TESTS)

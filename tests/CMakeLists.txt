@@ -25,3 +25,6 @@ travsim_test(test_terrain
 set(TRAVSIM_TEST_LIBS nlohmann_json::nlohmann_json)
 travsim_test(test_cli cli/test_cli.cc)
 add_dependencies(test_cli travsim)
+
+set(TRAVSIM_TEST_LIBS travsim_sim travsim_terrain)
+travsim_test(test_sim sim/test_world.cc sim/test_regression.cc)

@@ -29,5 +29,7 @@ void addRasterLoadOptions(CLI::App& cmd, terrain::RasterLoadOptions& options);
 
 /// Registers `travsim terrain ...`.
 void registerTerrainCommands(CLI::App& app);
+/// Registers `travsim robots` and `travsim envelope`.
+void registerSimCommands(CLI::App& app);
 
 }  // namespace travsim::cli

@@ -2,6 +2,8 @@
 // only assembles them and turns every failure into one message and an exit code.
 #include "cli/cli_common.h"
 #include "cli/version.h"
+#include "sim/robot.h"
+#include "sim/world.h"
 #include "terrain/heightmap.h"
 
 #include <iostream>
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   registerTerrainCommands(app);
+  registerSimCommands(app);
 
   try {
     checkCommandWords(app, argc, argv);
@@ -56,6 +59,9 @@ int main(int argc, char** argv) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const travsim::terrain::TerrainError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const travsim::sim::RobotError& e) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

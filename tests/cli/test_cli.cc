@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace travsim {
@@ -123,6 +124,48 @@ TEST(Cli, BadTerrainFilesAreExitTwo) {
                      (dir / "l.tif").string(),
                  "thresholds");
   EXPECT_FALSE(std::filesystem::exists(dir / "f.csv"));
+}
+
+}  // namespace
+}  // namespace travsim
+
+namespace travsim {
+namespace {
+
+TEST(CliSim, RobotsListsTheBuiltIns) {
+  const auto r = testing::runTravsim("robots --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto robots = nlohmann::json::parse(r.output);
+  std::set<std::string> names;
+  for (const auto& robot : robots) {
+    names.insert(robot["name"].get<std::string>());
+    EXPECT_GT(robot["nominal_speed_mps"].get<double>(), 0.0);
+  }
+  EXPECT_TRUE(names.count("summit_xl") && names.count("asguard") && names.count("asguard_coop"));
+  EXPECT_EQ(testing::runTravsim("robots").exit_code, 0);
+}
+
+TEST(CliSim, SingleEnvelopeProbeAsJson) {
+  const auto r = testing::runTravsim("envelope --robot summit_xl --family step --value 0.1 --json 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto probe = nlohmann::json::parse(r.output);
+  EXPECT_EQ(probe["outcome"], "success");
+  EXPECT_EQ(probe["family"], "step");
+}
+
+TEST(CliSim, BadRobotInputIsExitTwo) {
+  auto r = testing::runTravsim("envelope --robot hovercraft");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown robot 'hovercraft'"), std::string::npos) << r.output;
+  r = testing::runTravsim("envelope --robot summit_xl --family swim --value 1");
+  EXPECT_EQ(r.exit_code, 2);
+  r = testing::runTravsim("envelope --robot summit_xl --value 1");
+  EXPECT_EQ(r.exit_code, 2);
+  const auto dir = testing::scratchDir("cli_bad_robot");
+  std::ofstream(dir / "robot.json") << "{\"name\": 3}";
+  r = testing::runTravsim("envelope --robot " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("'name' must be a string"), std::string::npos) << r.output;
 }
 
 }  // namespace

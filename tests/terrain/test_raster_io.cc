@@ -9,6 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include <unistd.h>
+
 namespace travsim::terrain {
 namespace {
 
@@ -222,6 +224,15 @@ TEST(BadInputs, MissingDirectoryTextTruncated) {
   } catch (const TerrainError& e) {
     EXPECT_NE(std::string(e.what()).find(cut), std::string::npos);
   }
+}
+
+TEST(BadInputs, UnreadableFile) {
+  if (geteuid() == 0) GTEST_SKIP() << "root reads any file; permission errors cannot be provoked";
+  const auto dir = scratchDir("noperm");
+  const std::string path = (dir / "locked.tif").string();
+  writeRaw(path, "GTiff", 4, 4, ramp(4, 4), {0, 1, 0, 4, 0, -1});
+  std::filesystem::permissions(path, std::filesystem::perms::none);
+  expectLoadError(path, "permission denied");
 }
 
 TEST(BadInputs, DegenerateRasters) {

@@ -1,0 +1,56 @@
+<!-- DFKI Asguard: four five-spoke star wheels, skid-steer, about 10 kg.
+     Generated once from the star-wheel layout below and then kept by hand; sizes from ROBOTS.md.
+     Star wheel: five capsule spokes 72 deg apart, tip radius 0.20 m; the diagonal wheel pairs start
+     half a spoke (36 deg) apart and the controller keeps them so (phase coordination).
+     Frame: x forward, y left, z up; the base body origin is at axle height. -->
+<mujoco model="asguard">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" integrator="implicit"/>
+  <default>
+    <default class="asguard">
+      <geom contype="2" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.005 1"/>
+      <default class="spoke">
+        <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001"/>
+      </default>
+      <default class="star">
+        <joint type="hinge" axis="0 1 0" armature="0.01" damping="0.05"/>
+      </default>
+    </default>
+  </default>
+  <worldbody>
+    <body name="base" childclass="asguard">
+      <freejoint name="root"/>
+      <geom name="chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6"/>
+      <body name="wheel_fl" pos="0.25 0.19 0"><joint name="wheel_fl" class="star"/>
+          <geom name="wheel_fl_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>
+          <geom name="wheel_fl_spoke1" class="spoke" fromto="0 0 0 0.16643 0 -0.05408"/>
+          <geom name="wheel_fl_spoke2" class="spoke" fromto="0 0 0 0.10286 0 0.14158"/>
+          <geom name="wheel_fl_spoke3" class="spoke" fromto="0 0 0 -0.10286 0 0.14158"/>
+          <geom name="wheel_fl_spoke4" class="spoke" fromto="0 0 0 -0.16643 0 -0.05408"/></body>
+      <body name="wheel_fr" pos="0.25 -0.19 0"><joint name="wheel_fr" class="star"/>
+          <geom name="wheel_fr_spoke0" class="spoke" fromto="0 0 0 0.10286 0 -0.14158"/>
+          <geom name="wheel_fr_spoke1" class="spoke" fromto="0 0 0 0.16643 0 0.05408"/>
+          <geom name="wheel_fr_spoke2" class="spoke" fromto="0 0 0 0.00000 0 0.17500"/>
+          <geom name="wheel_fr_spoke3" class="spoke" fromto="0 0 0 -0.16643 0 0.05408"/>
+          <geom name="wheel_fr_spoke4" class="spoke" fromto="0 0 0 -0.10286 0 -0.14158"/></body>
+      <body name="wheel_rl" pos="-0.25 0.19 0"><joint name="wheel_rl" class="star"/>
+          <geom name="wheel_rl_spoke0" class="spoke" fromto="0 0 0 0.10286 0 -0.14158"/>
+          <geom name="wheel_rl_spoke1" class="spoke" fromto="0 0 0 0.16643 0 0.05408"/>
+          <geom name="wheel_rl_spoke2" class="spoke" fromto="0 0 0 0.00000 0 0.17500"/>
+          <geom name="wheel_rl_spoke3" class="spoke" fromto="0 0 0 -0.16643 0 0.05408"/>
+          <geom name="wheel_rl_spoke4" class="spoke" fromto="0 0 0 -0.10286 0 -0.14158"/></body>
+      <body name="wheel_rr" pos="-0.25 -0.19 0"><joint name="wheel_rr" class="star"/>
+          <geom name="wheel_rr_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>
+          <geom name="wheel_rr_spoke1" class="spoke" fromto="0 0 0 0.16643 0 -0.05408"/>
+          <geom name="wheel_rr_spoke2" class="spoke" fromto="0 0 0 0.10286 0 0.14158"/>
+          <geom name="wheel_rr_spoke3" class="spoke" fromto="0 0 0 -0.10286 0 0.14158"/>
+          <geom name="wheel_rr_spoke4" class="spoke" fromto="0 0 0 -0.16643 0 -0.05408"/></body>
+    </body>
+  </worldbody>
+  <actuator>
+    <velocity name="wheel_fl" joint="wheel_fl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="wheel_fr" joint="wheel_fr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="wheel_rl" joint="wheel_rl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="wheel_rr" joint="wheel_rr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+  </actuator>
+</mujoco>

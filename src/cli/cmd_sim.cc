@@ -1,0 +1,134 @@
+// travsim robots | envelope
+#include "cli/cli_common.h"
+#include "sim/sim.h"
+
+#include <nlohmann/json.hpp>
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+namespace travsim::cli {
+namespace {
+
+struct EnvelopeArgs {
+  std::string robot;
+  bool json = false;
+  std::string family;
+  std::optional<double> value;
+};
+
+nlohmann::json robotJson(const sim::RobotSpec& r) {
+  return {{"name", r.name},
+          {"description", r.description},
+          {"locomotion", sim::locomotionName(r.locomotion)},
+          {"mass_kg", r.mass_kg},
+          {"nominal_speed_mps", r.nominal_speed_mps},
+          {"max_yaw_rate_radps", r.max_yaw_rate_radps},
+          {"footprint_m", r.footprint_m},
+          {"tip_roll_rad", r.tip_roll_rad},
+          {"tip_pitch_rad", r.tip_pitch_rad},
+          {"timestep_s", r.timestep_s},
+          {"model_dir", r.model_dir},
+          {"model_hash", r.sidecar_hash}};
+}
+
+void runRobots(bool json) {
+  nlohmann::json all = nlohmann::json::array();
+  if (!json) {
+    std::cout << std::left << std::setw(14) << "robot" << std::setw(13) << "locomotion" << std::setw(9)
+              << "mass_kg" << std::setw(11) << "speed_mps" << std::setw(11) << "yaw_radps"
+              << "footprint_m\n";
+  }
+  for (const std::string& name : sim::listRobots()) {
+    const sim::RobotSpec r = sim::loadRobot(name);
+    if (json) {
+      all.push_back(robotJson(r));
+      continue;
+    }
+    std::cout << std::left << std::setw(14) << r.name << std::setw(13) << sim::locomotionName(r.locomotion)
+              << std::setw(9) << r.mass_kg << std::setw(11) << r.nominal_speed_mps << std::setw(11)
+              << r.max_yaw_rate_radps << r.footprint_m[0] << " x " << r.footprint_m[1] << "\n";
+  }
+  if (json) std::cout << all.dump(2) << "\n";
+}
+
+nlohmann::json probeJson(const sim::ProbeResult& p) {
+  return {{"family", sim::probeFamilyName(p.family)},
+          {"value", p.value},
+          {"outcome", sim::outcomeName(p.drive.outcome)},
+          {"detail", p.drive.detail},
+          {"time_s", p.drive.time_s},
+          {"max_abs_pitch_rad", p.drive.max_abs_pitch_rad},
+          {"wall_s", p.wall_s}};
+}
+
+void printProbe(const sim::ProbeResult& p) {
+  std::cerr << std::fixed << std::setprecision(2) << "  " << std::left << std::setw(6)
+            << sim::probeFamilyName(p.family) << " " << std::setw(6) << p.value << " "
+            << std::setw(10) << sim::outcomeName(p.drive.outcome) << " " << p.drive.time_s << " s sim, "
+            << p.wall_s << " s wall" << (p.drive.detail.empty() ? "" : "  (" + p.drive.detail + ")") << "\n";
+}
+
+void runEnvelopeCmd(const EnvelopeArgs& a) {
+  const sim::RobotSpec robot = sim::loadRobot(a.robot);
+  if (!a.family.empty()) {
+    sim::ProbeFamily family;
+    if (a.family == "ramp") family = sim::ProbeFamily::Ramp;
+    else if (a.family == "step") family = sim::ProbeFamily::Step;
+    else if (a.family == "ditch") family = sim::ProbeFamily::Ditch;
+    else if (a.family == "flat") family = sim::ProbeFamily::Flat;
+    else throw UsageError("--family must be ramp, step, ditch or flat; got '" + a.family + "'");
+    if (!a.value) throw UsageError("--family needs --value");
+    const sim::ProbeResult p = sim::runProbe(robot, family, *a.value);
+    if (a.json) std::cout << probeJson(p).dump(2) << "\n";
+    else printProbe(p);
+    return;
+  }
+  if (a.value) throw UsageError("--value needs --family");
+  if (!a.json) std::cerr << "envelope of " << robot.name << " (one line per probe):\n";
+  const sim::Envelope env = sim::runEnvelope(robot, [&](const sim::ProbeResult& p) {
+    if (!a.json) printProbe(p);
+  });
+  if (a.json) {
+    nlohmann::json probes = nlohmann::json::array();
+    for (const auto& p : env.probes) probes.push_back(probeJson(p));
+    std::cout << nlohmann::json{{"robot", env.robot},
+                                {"ramp_up_deg", env.ramp_up_deg},
+                                {"step_m", env.step_m},
+                                {"ditch_m", env.ditch_m},
+                                {"flat_speed_mps", env.flat_speed_mps},
+                                {"turn_rate_radps", env.turn_rate_radps},
+                                {"sim_s", env.sim_s},
+                                {"wall_s", env.wall_s},
+                                {"probes", probes}}
+                     .dump(2)
+              << "\n";
+    return;
+  }
+  std::cout << std::fixed << std::setprecision(2) << robot.name << ": ramp up " << env.ramp_up_deg
+            << " deg, step " << env.step_m << " m, ditch " << env.ditch_m << " m, flat speed "
+            << env.flat_speed_mps << " m/s, turn " << env.turn_rate_radps << " rad/s  (" << env.sim_s
+            << " s simulated in " << env.wall_s << " s)\n";
+}
+
+}  // namespace
+
+void registerSimCommands(CLI::App& app) {
+  auto robots_json = std::make_shared<bool>(false);
+  CLI::App* robots = app.add_subcommand("robots", "List the built-in robots with their key numbers");
+  robots->add_flag("--json", *robots_json, "Print a JSON array");
+  robots->callback([robots_json] { runRobots(*robots_json); });
+
+  auto env = std::make_shared<EnvelopeArgs>();
+  CLI::App* e = app.add_subcommand(
+      "envelope", "Measure a robot's capability envelope on fixed terrains (ramps, steps, ditches, flat)");
+  e->footer("Probe terrains and the sweep are described in src/sim/envelope.h. Progress goes to stderr.");
+  e->add_option("--robot", env->robot, "Built-in robot name or model directory")->required();
+  e->add_flag("--json", env->json, "Print one JSON object");
+  e->add_option("--family", env->family, "Run one probe only: ramp, step, ditch or flat");
+  e->add_option("--value", env->value, "Value of the single probe (deg for ramps, m otherwise)");
+  e->callback([env] { runEnvelopeCmd(*env); });
+}
+
+}  // namespace travsim::cli

@@ -1,0 +1,12 @@
+add_library(travsim_sim
+  robot.cc
+  world.cc
+  controller.cc
+  drive.cc
+  envelope.cc
+)
+target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(travsim_sim
+  PUBLIC travsim_terrain mujoco::mujoco
+  PRIVATE nlohmann_json::nlohmann_json travsim_warnings)

@@ -1,0 +1,137 @@
+#include "sim/drive.h"
+
+#include <cmath>
+#include <deque>
+#include <sstream>
+
+namespace travsim::sim {
+
+const char* outcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::Success: return "success";
+    case Outcome::Stuck: return "stuck";
+    case Outcome::Tipped: return "tipped";
+    case Outcome::OffMap: return "off_map";
+    case Outcome::SimError: return "sim_error";
+  }
+  return "?";
+}
+
+bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s) {
+  const mjModel* m = w.model.get();
+  controller.stop();
+  const double t0 = d->time;
+  double still_since = -1;
+  while (d->time - t0 < max_time_s) {
+    controller.update(m, d);
+    if (!stepChecked(w, d)) return false;
+    const mjtNum* v = d->qvel + w.root_dof;
+    const bool still = std::hypot(v[0], v[1], v[2]) < 0.02 && std::hypot(v[3], v[4], v[5]) < 0.05;
+    if (!still) still_since = -1;
+    else if (still_since < 0) still_since = d->time;
+    else if (d->time - still_since >= 0.2) break;
+  }
+  if (settle_time_s) *settle_time_s = d->time - t0;
+  return true;
+}
+
+DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const DriveSpec& spec) {
+  const mjModel* m = w.model.get();
+  DriveResult r;
+  controller.setGoal(spec.goal_x_m, spec.goal_y_m);
+  const double t0 = d->time;
+  BaseState s = baseState(w, d);
+  double last_x = s.x, last_y = s.y, power_sum = 0;
+  // Distance to the goal sampled every 0.1 s, to judge progress over the window.
+  std::deque<std::pair<double, double>> history;
+  const double lo_z = w.terrain.geometry.rows > 0 ? w.model->geom_pos[3 * w.terrain_geom + 2] : 0;
+  auto finish = [&](Outcome o, const std::string& detail) {
+    r.outcome = o;
+    r.detail = detail;
+    r.time_s = d->time - t0;
+    r.mean_power_w = r.steps > 0 ? power_sum / r.steps : 0;
+    r.end = s;
+    return r;
+  };
+  while (true) {
+    controller.update(m, d);
+    if (!stepChecked(w, d)) return finish(Outcome::SimError, "MuJoCo instability (bad qacc/qvel or runaway speed)");
+    ++r.steps;
+    s = baseState(w, d);
+    for (int a = 0; a < m->nu; ++a) power_sum += std::abs(d->actuator_force[a] * d->actuator_velocity[a]);
+    r.distance_m += std::hypot(s.x - last_x, s.y - last_y);
+    last_x = s.x, last_y = s.y;
+    r.max_abs_roll_rad = std::max(r.max_abs_roll_rad, std::abs(s.roll));
+    r.max_abs_pitch_rad = std::max(r.max_abs_pitch_rad, std::abs(s.pitch));
+    const double elapsed = d->time - t0;
+    const double dist = std::hypot(spec.goal_x_m - s.x, spec.goal_y_m - s.y);
+
+    std::ostringstream why;
+    why.precision(3);
+    if (std::abs(s.roll) > w.robot.tip_roll_rad || std::abs(s.pitch) > w.robot.tip_pitch_rad) {
+      why << "roll " << s.roll << " rad, pitch " << s.pitch << " rad beyond the limits "
+          << w.robot.tip_roll_rad << " / " << w.robot.tip_pitch_rad;
+      return finish(Outcome::Tipped, why.str());
+    }
+    // An hfield has no overhangs: a base well below the ground at its own position tunnelled through
+    // it, which is a solver failure, not a place the robot drove to.
+    if (const double ground = w.terrainHeight(s.x, s.y); !std::isnan(ground) && s.z < ground - 0.25) {
+      why << "base sank " << ground - s.z << " m through the terrain (solver failure)";
+      return finish(Outcome::SimError, why.str());
+    }
+    if (!w.insideTerrain(s.x, s.y) || s.z < lo_z - 1.0) {
+      why << "base at (" << s.x << ", " << s.y << ", " << s.z << ") m left the terrain";
+      return finish(Outcome::OffMap, why.str());
+    }
+    if (dist < spec.goal_tolerance_m) return finish(Outcome::Success, "");
+    if (elapsed >= spec.time_limit_s) {
+      why << "time limit " << spec.time_limit_s << " s reached " << dist << " m from the goal";
+      return finish(Outcome::Stuck, why.str());
+    }
+    if (history.empty() || elapsed - history.back().first >= 0.1) {
+      history.emplace_back(elapsed, dist);
+      while (history.size() > 1 && elapsed - history[1].first >= spec.progress_window_s) history.pop_front();
+      if (elapsed - history.front().first >= spec.progress_window_s &&
+          history.front().second - dist < spec.min_progress_m) {
+        why << "less than " << spec.min_progress_m << " m of progress in " << spec.progress_window_s
+            << " s, " << dist << " m from the goal";
+        return finish(Outcome::Stuck, why.str());
+      }
+    }
+  }
+}
+
+TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v, double yaw_rate,
+                     double duration_s) {
+  const mjModel* m = w.model.get();
+  controller.setTwist(v, yaw_rate);
+  TwistResult r;
+  const double t0 = d->time;
+  double yaw_start = 0, x0 = 0, y0 = 0, t_start = 0, yaw_accum = 0, prev_yaw = 0;
+  bool measuring = false;
+  while (d->time - t0 < duration_s) {
+    controller.update(m, d);
+    if (!stepChecked(w, d)) {
+      r.ok = false;
+      return r;
+    }
+    const BaseState s = baseState(w, d);
+    if (!measuring && d->time - t0 >= 0.5 * duration_s) {
+      measuring = true;
+      yaw_start = s.yaw, prev_yaw = s.yaw, x0 = s.x, y0 = s.y, t_start = d->time;
+    } else if (measuring) {
+      yaw_accum += std::remainder(s.yaw - prev_yaw, 2 * 3.14159265358979323846);
+      prev_yaw = s.yaw;
+    }
+  }
+  const BaseState s = baseState(w, d);
+  const double dt = d->time - t_start;
+  (void)yaw_start;
+  if (dt > 0) {
+    r.yaw_rate_radps = yaw_accum / dt;
+    r.speed_mps = std::hypot(s.x - x0, s.y - y0) / dt;
+  }
+  return r;
+}
+
+}  // namespace travsim::sim

@@ -1,0 +1,53 @@
+// Driving a placed robot to a goal, with the outcomes of a traversal trial.
+#pragma once
+
+#include "sim/controller.h"
+#include "sim/world.h"
+
+#include <string>
+
+namespace travsim::sim {
+
+/// How a drive ended (see ../shared/DESIGN.md).
+enum class Outcome { Success, Stuck, Tipped, OffMap, SimError };
+const char* outcomeName(Outcome o);
+
+struct DriveSpec {
+  double goal_x_m = 0, goal_y_m = 0;
+  double time_limit_s = 10;
+  /// Success when the base's planar distance to the goal falls below this.
+  double goal_tolerance_m = 0.15;
+  /// Stuck when the distance to the goal shrank by less than min_progress_m over progress_window_s.
+  double progress_window_s = 4.0;
+  double min_progress_m = 0.05;
+};
+
+struct DriveResult {
+  Outcome outcome = Outcome::Stuck;
+  std::string detail;            ///< why (e.g. "pitch 1.02 rad > 0.90")
+  double time_s = 0;             ///< simulated time of the drive
+  double distance_m = 0;         ///< planar path length of the base
+  double max_abs_roll_rad = 0, max_abs_pitch_rad = 0;
+  double mean_power_w = 0;       ///< mean of sum |actuator force x velocity|
+  BaseState end;
+  int steps = 0;
+};
+
+/// Lets a freshly placed robot come to rest with its drives braked: at most max_time_s, done when the
+/// base is slower than 0.02 m/s and 0.05 rad/s for 0.2 s. Returns false on a simulation error.
+bool settle(const World& world, mjData* d, Controller& controller, double max_time_s, double* settle_time_s);
+
+/// Drives toward the goal until success, tipping, leaving the terrain, no progress, the time limit or
+/// a simulation error.
+DriveResult driveToGoal(const World& world, mjData* d, Controller& controller, const DriveSpec& spec);
+
+/// Runs a twist (open loop) for duration_s; returns the mean yaw rate and planar speed over its last
+/// half, or an outcome SimError in `ok` = false.
+struct TwistResult {
+  bool ok = true;
+  double yaw_rate_radps = 0, speed_mps = 0;
+};
+TwistResult runTwist(const World& world, mjData* d, Controller& controller, double speed_mps,
+                     double yaw_rate_radps, double duration_s);
+
+}  // namespace travsim::sim

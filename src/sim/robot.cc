@@ -1,0 +1,189 @@
+#include "sim/robot.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace travsim::sim {
+namespace {
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RobotError(path.string() + ": cannot be read");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665603ULL) {
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+// Typed access to the sidecar with errors that name the file and the JSON path of the field.
+class Sidecar {
+ public:
+  Sidecar(std::string file, json root) : file_(std::move(file)), root_(std::move(root)) {}
+
+  const json& node(const std::string& path, bool required = true) const {
+    static const json kNull;
+    const json* cur = &root_;
+    std::stringstream ss(path);
+    std::string key;
+    while (std::getline(ss, key, '.')) {
+      if (!cur->is_object() || !cur->contains(key)) {
+        if (!required) return kNull;
+        throw RobotError(file_ + ": missing field '" + path + "'");
+      }
+      cur = &(*cur)[key];
+    }
+    return *cur;
+  }
+  double number(const std::string& path, double lo, double hi) const {
+    const json& n = node(path);
+    if (!n.is_number()) throw RobotError(file_ + ": field '" + path + "' must be a number");
+    const double v = n.get<double>();
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream msg;
+      msg << file_ << ": field '" << path << "' = " << v << " is outside [" << lo << ", " << hi << "]";
+      throw RobotError(msg.str());
+    }
+    return v;
+  }
+  double numberOr(const std::string& path, double fallback, double lo, double hi) const {
+    return node(path, false).is_null() ? fallback : number(path, lo, hi);
+  }
+  std::string string(const std::string& path) const {
+    const json& n = node(path);
+    if (!n.is_string()) throw RobotError(file_ + ": field '" + path + "' must be a string");
+    return n.get<std::string>();
+  }
+  std::string stringOr(const std::string& path, const std::string& fallback) const {
+    return node(path, false).is_null() ? fallback : string(path);
+  }
+  std::vector<std::string> strings(const std::string& path) const {
+    const json& n = node(path);
+    if (!n.is_array() || n.empty())
+      throw RobotError(file_ + ": field '" + path + "' must be a non-empty array of strings");
+    std::vector<std::string> out;
+    for (const json& e : n) {
+      if (!e.is_string()) throw RobotError(file_ + ": field '" + path + "' must hold strings");
+      out.push_back(e.get<std::string>());
+    }
+    return out;
+  }
+  std::array<double, 2> pair(const std::string& path) const {
+    const json& n = node(path);
+    if (!n.is_array() || n.size() != 2 || !n[0].is_number() || !n[1].is_number())
+      throw RobotError(file_ + ": field '" + path + "' must be an array of two numbers");
+    return {n[0].get<double>(), n[1].get<double>()};
+  }
+
+ private:
+  std::string file_;
+  json root_;
+};
+
+}  // namespace
+
+const char* locomotionName(Locomotion l) {
+  switch (l) {
+    case Locomotion::SkidSteer: return "skid_steer";
+    case Locomotion::StarWheels: return "star_wheels";
+  }
+  return "?";
+}
+
+std::string modelsDir() {
+  if (const char* env = std::getenv("TRAVSIM_MODELS_DIR"); env && *env) return env;
+  return TRAVSIM_MODELS_DIR;
+}
+
+std::vector<std::string> listRobots() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(modelsDir(), ec))
+    if (entry.is_directory() && fs::exists(entry.path() / "robot.json"))
+      names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+RobotSpec loadRobot(const std::string& name_or_dir) {
+  fs::path dir;
+  const bool is_path = name_or_dir.find('/') != std::string::npos || name_or_dir == "." ||
+                       name_or_dir == "..";
+  if (is_path) {
+    dir = fs::absolute(name_or_dir);
+    if (!fs::is_directory(dir)) throw RobotError(name_or_dir + ": not a robot model directory");
+  } else {
+    dir = fs::path(modelsDir()) / name_or_dir;
+    if (!fs::exists(dir / "robot.json")) {
+      std::string valid;
+      for (const std::string& n : listRobots()) valid += (valid.empty() ? "" : ", ") + n;
+      throw RobotError("unknown robot '" + name_or_dir + "' (built-in: " + valid +
+                       "; or give a model directory path)");
+    }
+  }
+  const fs::path sidecar_path = dir / "robot.json";
+  if (!fs::exists(sidecar_path)) throw RobotError(sidecar_path.string() + ": no such file");
+  const std::string text = readFile(sidecar_path);
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw RobotError(sidecar_path.string() + ": malformed JSON: " + e.what());
+  }
+  const Sidecar s(sidecar_path.string(), root);
+
+  RobotSpec r;
+  r.name = s.string("name");
+  r.description = s.stringOr("description", "");
+  r.model_dir = dir.lexically_normal().string();
+  r.mjcf_path = (dir / s.string("mjcf")).lexically_normal().string();
+  if (!fs::exists(r.mjcf_path)) throw RobotError(sidecar_path.string() + ": field 'mjcf' names a missing file " + r.mjcf_path);
+  const std::string loco = s.string("locomotion");
+  if (loco == "skid_steer") r.locomotion = Locomotion::SkidSteer;
+  else if (loco == "star_wheels") r.locomotion = Locomotion::StarWheels;
+  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels");
+  r.mass_kg = s.number("mass_kg", 0.01, 1e4);
+  r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
+  r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
+  r.max_yaw_rate_radps = s.number("max_yaw_rate_radps", 0.01, 50);
+  r.footprint_m = s.pair("footprint_m");
+  r.spawn_height_m = s.number("spawn_height_m", 0, 5);
+  r.tip_roll_rad = s.number("limits.tip_roll_rad", 0.05, 3.2);
+  r.tip_pitch_rad = s.number("limits.tip_pitch_rad", 0.05, 3.2);
+  r.wheel_radius_m = s.number("drive.wheel_radius_m", 0.005, 5);
+  r.track_width_m = s.number("drive.track_width_m", 0.01, 10);
+  r.max_wheel_speed_radps = s.number("drive.max_wheel_speed_radps", 0.01, 1e4);
+  r.left_actuators = s.strings("drive.left_actuators");
+  r.right_actuators = s.strings("drive.right_actuators");
+  r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
+  r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
+  r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);
+  r.phase_kp = s.numberOr("controller.phase_kp", r.phase_kp, 0, 1000);
+  const json& phases = s.node("controller.phase_offsets_deg", false);
+  if (!phases.is_null()) {
+    if (!phases.is_object()) throw RobotError(sidecar_path.string() + ": field 'controller.phase_offsets_deg' must be an object");
+    for (const auto& [act, v] : phases.items()) {
+      if (!v.is_number()) throw RobotError(sidecar_path.string() + ": field 'controller.phase_offsets_deg." + act + "' must be a number");
+      r.phase_offsets_rad[act] = v.get<double>() * 3.14159265358979323846 / 180.0;
+    }
+  }
+  if (r.locomotion == Locomotion::StarWheels && r.phase_offsets_rad.empty())
+    throw RobotError(sidecar_path.string() + ": star_wheels needs 'controller.phase_offsets_deg'");
+  std::ostringstream hash;
+  hash << std::hex << fnv1a(readFile(r.mjcf_path), fnv1a(text));
+  r.sidecar_hash = hash.str();
+  return r;
+}
+
+}  // namespace travsim::sim

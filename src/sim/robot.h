@@ -1,0 +1,62 @@
+// Robot descriptions: an MJCF model plus a JSON sidecar (models/<name>/robot.json).
+#pragma once
+
+#include <array>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace travsim::sim {
+
+/// Bad robot input: unknown name, missing or malformed sidecar/MJCF. The message names the file and
+/// the field; the CLI maps it to exit code 2.
+class RobotError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// How the drive actuators map to motion; selects the controller.
+enum class Locomotion { SkidSteer, StarWheels };
+
+/// Everything travsim needs to know about a robot beyond its MJCF. Units SI.
+struct RobotSpec {
+  std::string name;
+  std::string description;
+  std::string model_dir;   ///< absolute directory of the MJCF and sidecar
+  std::string mjcf_path;   ///< absolute path of the MJCF
+  Locomotion locomotion = Locomotion::SkidSteer;
+  double mass_kg = 0;
+  double timestep_s = 0.002;
+  double nominal_speed_mps = 0;   ///< forward speed the controller commands
+  double max_yaw_rate_radps = 0;  ///< largest yaw rate the controller commands
+  std::array<double, 2> footprint_m{0, 0};  ///< length (x), width (y)
+  double spawn_height_m = 0;      ///< base origin above the ground when resting on flat ground
+  double tip_roll_rad = 0, tip_pitch_rad = 0;  ///< |roll| or |pitch| beyond these: tipped
+  // drive
+  double wheel_radius_m = 0;      ///< effective rolling radius
+  double track_width_m = 0;       ///< distance between left and right wheel centre lines
+  double max_wheel_speed_radps = 0;
+  std::vector<std::string> left_actuators, right_actuators;
+  // controller gains
+  double heading_kp = 3.0;        ///< yaw-rate command per rad of heading error (1/s)
+  double skid_factor = 1.5;       ///< effective track / geometric track of a skid-steer turn
+  double slowdown_radius_m = 0.3; ///< speed ramps down linearly inside this distance to the goal
+  double phase_kp = 0.0;          ///< star wheels: rad/s of correction per rad of phase error
+  std::map<std::string, double> phase_offsets_rad;  ///< star wheels: target phase per actuator
+  std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
+};
+
+/// Directory holding the built-in robots: $TRAVSIM_MODELS_DIR if set, else the source tree's models/.
+std::string modelsDir();
+
+/// Names of the built-in robots (sub-directories of modelsDir() with a robot.json), sorted.
+std::vector<std::string> listRobots();
+
+/// Loads a robot by built-in name or by a path to a model directory. Throws RobotError naming the
+/// file and field for an unknown robot, a missing file, malformed JSON or a missing/wrong-typed field.
+RobotSpec loadRobot(const std::string& name_or_dir);
+
+const char* locomotionName(Locomotion l);
+
+}  // namespace travsim::sim

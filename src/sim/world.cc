@@ -1,0 +1,265 @@
+#include "sim/world.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace travsim::sim {
+namespace {
+
+thread_local std::vector<std::string> t_warnings;
+
+void throwingError(const char* msg) { throw SimError(std::string("MuJoCo error: ") + msg); }
+void recordingWarning(const char* msg) {
+  if (t_warnings.size() < 100) t_warnings.emplace_back(msg);
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RobotError(path + ": cannot be read");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The children of the robot file's <mujoco> element, to paste into the world document.
+std::string robotBody(const RobotSpec& robot) {
+  const std::string xml = readText(robot.mjcf_path);
+  const auto open = xml.find("<mujoco");
+  const auto open_end = open == std::string::npos ? open : xml.find('>', open);
+  const auto close = xml.rfind("</mujoco>");
+  if (open_end == std::string::npos || close == std::string::npos || close < open_end)
+    throw RobotError(robot.mjcf_path + ": not an MJCF file (no <mujoco> ... </mujoco>)");
+  return xml.substr(open_end + 1, close - open_end - 1);
+}
+
+}  // namespace
+
+void installMujocoHandlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = throwingError;
+    mju_user_warning = recordingWarning;
+  });
+}
+
+std::vector<std::string> takeMujocoWarnings() {
+  std::vector<std::string> out;
+  out.swap(t_warnings);
+  return out;
+}
+
+double World::terrainHeight(double x, double y) const {
+  const auto& g = terrain.geometry;
+  if (!insideTerrain(x, y)) return std::numeric_limits<double>::quiet_NaN();
+  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
+  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
+  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
+  const double tc = fc - c0, tr = fr - r0;
+  const auto& z = terrain.elevation_m;
+  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) +
+         tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
+}
+
+bool World::insideTerrain(double x, double y) const {
+  return x >= 0 && y >= 0 && x <= terrain.geometry.widthM() && y <= terrain.geometry.heightM();
+}
+
+double World::maxHeightUnder(double x, double y, double yaw) const {
+  const double half_l = 0.5 * robot.footprint_m[0], half_w = 0.5 * robot.footprint_m[1];
+  const double step = std::max(terrain.geometry.resolution_m, 0.02);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  double best = -std::numeric_limits<double>::infinity();
+  for (double u = -half_l; u <= half_l + 1e-9; u += step)
+    for (double v = -half_w; v <= half_w + 1e-9; v += step) {
+      const double h = terrainHeight(x + c * u - s * v, y + s * u + c * v);
+      if (std::isnan(h)) continue;  // parts of the footprint beyond the edge
+      best = std::max(best, h);
+    }
+  return best;
+}
+
+World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, const WorldOptions& options) {
+  installMujocoHandlers();
+  const auto& g = terrain.geometry;
+  if (g.rows < 2 || g.cols < 2) throw SimError("terrain must have at least 2 x 2 cells");
+  World w;
+  w.robot = robot;
+  w.terrain = terrain;
+
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index i = 0; i < terrain.elevation_m.size(); ++i) {
+    const float v = terrain.elevation_m.data()[i];
+    if (!std::isnan(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
+  }
+  if (!std::isfinite(lo)) throw SimError("terrain has no known height");
+  const double elev = std::max(hi - lo, 1e-4);
+  std::ostringstream xml;
+  xml.precision(9);
+  const double half_x = 0.5 * (g.cols - 1) * g.resolution_m, half_y = 0.5 * (g.rows - 1) * g.resolution_m;
+  xml << "<mujoco model=\"travsim_" << robot.name << "\">\n"
+      << "  <compiler meshdir=\"" << robot.model_dir << "\" texturedir=\"" << robot.model_dir << "\"/>\n"
+      << "  <size nconmax=\"300\" njmax=\"1000\" nstack=\"2000000\"/>\n"
+      << "  <visual><map znear=\"0.01\"/><quality shadowsize=\"4096\"/></visual>\n"
+      << "  <asset>\n"
+      << "    <hfield name=\"terrain\" nrow=\"" << g.rows << "\" ncol=\"" << g.cols << "\" size=\""
+      << half_x << " " << half_y << " " << elev << " " << std::max(0.5, 0.1 * elev) << "\"/>\n"
+      << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\".45 .42 .38\" rgb2=\".52 .49 .44\" width=\"512\" height=\"512\"/>\n"
+      << "    <material name=\"ground\" texture=\"grid\" texrepeat=\"" << g.widthM() << " " << g.heightM() << "\"/>\n"
+      << "  </asset>\n"
+      << "  <worldbody>\n"
+      << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 10\" dir=\"-0.3 -0.4 -1\" castshadow=\"true\"/>\n"
+      << "    <geom name=\"terrain\" type=\"hfield\" hfield=\"terrain\" material=\"ground\" pos=\""
+      << 0.5 * g.widthM() << " " << 0.5 * g.heightM() << " " << lo << "\" contype=\"1\" conaffinity=\"2\" condim=\"3\" friction=\""
+      << options.terrain_friction << " 0.005 0.0001\"/>\n"
+      << "  </worldbody>\n"
+      << robotBody(robot) << "\n</mujoco>\n";
+
+  // mj_loadXML reads a file: write the document next to nothing else, then remove it.
+  const fs::path tmp = fs::temp_directory_path() /
+                       ("travsim_world_" + std::to_string(::getpid()) + "_" +
+                        std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) + ".xml");
+  {
+    std::ofstream out(tmp);
+    out << xml.str();
+    if (!out) throw SimError("cannot write the temporary world file " + tmp.string());
+  }
+  char error[1024] = "";
+  mjModel* m = nullptr;
+  try {
+    m = mj_loadXML(tmp.c_str(), nullptr, error, sizeof error);
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+  fs::remove(tmp);
+  if (!m) throw SimError(robot.mjcf_path + ": MJCF does not compile: " + error);
+  w.model.reset(m);
+  m->opt.timestep = options.timestep_s.value_or(robot.timestep_s);
+
+  w.root_joint = -1;
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE) {
+      w.root_joint = j;
+      break;
+    }
+  if (w.root_joint < 0) throw SimError(robot.mjcf_path + ": the robot has no free joint at its base");
+  w.root_qpos = m->jnt_qposadr[w.root_joint];
+  w.root_dof = m->jnt_dofadr[w.root_joint];
+  w.base_body = m->jnt_bodyid[w.root_joint];
+  w.terrain_geom = mj_name2id(m, mjOBJ_GEOM, "terrain");
+  auto actuators = [&](const std::vector<std::string>& names) {
+    std::vector<int> ids;
+    for (const std::string& n : names) {
+      const int id = mj_name2id(m, mjOBJ_ACTUATOR, n.c_str());
+      if (id < 0) throw RobotError(robot.model_dir + "/robot.json: drive actuator '" + n + "' is not in " + robot.mjcf_path);
+      ids.push_back(id);
+    }
+    return ids;
+  };
+  w.left_actuators = actuators(robot.left_actuators);
+  w.right_actuators = actuators(robot.right_actuators);
+  for (const auto& [name, _] : robot.phase_offsets_rad)
+    if (mj_name2id(m, mjOBJ_ACTUATOR, name.c_str()) < 0)
+      throw RobotError(robot.model_dir + "/robot.json: phase offset for unknown actuator '" + name + "'");
+  uploadTerrain(w, terrain);
+  return w;
+}
+
+void uploadTerrain(World& w, const terrain::Heightmap& terrain) {
+  mjModel* m = w.model.get();
+  const auto& g = terrain.geometry;
+  if (m->hfield_nrow[0] != g.rows || m->hfield_ncol[0] != g.cols)
+    throw SimError("uploadTerrain: grid shape differs from the compiled hfield");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index i = 0; i < terrain.elevation_m.size(); ++i) {
+    const float v = terrain.elevation_m.data()[i];
+    if (!std::isnan(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
+  }
+  if (!std::isfinite(lo)) throw SimError("terrain has no known height");
+  double elev = m->hfield_size[2];
+  const double old_lo = m->geom_pos[3 * w.terrain_geom + 2];
+  if (lo < old_lo || hi > old_lo + elev) {
+    // New relief outside the compiled range: rescale the hfield and its broad-phase bound.
+    elev = std::max(hi - lo, 1e-4);
+    m->hfield_size[2] = elev;
+    m->geom_pos[3 * w.terrain_geom + 2] = lo;
+    const double hx = m->hfield_size[0], hy = m->hfield_size[1], hz = elev + m->hfield_size[3];
+    m->geom_rbound[w.terrain_geom] = std::sqrt(hx * hx + hy * hy + hz * hz);
+  } else {
+    lo = old_lo;
+  }
+  float* data = m->hfield_data + m->hfield_adr[0];
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const float v = terrain.elevation_m(g.rows - 1 - r, c);  // hfield row 0 is the south edge
+      data[static_cast<size_t>(r) * g.cols + c] = std::isnan(v) ? 0.0f : static_cast<float>((v - lo) / elev);
+    }
+  w.terrain = terrain;
+}
+
+DataPtr makeData(const World& w) {
+  mjData* d = mj_makeData(w.model.get());
+  if (!d) throw SimError("mj_makeData failed (out of memory?)");
+  return DataPtr(d);
+}
+
+BaseState baseState(const World& w, const mjData* d) {
+  BaseState s;
+  const mjtNum* q = d->qpos + w.root_qpos;
+  s.x = q[0], s.y = q[1], s.z = q[2];
+  const double qw = q[3], qx = q[4], qy = q[5], qz = q[6];
+  s.yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
+  s.pitch = std::asin(std::clamp(2 * (qw * qy - qz * qx), -1.0, 1.0));
+  s.roll = std::atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy));
+  const mjtNum* v = d->qvel + w.root_dof;  // free joint: linear (world frame), then angular (body frame)
+  s.vx = v[0], s.vy = v[1], s.vz = v[2];
+  mjtNum omega_world[3];
+  mju_rotVecQuat(omega_world, v + 3, q + 3);
+  s.yaw_rate = omega_world[2];
+  return s;
+}
+
+void placeRobot(const World& w, mjData* d, double x, double y, double yaw, double clearance_m) {
+  const double ground = w.maxHeightUnder(x, y, yaw);
+  if (!w.insideTerrain(x, y) || !std::isfinite(ground) || std::isnan(w.terrainHeight(x, y))) {
+    std::ostringstream msg;
+    msg << "cannot place the robot at (" << x << ", " << y << ") m: off the terrain or on unknown ground";
+    throw SimError(msg.str());
+  }
+  const mjModel* m = w.model.get();
+  mj_resetData(m, d);
+  mjtNum* q = d->qpos + w.root_qpos;
+  q[0] = x, q[1] = y, q[2] = ground + w.robot.spawn_height_m + clearance_m;
+  q[3] = std::cos(0.5 * yaw), q[4] = 0, q[5] = 0, q[6] = std::sin(0.5 * yaw);
+  mj_forward(m, d);
+}
+
+// No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver
+// blow-up, and everything after it is noise.
+constexpr double kMaxBaseSpeedMps = 20.0;
+
+bool stepChecked(const World& w, mjData* d) {
+  const mjModel* m = w.model.get();
+  mj_step(m, d);
+  if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
+      d->warning[mjWARN_BADQPOS].number > 0)
+    return false;
+  for (int i = 0; i < m->nv; ++i)
+    if (!std::isfinite(d->qvel[i]) || std::abs(d->qvel[i]) > 1e4) return false;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(d->qvel[w.root_dof + i]) > kMaxBaseSpeedMps) return false;
+  return true;
+}
+
+}  // namespace travsim::sim

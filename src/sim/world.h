@@ -1,0 +1,90 @@
+// A MuJoCo world: one terrain as an hfield plus one robot, with RAII owners and guarded stepping.
+//
+// The hfield reproduces the heightmap exactly: one hfield vertex per cell centre, so the vertex
+// spacing equals the raster resolution, and the geom sits at the terrain centre with its base at the
+// lowest height. MuJoCo 2.2.2 stores hfield data in [0, 1] scaled by size[2], rows running along +y
+// from -size[1]; the heightmap's row 0 is the north edge, so rows are flipped. Unknown (NaN) cells
+// become the lowest height: a pit, never a surface to stand on.
+#pragma once
+
+#include "sim/robot.h"
+#include "terrain/heightmap.h"
+
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace travsim::sim {
+
+/// MuJoCo refused something (compile error, mju_error): the message says what.
+class SimError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
+using DataPtr = std::unique_ptr<mjData, DataDeleter>;
+
+/// Installs MuJoCo handlers once per process: errors throw SimError (the default handler exits the
+/// process), warnings are recorded per thread. Called by buildWorld; safe to call again.
+void installMujocoHandlers();
+/// Warnings MuJoCo printed on this thread since the last call.
+std::vector<std::string> takeMujocoWarnings();
+
+struct WorldOptions {
+  std::optional<double> timestep_s;  ///< overrides the robot's time step
+  double terrain_friction = 1.0;
+};
+
+/// Terrain + robot, compiled once and shared read-only by every thread (one mjData per thread).
+struct World {
+  RobotSpec robot;
+  terrain::Heightmap terrain;
+  ModelPtr model;
+  int root_joint = -1, root_qpos = 0, root_dof = 0, base_body = -1;
+  std::vector<int> left_actuators, right_actuators;  ///< actuator ids
+  int terrain_geom = -1;
+
+  /// Ground height (m) at local (x, y), bilinear between cell centres; NaN outside or on unknown cells.
+  double terrainHeight(double x_m, double y_m) const;
+  /// Highest ground under a robot footprint centred at (x, y) with heading yaw (m).
+  double maxHeightUnder(double x_m, double y_m, double yaw_rad) const;
+  bool insideTerrain(double x_m, double y_m) const;
+};
+
+/// Compiles the world. Throws SimError when the robot MJCF does not compile or names missing actuators.
+World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, const WorldOptions& options = {});
+
+/// Writes the terrain's heights into an already compiled model (same grid shape) — effective on the next step.
+void uploadTerrain(World& world, const terrain::Heightmap& terrain);
+
+DataPtr makeData(const World& world);
+
+/// Base pose and velocity in the terrain frame. Angles ZYX (yaw about z, then pitch, then roll), rad.
+struct BaseState {
+  double x = 0, y = 0, z = 0;
+  double roll = 0, pitch = 0, yaw = 0;
+  double vx = 0, vy = 0, vz = 0;  ///< world-frame linear velocity, m/s
+  double yaw_rate = 0;            ///< rad/s about world z
+};
+BaseState baseState(const World& world, const mjData* d);
+
+/// Resets d and places the robot's base at (x, y) with heading yaw, `clearance_m` above the highest
+/// ground under its footprint. Throws SimError if (x, y) is off the terrain or on unknown ground.
+void placeRobot(const World& world, mjData* d, double x_m, double y_m, double yaw_rad, double clearance_m = 0.02);
+
+/// mj_step plus instability detection: false (and d is not to be trusted) when MuJoCo reported bad
+/// qpos/qvel/qacc, a number became NaN/Inf, or the base moved faster than 20 m/s.
+bool stepChecked(const World& world, mjData* d);
+
+}  // namespace travsim::sim

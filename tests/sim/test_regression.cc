@@ -1,0 +1,108 @@
+// Fixed-terrain regression tests: what each robot model can and cannot do. Tolerances are stated
+// per test; the envelope figures they protect are in models/README.md.
+#include "sim/sim.h"
+#include "terrain/generators.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace travsim::sim {
+namespace {
+
+struct Expectation {
+  const char* robot;
+  double step_pass_m, step_fail_m;
+  double ramp_pass_deg, ramp_fail_deg;
+};
+
+// Passes are at or below the envelope; fails are clearly beyond it.
+const Expectation kRobots[] = {
+    {"summit_xl", 0.20, 0.30, 40, 60},
+    {"asguard", 0.20, 0.30, 30, 40},
+    {"asguard_coop", 0.30, 0.50, 30, 45},
+};
+
+class RobotRegression : public ::testing::TestWithParam<Expectation> {};
+
+bool passes(const Expectation& e, ProbeFamily family, double value, std::string* why) {
+  const ProbeResult r = runProbe(loadRobot(e.robot), family, value);
+  *why = std::string(outcomeName(r.drive.outcome)) + " " + r.drive.detail;
+  return r.drive.outcome == Outcome::Success;
+}
+
+TEST_P(RobotRegression, ReachesAGoalThreeMetresAheadAndHoldsStill) {
+  const RobotSpec robot = loadRobot(GetParam().robot);
+  const ProbeCourse course = makeProbeCourse(robot, ProbeFamily::Flat, 3.0);
+  const World w = buildWorld(course.terrain, robot);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobot(w, d.get(), course.start_x_m, course.start_y_m, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  DriveSpec spec;
+  spec.goal_x_m = course.goal_x_m;
+  spec.goal_y_m = course.goal_y_m;
+  spec.time_limit_s = 1.5 * 3.0 / robot.nominal_speed_mps;  // 1.5x the nominal time
+  const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+  EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
+
+  // Stop: the base stays within 2 cm over 2 s once it has braked (0.5 s).
+  controller->stop();
+  for (int i = 0; i < static_cast<int>(0.5 / w.model->opt.timestep); ++i) {
+    controller->update(w.model.get(), d.get());
+    ASSERT_TRUE(stepChecked(w, d.get()));
+  }
+  const BaseState a = baseState(w, d.get());
+  for (int i = 0; i < static_cast<int>(2.0 / w.model->opt.timestep); ++i) {
+    controller->update(w.model.get(), d.get());
+    ASSERT_TRUE(stepChecked(w, d.get()));
+  }
+  const BaseState b = baseState(w, d.get());
+  EXPECT_LT(std::hypot(b.x - a.x, b.y - a.y), 0.02);
+}
+
+TEST_P(RobotRegression, AWallOfSixtyCentimetresStopsIt) {
+  std::string why;
+  EXPECT_FALSE(passes(GetParam(), ProbeFamily::Step, 0.60, &why)) << why;
+}
+
+TEST_P(RobotRegression, PassesItsEnvelopeStepAndFailsAClearlyLargerOne) {
+  std::string why;
+  EXPECT_TRUE(passes(GetParam(), ProbeFamily::Step, GetParam().step_pass_m, &why)) << why;
+  EXPECT_FALSE(passes(GetParam(), ProbeFamily::Step, GetParam().step_fail_m, &why)) << why;
+}
+
+TEST_P(RobotRegression, PassesItsEnvelopeRampAndFailsAClearlySteeperOne) {
+  std::string why;
+  EXPECT_TRUE(passes(GetParam(), ProbeFamily::Ramp, GetParam().ramp_pass_deg, &why)) << why;
+  EXPECT_FALSE(passes(GetParam(), ProbeFamily::Ramp, GetParam().ramp_fail_deg, &why)) << why;
+}
+
+TEST_P(RobotRegression, SameProbeSameNumbers) {
+  const RobotSpec robot = loadRobot(GetParam().robot);
+  const ProbeResult a = runProbe(robot, ProbeFamily::Step, 0.1);
+  const ProbeResult b = runProbe(robot, ProbeFamily::Step, 0.1);
+  EXPECT_EQ(a.drive.steps, b.drive.steps);
+  EXPECT_EQ(a.drive.end.x, b.drive.end.x);
+  EXPECT_EQ(a.drive.end.z, b.drive.end.z);
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, RobotRegression, ::testing::ValuesIn(kRobots),
+                         [](const auto& info) { return std::string(info.param.robot); });
+
+TEST(SummitXl, ReachesItsTopSpeedAndTurnsOnTheSpot) {
+  double speed = 0, turn = 0;
+  measureFlat(loadRobot("summit_xl"), &speed, &turn);
+  EXPECT_NEAR(speed, 1.5, 0.05);
+  EXPECT_GE(turn, 2.5);
+}
+
+TEST(AsguardCoop, ClimbsAStepASingleAsguardCannot) {
+  std::string why;
+  const Expectation single = kRobots[1], coop = kRobots[2];
+  EXPECT_FALSE(passes(single, ProbeFamily::Step, 0.30, &why)) << why;
+  EXPECT_TRUE(passes(coop, ProbeFamily::Step, 0.30, &why)) << why;
+}
+
+}  // namespace
+}  // namespace travsim::sim

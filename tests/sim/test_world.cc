@@ -1,0 +1,159 @@
+#include "sim/sim.h"
+#include "terrain/generators.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace travsim::sim {
+namespace {
+
+terrain::Heightmap ramp(double slope_deg, double sx = 6, double sy = 3) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Ramp;
+  p.slope_deg = slope_deg;
+  p.size_x_m = sx;
+  p.size_y_m = sy;
+  p.resolution_m = 0.05;
+  p.base_m = 12.5;  // heights far from zero: the hfield offset must be right too
+  return terrain::generateTerrain(p);
+}
+
+// Height of MuJoCo's collision surface at (x, y), by casting a ray down at the terrain geom.
+double mujocoHeight(const World& w, mjData* d, double x, double y) {
+  const mjtNum start[3] = {x, y, 100.0}, dir[3] = {0, 0, -1};
+  mjtByte groups[mjNGROUP] = {1, 1, 1, 1, 1, 1};
+  int geom = -1;
+  const mjtNum dist = mj_ray(w.model.get(), d, start, dir, groups, 1, w.base_body, &geom);
+  EXPECT_EQ(geom, w.terrain_geom);
+  return 100.0 - dist;
+}
+
+TEST(World, HfieldMatchesTheHeightmapToTheMillimetre) {
+  terrain::Heightmap t = ramp(20);
+  t.elevation_m(10, 30) += 0.3f;  // a bump, to check row order and position
+  const World w = buildWorld(t, loadRobot("summit_xl"));
+  DataPtr d = makeData(w);
+  mj_forward(w.model.get(), d.get());
+  const auto& g = t.geometry;
+  // Rays exactly on the hfield's outer edge (border cell centres) may miss; stay one cell inside.
+  for (int r : {1, 10, 31, 58})
+    for (int c : {1, 30, 77, 118}) {
+      const double x = g.cellCenterX(c), y = g.cellCenterY(r);
+      EXPECT_NEAR(mujocoHeight(w, d.get(), x, y), t.at(r, c), 1e-3) << r << "," << c;
+      EXPECT_NEAR(w.terrainHeight(x, y), t.at(r, c), 1e-5);
+    }
+}
+
+TEST(World, UploadedTerrainTakesEffectOnTheNextStep) {
+  World w = buildWorld(ramp(10), loadRobot("summit_xl"));
+  DataPtr d = makeData(w);
+  terrain::Heightmap higher = ramp(10);
+  higher.elevation_m.array() += 0.5f;
+  uploadTerrain(w, higher);
+  mj_forward(w.model.get(), d.get());
+  const double x = higher.geometry.cellCenterX(40), y = higher.geometry.cellCenterY(20);
+  EXPECT_NEAR(mujocoHeight(w, d.get(), x, y), higher.at(20, 40), 1e-3);
+}
+
+TEST(World, PlacingOffTheTerrainIsAnError) {
+  const World w = buildWorld(ramp(0), loadRobot("summit_xl"));
+  DataPtr d = makeData(w);
+  EXPECT_THROW(placeRobot(w, d.get(), -1.0, 1.0, 0.0), SimError);
+  EXPECT_NO_THROW(placeRobot(w, d.get(), 3.0, 1.5, 0.5));
+  const BaseState s = baseState(w, d.get());
+  EXPECT_NEAR(s.yaw, 0.5, 1e-9);
+  EXPECT_NEAR(s.z, 12.5 + w.robot.spawn_height_m + 0.02, 1e-6);
+}
+
+TEST(MujocoHandlers, ErrorsThrowInsteadOfExiting) {
+  installMujocoHandlers();
+  EXPECT_THROW(mju_error("provoked"), SimError);
+  mju_warning("a recorded warning");
+  const auto warnings = takeMujocoWarnings();
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("recorded"), std::string::npos);
+}
+
+TEST(Instability, AnAbsurdTimeStepEndsAsSimErrorNotACrash) {
+  WorldOptions opts;
+  opts.timestep_s = 0.5;
+  const World w = buildWorld(ramp(0), loadRobot("summit_xl"), opts);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobot(w, d.get(), 3.0, 1.5, 0.0, 0.5);
+  DriveSpec spec;
+  spec.goal_x_m = 5.0;
+  spec.goal_y_m = 1.5;
+  spec.time_limit_s = 60;
+  const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+  EXPECT_EQ(r.outcome, Outcome::SimError) << outcomeName(r.outcome) << " " << r.detail;
+}
+
+TEST(Robots, BuiltInsLoadWithTheirSidecars) {
+  const auto names = listRobots();
+  for (const char* n : {"summit_xl", "asguard", "asguard_coop"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  const RobotSpec s = loadRobot("summit_xl");
+  EXPECT_DOUBLE_EQ(s.mass_kg, 51.0);
+  EXPECT_EQ(s.left_actuators.size(), 2u);
+  const World w = buildWorld(ramp(0), s);
+  EXPECT_NEAR(mj_getTotalmass(w.model.get()), 51.0, 0.5);  // the MJCF agrees with ROBOTS.md
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("asguard")).model.get()), 10.0, 0.5);
+}
+
+void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "robot.json") << sidecar;
+  std::ofstream(dir / "r.xml") << mjcf;
+}
+
+std::string errorOf(const std::string& dir) {
+  try {
+    const RobotSpec r = loadRobot(dir);
+    buildWorld(ramp(0), r);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Robots, BadRobotsGetClearErrors) {
+  EXPECT_NE(errorOf("hovercraft").find("unknown robot 'hovercraft'"), std::string::npos);
+  const auto dir = testing::scratchDir("bad_robots");
+  const std::string good = std::string(std::istreambuf_iterator<char>(
+      *std::make_unique<std::ifstream>(modelsDir() + "/summit_xl/robot.json")), {});
+  const std::string mjcf = std::string(std::istreambuf_iterator<char>(
+      *std::make_unique<std::ifstream>(modelsDir() + "/summit_xl/summit_xl.xml")), {});
+  std::string sidecar = good;
+  sidecar.replace(sidecar.find("summit_xl.xml"), 13, "r.xml");
+
+  writeRobot(dir / "ok", sidecar, mjcf);
+  EXPECT_EQ(errorOf((dir / "ok").string()), "");
+
+  writeRobot(dir / "broken_json", "{ \"name\": ", mjcf);
+  EXPECT_NE(errorOf((dir / "broken_json").string()).find("malformed JSON"), std::string::npos);
+
+  std::string no_speed = sidecar;
+  no_speed.replace(no_speed.find("\"nominal_speed_mps\""), 19, "\"speed\"");
+  writeRobot(dir / "missing", no_speed, mjcf);
+  EXPECT_NE(errorOf((dir / "missing").string()).find("missing field 'nominal_speed_mps'"), std::string::npos);
+
+  std::string typed = sidecar;
+  typed.replace(typed.find("\"mass_kg\": 51.0"), 15, "\"mass_kg\": \"heavy\"");
+  writeRobot(dir / "typed", typed, mjcf);
+  EXPECT_NE(errorOf((dir / "typed").string()).find("'mass_kg' must be a number"), std::string::npos);
+
+  writeRobot(dir / "bad_mjcf", sidecar, "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
+  EXPECT_NE(errorOf((dir / "bad_mjcf").string()).find("r.xml"), std::string::npos);
+
+  std::string bad_act = sidecar;
+  bad_act.replace(bad_act.find("\"wheel_fl\""), 10, "\"wheel_xx\"");
+  writeRobot(dir / "bad_act", bad_act, mjcf);
+  EXPECT_NE(errorOf((dir / "bad_act").string()).find("'wheel_xx'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace travsim::sim
