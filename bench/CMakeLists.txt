@@ -1,2 +1,5 @@
 add_executable(bench_terrain bench_terrain.cc)
 target_link_libraries(bench_terrain PRIVATE travsim_terrain benchmark::benchmark travsim_warnings)
+
+add_executable(bench_sim bench_sim.cc)
+target_link_libraries(bench_sim PRIVATE travsim_sim benchmark::benchmark travsim_warnings)

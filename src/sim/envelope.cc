@@ -123,7 +123,7 @@ Envelope runEnvelope(const RobotSpec& robot, const std::function<void(const Prob
     int failures_in_a_row = 0;
     const int n = static_cast<int>(std::lround((sw.to - sw.from) / sw.step)) + 1;
     for (int i = 0; i < n && failures_in_a_row < 2; ++i) {
-      const double value = sw.from + i * sw.step;
+      const double value = std::round((sw.from + i * sw.step) * 1e6) / 1e6;  // 0.35, not 0.35000000000000003
       ProbeResult r = runProbe(robot, sw.family, value);
       env.sim_s += r.settle_s + r.drive.time_s;
       if (r.drive.outcome == Outcome::Success) {
