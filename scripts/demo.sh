@@ -20,4 +20,10 @@ echo "== features of every 0.65 m tile x 8 directions"
 "$travsim" terrain features "$out/terrain.tif" --tile-m 0.65 -o "$out/features.csv"
 echo "== geometric labels (slope < 0.5 rad traversable, > 0.8 rad not)"
 "$travsim" terrain labels "$out/terrain.tif" -o "$out/labels.tif"
+echo "== robots"
+"$travsim" robots
+echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
+for robot in summit_xl asguard asguard_coop; do
+  "$travsim" envelope --robot "$robot" -o "$out/envelope_$robot.json" 2>/dev/null
+done
 echo "== done: $(ls "$out" | tr '\n' ' ')"

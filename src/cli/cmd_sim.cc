@@ -1,6 +1,7 @@
 // travsim robots | envelope
 #include "cli/cli_common.h"
 #include "sim/sim.h"
+#include "terrain/features.h"
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,7 @@ struct EnvelopeArgs {
   bool json = false;
   std::string family;
   std::optional<double> value;
+  std::string out;
 };
 
 nlohmann::json robotJson(const sim::RobotSpec& r) {
@@ -90,20 +92,21 @@ void runEnvelopeCmd(const EnvelopeArgs& a) {
   const sim::Envelope env = sim::runEnvelope(robot, [&](const sim::ProbeResult& p) {
     if (!a.json) printProbe(p);
   });
+  nlohmann::json probes = nlohmann::json::array();
+  for (const auto& p : env.probes) probes.push_back(probeJson(p));
+  const nlohmann::json doc{{"robot", env.robot},
+                           {"model_hash", robot.sidecar_hash},
+                           {"ramp_up_deg", env.ramp_up_deg},
+                           {"step_m", env.step_m},
+                           {"ditch_m", env.ditch_m},
+                           {"flat_speed_mps", env.flat_speed_mps},
+                           {"turn_rate_radps", env.turn_rate_radps},
+                           {"sim_s", env.sim_s},
+                           {"wall_s", env.wall_s},
+                           {"probes", probes}};
+  if (!a.out.empty()) terrain::writeFileAtomically(a.out, doc.dump(2) + "\n");
   if (a.json) {
-    nlohmann::json probes = nlohmann::json::array();
-    for (const auto& p : env.probes) probes.push_back(probeJson(p));
-    std::cout << nlohmann::json{{"robot", env.robot},
-                                {"ramp_up_deg", env.ramp_up_deg},
-                                {"step_m", env.step_m},
-                                {"ditch_m", env.ditch_m},
-                                {"flat_speed_mps", env.flat_speed_mps},
-                                {"turn_rate_radps", env.turn_rate_radps},
-                                {"sim_s", env.sim_s},
-                                {"wall_s", env.wall_s},
-                                {"probes", probes}}
-                     .dump(2)
-              << "\n";
+    std::cout << doc.dump(2) << "\n";
     return;
   }
   std::cout << std::fixed << std::setprecision(2) << robot.name << ": ramp up " << env.ramp_up_deg
@@ -128,6 +131,7 @@ void registerSimCommands(CLI::App& app) {
   e->add_flag("--json", env->json, "Print one JSON object");
   e->add_option("--family", env->family, "Run one probe only: ramp, step, ditch or flat");
   e->add_option("--value", env->value, "Value of the single probe (deg for ramps, m otherwise)");
+  e->add_option("-o,--output", env->out, "Also write the envelope as JSON to this file");
   e->callback([env] { runEnvelopeCmd(*env); });
 }
 
