@@ -28,3 +28,7 @@ add_dependencies(test_cli travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_sim travsim_terrain)
 travsim_test(test_sim sim/test_world.cc sim/test_regression.cc)
+
+set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
+travsim_test(test_label label/test_campaign.cc)
+add_dependencies(test_label travsim)

@@ -4,6 +4,7 @@ add_executable(travsim
   cli_common.cc
   cmd_terrain.cc
   cmd_sim.cc
+  cmd_label.cc
 )
 target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)
+target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)

@@ -31,5 +31,9 @@ void addRasterLoadOptions(CLI::App& cmd, terrain::RasterLoadOptions& options);
 void registerTerrainCommands(CLI::App& app);
 /// Registers `travsim robots` and `travsim envelope`.
 void registerSimCommands(CLI::App& app);
+/// Registers `travsim trial`, `campaign`, `export`, `merge`.
+void registerLabelCommands(CLI::App& app);
+/// Remembers the command line for manifests.
+void setCommandLine(int argc, char** argv);
 
 }  // namespace travsim::cli

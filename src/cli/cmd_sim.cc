@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -117,7 +118,39 @@ void runEnvelopeCmd(const EnvelopeArgs& a) {
 
 }  // namespace
 
+struct WorldArgs {
+  std::string robot, terrain, out;
+  terrain::RasterLoadOptions load;
+};
+
+void runWorldCmd(const WorldArgs& a) {
+  const terrain::Heightmap map = terrain::loadRaster(a.terrain, a.load);
+  const sim::World world = sim::buildWorld(map, sim::loadRobot(a.robot));
+  mjModel* m = world.model.get();
+  // Start the robot in the middle of the terrain, resting height, so the file runs as it is.
+  const double x = 0.5 * map.geometry.widthM(), y = 0.5 * map.geometry.heightM();
+  m->qpos0[world.root_qpos + 0] = x;
+  m->qpos0[world.root_qpos + 1] = y;
+  m->qpos0[world.root_qpos + 2] = world.maxHeightUnder(x, y, 0) + world.robot.spawn_height_m + 0.02;
+  std::filesystem::path out(a.out);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  mj_saveModel(m, a.out.c_str(), nullptr, 0);
+  if (!std::filesystem::exists(a.out)) throw UsageError(a.out + ": cannot write the model");
+  std::cout << "wrote " << a.out << ": " << world.robot.name << " on " << map.rows() << " x " << map.cols()
+            << " cells (nq " << m->nq << ", nv " << m->nv << ", nu " << m->nu << ", timestep " << m->opt.timestep
+            << " s); try mujoco-testspeed " << a.out << " 5000 2 0.01\n";
+}
+
 void registerSimCommands(CLI::App& app) {
+  auto world = std::make_shared<WorldArgs>();
+  CLI::App* w = app.add_subcommand(
+      "world", "Write the compiled MuJoCo world (terrain + robot) as a binary MJB file, for MuJoCo's own tools");
+  w->add_option("--robot", world->robot, "Built-in robot name or model directory")->required();
+  w->add_option("--terrain", world->terrain, "Terrain raster")->required();
+  w->add_option("-o,--output", world->out, "Output .mjb")->required();
+  addRasterLoadOptions(*w, world->load);
+  w->callback([world] { runWorldCmd(*world); });
+
   auto robots_json = std::make_shared<bool>(false);
   CLI::App* robots = app.add_subcommand("robots", "List the built-in robots with their key numbers");
   robots->add_flag("--json", *robots_json, "Print a JSON array");

@@ -40,7 +40,7 @@ struct FileArgs {
 const std::map<std::string, std::set<TerrainKind>>& flagKinds() {
   using K = TerrainKind;
   static const std::map<std::string, std::set<K>> table{
-      {"--size-m", {K::Flat, K::Ramp, K::Step, K::Stairs, K::Ditch, K::Bars, K::Bumps, K::Holes, K::Rough, K::Rocks}},
+      {"--size-m", {K::Flat, K::Ramp, K::Step, K::Stairs, K::Ditch, K::Bars, K::Bumps, K::Holes, K::Rough, K::Rocks, K::Mixed}},
       {"--axis", {K::Ramp, K::Step, K::Stairs, K::Ditch, K::Bars}},
       {"--at-m", {K::Ramp, K::Step, K::Stairs, K::Ditch, K::Bars}},
       {"--slope-deg", {K::Ramp}},

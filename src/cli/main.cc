@@ -2,6 +2,7 @@
 // only assembles them and turns every failure into one message and an exit code.
 #include "cli/cli_common.h"
 #include "cli/version.h"
+#include "label/store.h"
 #include "sim/robot.h"
 #include "sim/world.h"
 #include "terrain/heightmap.h"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   registerTerrainCommands(app);
   registerSimCommands(app);
+  registerLabelCommands(app);
+  setCommandLine(argc, argv);
 
   try {
     checkCommandWords(app, argc, argv);
@@ -59,6 +62,9 @@ int main(int argc, char** argv) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const travsim::terrain::TerrainError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const travsim::label::CampaignError& e) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const travsim::sim::RobotError& e) {

@@ -4,6 +4,7 @@ add_library(travsim_sim
   controller.cc
   drive.cc
   envelope.cc
+  trial.cc
 )
 target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

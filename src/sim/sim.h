@@ -7,3 +7,4 @@
 #include "sim/envelope.h"
 #include "sim/robot.h"
 #include "sim/world.h"
+#include "sim/trial.h"

@@ -265,6 +265,37 @@ void generateCourse(Canvas& cv, const GeneratorParams& p) {
   }
 }
 
+// Ground for campaigns: every outcome should be common for wheeled robots of ~0.6 m.
+void generateMixed(Canvas& cv, const GeneratorParams& p, Rng& rng) {
+  const double w = cv.g.widthM(), h = cv.g.heightM(), area = w * h;
+  addRough(cv, [&] {
+    GeneratorParams q = p;
+    q.wavelength_m = 2.0, q.octaves = 4;
+    return q;
+  }(), 0, w, 0.03);
+  const auto plateaus = static_cast<int>(std::llround(0.06 * area));
+  for (int i = 0; i < plateaus; ++i) {
+    const double cx = rng.uniform(0, w), cy = rng.uniform(0, h);
+    const double sx = rng.uniform(1.0, 3.0), sy = rng.uniform(1.0, 3.0), rise = rng.uniform(0.05, 0.5);
+    for (int r = 0; r < cv.g.rows; ++r)
+      for (int c = 0; c < cv.g.cols; ++c)
+        if (std::abs(cv.g.cellCenterX(c) - cx) <= sx / 2 && std::abs(cv.g.cellCenterY(r) - cy) <= sy / 2)
+          cv.h(r, c) += static_cast<float>(rise);
+  }
+  GeneratorParams hills = p;
+  const auto count = static_cast<int>(std::llround(0.04 * area));
+  for (int i = 0; i < count; ++i) {
+    hills.amplitude_m = rng.uniform(0.3, 1.2);
+    hills.radius_m = rng.uniform(0.5, 1.5);
+    hills.density_per_m2 = 1.0 / area;  // exactly one hill per call
+    addGaussians(cv, hills, +1, 0, w, rng);
+  }
+  GeneratorParams rocks = p;
+  rocks.rock_min_height_m = 0.05, rocks.rock_max_height_m = 0.35;
+  rocks.rock_min_size_m = 0.15, rocks.rock_max_size_m = 0.6, rocks.rock_density_per_m2 = 0.15;
+  addRocks(cv, rocks, 0, w, rng);
+}
+
 void validate(const GeneratorParams& p) {
   if (p.axis != 'x' && p.axis != 'y') bad(p, std::string("axis must be x or y, got '") + p.axis + "'");
   requireRange(p, "resolution_m", p.resolution_m, 1e-4, 1e4);
@@ -322,7 +353,7 @@ const std::vector<TerrainKind>& allTerrainKinds() {
   static const std::vector<TerrainKind> kinds{
       TerrainKind::Flat,  TerrainKind::Ramp,  TerrainKind::Step,  TerrainKind::Stairs,
       TerrainKind::Ditch, TerrainKind::Bars,  TerrainKind::Bumps, TerrainKind::Holes,
-      TerrainKind::Rough, TerrainKind::Rocks, TerrainKind::Course};
+      TerrainKind::Rough, TerrainKind::Rocks, TerrainKind::Mixed, TerrainKind::Course};
   return kinds;
 }
 
@@ -338,6 +369,7 @@ std::string terrainKindName(TerrainKind kind) {
     case TerrainKind::Holes: return "holes";
     case TerrainKind::Rough: return "rough";
     case TerrainKind::Rocks: return "rocks";
+    case TerrainKind::Mixed: return "mixed";
     case TerrainKind::Course: return "course";
   }
   return "?";
@@ -376,6 +408,10 @@ std::string terrainKindHelp(TerrainKind kind) {
     case TerrainKind::Rocks:
       return "flat-topped boxes and cylinders: --rock-height-m MIN,MAX, --rock-size-m MIN,MAX, "
              "--rock-density per m2, seeded";
+    case TerrainKind::Mixed:
+      return "campaign ground, seeded: rough base (0.03 m), plateaus with 0.05-0.5 m step edges, Gaussian "
+             "hills 0.3-1.2 m high (slopes up to ~55 deg), rocks 0.05-0.35 m; about 0.06 plateaus, 0.04 "
+             "hills and 0.15 rocks per m2";
     case TerrainKind::Course:
       return "the fixed regression course (segments of increasing difficulty along +x; size fixed)";
   }
@@ -486,6 +522,7 @@ Heightmap generateTerrain(const GeneratorParams& params) {
     case TerrainKind::Holes: addGaussians(cv, p, -1, 0, cv.g.widthM(), rng); break;
     case TerrainKind::Rough: addRough(cv, p, 0, cv.g.widthM(), amplitudeOf(p)); break;
     case TerrainKind::Rocks: addRocks(cv, p, 0, cv.g.widthM(), rng); break;
+    case TerrainKind::Mixed: generateMixed(cv, p, rng); break;
     case TerrainKind::Course: generateCourse(cv, p); break;
   }
 

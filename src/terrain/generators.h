@@ -11,7 +11,7 @@
 
 namespace travsim::terrain {
 
-enum class TerrainKind { Flat, Ramp, Step, Stairs, Ditch, Bars, Bumps, Holes, Rough, Rocks, Course };
+enum class TerrainKind { Flat, Ramp, Step, Stairs, Ditch, Bars, Bumps, Holes, Rough, Rocks, Mixed, Course };
 
 /// All kinds, in documentation order.
 const std::vector<TerrainKind>& allTerrainKinds();

@@ -30,7 +30,9 @@ void expectBadInput(const std::string& args, const std::string& fragment) {
 
 TEST(Cli, HelpOnEveryLevelAndVersion) {
   for (const char* args : {"--help", "terrain --help", "terrain generate --help", "terrain info --help",
-                           "terrain features --help", "terrain labels --help", "terrain convert --help"}) {
+                           "terrain features --help", "terrain labels --help", "terrain convert --help",
+                           "robots --help", "envelope --help", "trial --help", "campaign --help", "export --help",
+                           "merge --help", "world --help"}) {
     const auto r = runTravsim(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << args;

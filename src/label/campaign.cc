@@ -1,0 +1,395 @@
+#include "label/campaign.h"
+
+#include "sim/sim.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace travsim::label {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kStoreName = "trials.sqlite";
+constexpr size_t kBatch = 32;        // rows per transaction
+constexpr double kCommitEveryS = 0.5;
+
+std::uint64_t fnv1a(const void* data, size_t n, std::uint64_t h = 1469598103934665603ULL) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+std::string hex(std::uint64_t v) {
+  std::ostringstream s;
+  s << std::hex << v;
+  return s.str();
+}
+
+// Fisher-Yates with splitmix64: the same order on every platform and standard library.
+void seededShuffle(std::vector<PlannedTrial>& v, std::uint64_t seed) {
+  std::uint64_t state = seed ^ 0x63616d706169676eULL;
+  auto next = [&] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[next() % i]);
+}
+
+// What makes two runs the same campaign (threads and the command line do not).
+json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::string& terrain_hash) {
+  json j{{"robot", robot.name},
+         {"robot_hash", robot.sidecar_hash},
+         {"terrain_hash", terrain_hash},
+         {"tile_m", c.tile_m},
+         {"seed", c.seed},
+         {"jitter_m", c.jitter_m},
+         {"jitter_deg", c.jitter_deg},
+         {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)},
+         {"shard", std::to_string(c.shard_index + 1) + "/" + std::to_string(c.shard_count)}};
+  switch (c.selection) {
+    case CampaignConfig::Selection::Count: j["trials"] = c.trials; break;
+    case CampaignConfig::Selection::Fraction: j["fraction"] = c.fraction; break;
+    case CampaignConfig::Selection::All: j["all"] = true; break;
+  }
+  return j;
+}
+
+std::string describeMismatch(const json& stored, const json& now) {
+  std::string out;
+  for (const auto& [key, value] : now.items()) {
+    const json old = stored.contains(key) ? stored[key] : json(nullptr);
+    if (old != value) out += (out.empty() ? "" : "; ") + key + " was " + old.dump() + ", now " + value.dump();
+  }
+  for (const auto& [key, value] : stored.items())
+    if (!now.contains(key)) out += (out.empty() ? "" : "; ") + key + " was " + value.dump() + ", now unset";
+  return out;
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+void ensureWritableDir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw CampaignError(dir + ": cannot create the output directory" + (ec ? ": " + ec.message() : ""));
+  const fs::path probe = fs::path(dir) / ".travsim_write_test";
+  {
+    std::ofstream out(probe);
+    if (!out) throw CampaignError(dir + ": output directory is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+}  // namespace
+
+std::string terrainHash(const terrain::Heightmap& map) {
+  const auto& g = map.geometry;
+  std::uint64_t h = fnv1a(&g.rows, sizeof g.rows);
+  h = fnv1a(&g.cols, sizeof g.cols, h);
+  h = fnv1a(&g.resolution_m, sizeof g.resolution_m, h);
+  h = fnv1a(map.elevation_m.data(), sizeof(float) * map.elevation_m.size(), h);
+  return hex(h);
+}
+
+void validateConfig(const CampaignConfig& c) {
+  using S = CampaignConfig::Selection;
+  if (c.selection == S::Count && c.trials <= 0)
+    throw CampaignError("--trials must be a positive number of trials, got " + std::to_string(c.trials));
+  if (c.selection == S::Fraction && !(c.fraction > 0 && c.fraction <= 1))
+    throw CampaignError("--fraction must be in (0, 1], got " + std::to_string(c.fraction));
+  if (c.threads < 1) throw CampaignError("--threads must be at least 1, got " + std::to_string(c.threads));
+  if (c.threads > 256) throw CampaignError("--threads " + std::to_string(c.threads) + " is absurd (max 256)");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw CampaignError("--shard must be K/N with 1 <= K <= N");
+  if (!(c.tile_m > 0)) throw CampaignError("--tile-m must be positive");
+  if (c.jitter_m < 0 || c.jitter_deg < 0) throw CampaignError("jitter must not be negative");
+  if (c.timestep_s && !(*c.timestep_s > 0)) throw CampaignError("--timestep-s must be positive");
+}
+
+CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir, bool resume,
+                            const std::function<void(const CampaignProgress&)>& progress,
+                            const std::atomic<bool>* cancel) {
+  validateConfig(config);
+  const auto t_start = Clock::now();
+  const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
+  const sim::RobotSpec robot = sim::loadRobot(config.robot);
+  const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, config.tile_m);
+  const std::vector<terrain::TileStats> stats = terrain::computeTileStats(map, grid);
+  sim::WorldOptions wopts;
+  wopts.timestep_s = config.timestep_s;
+  const sim::World world = sim::buildWorld(map, robot, wopts);
+  const std::string thash = terrainHash(map);
+
+  // The whole plan, then this shard's part of it.
+  std::vector<PlannedTrial> candidates;
+  for (int r = 0; r < grid.rows; ++r)
+    for (int c = 0; c < grid.cols; ++c)
+      for (terrain::Direction d : terrain::kDirections)
+        if (sim::transitionPlaceable(world, grid, r, c, d)) candidates.push_back({0, r, c, d});
+  if (candidates.empty())
+    throw CampaignError(config.terrain_path + ": no tile transition can hold the robot (terrain too small for its "
+                        "footprint, or unknown cells everywhere)");
+  seededShuffle(candidates, config.seed);
+  std::int64_t planned = static_cast<std::int64_t>(candidates.size());
+  using S = CampaignConfig::Selection;
+  if (config.selection == S::Count) {
+    if (config.trials > planned)
+      throw CampaignError("--trials " + std::to_string(config.trials) + " exceeds the " + std::to_string(planned) +
+                          " distinct transitions this terrain offers the robot (use --all)");
+    planned = config.trials;
+  } else if (config.selection == S::Fraction) {
+    planned = std::max<std::int64_t>(1, std::llround(config.fraction * planned));
+  }
+  std::vector<PlannedTrial> shard;
+  for (std::int64_t id = 0; id < planned; ++id) {
+    candidates[id].id = id;
+    if (id % config.shard_count == config.shard_index) shard.push_back(candidates[id]);
+  }
+
+  // The store: new, or the same campaign resumed.
+  ensureWritableDir(dir);
+  const std::string store_path = (fs::path(dir) / kStoreName).string();
+  const bool existed = fs::exists(store_path);
+  if (existed && !resume)
+    throw CampaignError(dir + " already holds a campaign; pass --resume to continue it, or choose another directory");
+  TrialStore store = TrialStore::open(store_path);
+  const json ident = identity(config, robot, thash);
+  if (auto stored = store.meta("identity")) {
+    json old;
+    try {
+      old = json::parse(*stored);
+    } catch (const json::exception&) {
+      throw CampaignError(store_path + ": corrupt campaign identity");
+    }
+    if (old != ident)
+      throw CampaignError(dir + " holds a different campaign; refusing to resume (" + describeMismatch(old, ident) + ")");
+  } else {
+    store.setMeta("identity", ident.dump());
+    store.setMeta("robot", robot.name);
+    store.setMeta("planned", std::to_string(planned));
+  }
+  const std::set<std::int64_t> finished = store.finishedIds();
+  std::vector<PlannedTrial> todo;
+  for (const PlannedTrial& t : shard)
+    if (!finished.count(t.id)) todo.push_back(t);
+
+  json manifest{{"travsim_version", TRAVSIM_VERSION},
+                {"command", config.command},
+                {"config", ident},
+                {"seed", config.seed},
+                {"threads", config.threads},
+                {"robot", {{"name", robot.name}, {"hash", robot.sidecar_hash}, {"model_dir", robot.model_dir}}},
+                {"terrain",
+                 {{"path", fs::absolute(config.terrain_path).string()},
+                  {"hash", thash},
+                  {"rows", map.rows()},
+                  {"cols", map.cols()},
+                  {"resolution_m", map.resolution()},
+                  {"metadata", map.metadata}}},
+                {"plan",
+                 {{"candidates", candidates.size()},
+                  {"planned", planned},
+                  {"in_shard", shard.size()},
+                  {"trial_seed", "sim::trialSeed(seed, id)"}}},
+                {"started_utc", utcNow()},
+                {"feature_names", terrain::featureNames()}};
+  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+
+  CampaignSummary summary;
+  summary.dir = dir;
+  summary.candidates = static_cast<std::int64_t>(candidates.size());
+  summary.planned = planned;
+  CampaignProgress& prog = summary.progress;
+  prog.total = static_cast<std::int64_t>(shard.size());
+  prog.resumed = static_cast<std::int64_t>(shard.size() - todo.size());
+  prog.done = prog.resumed;
+  for (const TrialRecord& r : store.all()) ++prog.outcomes[r.outcome];
+
+  // Workers: one mjData each, one shared World; results flow to this thread, which owns the store.
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::vector<TrialRecord> pending;
+  std::exception_ptr failure;
+  std::atomic<size_t> next{0};
+  std::atomic<std::int64_t> steps{0};
+  std::atomic<int> running{config.threads};
+  double sim_s_total = 0;
+  const double jitter_rad = config.jitter_deg * M_PI / 180.0;
+  auto worker = [&] {
+    try {
+      sim::DataPtr data = sim::makeData(world);
+      double sim_s = 0;
+      for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
+        if (cancel && cancel->load()) break;
+        const PlannedTrial& t = todo[i];
+        sim::TrialSpec spec;
+        spec.row = t.row, spec.col = t.col, spec.dir = t.dir;
+        spec.seed = sim::trialSeed(config.seed, static_cast<std::uint64_t>(t.id));
+        spec.jitter_m = config.jitter_m, spec.jitter_rad = jitter_rad;
+        TrialRecord rec;
+        rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
+        rec.features = terrain::transitionFeatures(map, grid, stats, t.row, t.col, t.dir).values();
+        try {
+          const sim::TrialResult r = sim::runTrial(world, data.get(), grid, spec);
+          rec.outcome = r.outcome, rec.detail = r.detail, rec.settle_s = r.settle_s;
+          rec.time_s = r.drive.time_s, rec.distance_m = r.drive.distance_m;
+          rec.max_abs_roll_rad = r.drive.max_abs_roll_rad, rec.max_abs_pitch_rad = r.drive.max_abs_pitch_rad;
+          rec.mean_power_w = r.drive.mean_power_w;
+          rec.end_x_m = r.drive.end.x, rec.end_y_m = r.drive.end.y, rec.end_z_m = r.drive.end.z;
+          rec.end_yaw_rad = r.drive.end.yaw, rec.steps = r.drive.steps;
+          sim_s += r.settle_s + r.drive.time_s;
+        } catch (const sim::SimError& e) {  // MuJoCo refused mid-trial: record it, keep going
+          rec.outcome = sim::Outcome::SimError;
+          rec.detail = e.what();
+        }
+        steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / world.model->opt.timestep);
+        std::lock_guard<std::mutex> lock(mutex);
+        pending.push_back(std::move(rec));
+        if (pending.size() >= kBatch) wake.notify_one();
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      sim_s_total += sim_s;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+    --running;
+    wake.notify_one();
+  };
+  std::vector<std::thread> pool;
+  const auto t_run = Clock::now();
+  for (int i = 0; i < config.threads; ++i) pool.emplace_back(worker);
+
+  auto report = [&] {
+    prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
+    const double fresh = static_cast<double>(prog.done - prog.resumed);
+    prog.trials_per_s = prog.elapsed_s > 0 ? fresh / prog.elapsed_s : 0;
+    prog.eta_s = prog.trials_per_s > 0 ? (prog.total - prog.done) / prog.trials_per_s : 0;
+    if (progress) progress(prog);
+  };
+  std::exception_ptr store_failure;
+  while (true) {
+    std::vector<TrialRecord> batch;
+    bool finished_all;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      wake.wait_for(lock, std::chrono::duration<double>(kCommitEveryS),
+                    [&] { return pending.size() >= kBatch || running.load() == 0; });
+      batch.swap(pending);
+      finished_all = running.load() == 0;
+    }
+    if (!batch.empty() && !store_failure) {
+      try {
+        store.insert(batch);
+        for (const TrialRecord& r : batch) ++prog.outcomes[r.outcome];
+        prog.done += static_cast<std::int64_t>(batch.size());
+      } catch (...) {  // disk full or similar: stop the workers, keep what is committed
+        store_failure = std::current_exception();
+        next.store(todo.size());
+      }
+    }
+    report();
+    if (finished_all) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (pending.empty()) break;
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  if (store_failure) std::rethrow_exception(store_failure);
+  if (failure) std::rethrow_exception(failure);
+
+  summary.sim_steps = steps.load();
+  summary.sim_s = sim_s_total;
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  const auto records = store.all();
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, records);
+  json counts;
+  for (const auto& [o, n] : prog.outcomes) counts[sim::outcomeName(o)] = n;
+  manifest["summary"] = {{"trials_in_store", records.size()},
+                         {"complete", prog.done == prog.total},
+                         {"outcomes", counts},
+                         {"wall_s_last_run", summary.wall_s},
+                         {"trials_per_s_last_run", prog.trials_per_s},
+                         {"finished_utc", utcNow()}};
+  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+  return summary;
+}
+
+std::int64_t exportCampaign(const std::string& dir) {
+  const std::string store_path = (fs::path(dir) / kStoreName).string();
+  if (!fs::exists(store_path)) throw CampaignError(dir + ": no campaign here (no " + std::string(kStoreName) + ")");
+  const TrialStore store = TrialStore::open(store_path);
+  const auto records = store.all();
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), store.meta("robot").value_or("unknown"), records);
+  return static_cast<std::int64_t>(records.size());
+}
+
+std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  if (dirs.empty()) throw CampaignError("merge: no shard directories given");
+  json common;
+  std::string robot;
+  std::set<std::string> shards;
+  std::map<std::int64_t, std::string> owner;
+  std::vector<TrialRecord> all;
+  for (const std::string& d : dirs) {
+    const std::string path = (fs::path(d) / kStoreName).string();
+    if (!fs::exists(path)) throw CampaignError(d + ": no campaign here (no " + std::string(kStoreName) + ")");
+    const TrialStore store = TrialStore::open(path);
+    const auto ident_text = store.meta("identity");
+    if (!ident_text) throw CampaignError(d + ": the store has no campaign identity");
+    json ident = json::parse(*ident_text);
+    const std::string shard = ident.value("shard", "1/1");
+    ident.erase("shard");
+    if (common.is_null()) {
+      common = ident;
+      robot = store.meta("robot").value_or("unknown");
+    } else if (ident != common) {
+      throw CampaignError(d + " is a shard of a different campaign (" + describeMismatch(common, ident) + ")");
+    }
+    if (!shards.insert(shard).second) throw CampaignError(d + ": shard " + shard + " is given twice");
+    for (TrialRecord& r : store.all()) {
+      if (auto it = owner.find(r.id); it != owner.end())
+        throw CampaignError("trial " + std::to_string(r.id) + " is in both " + it->second + " and " + d);
+      owner[r.id] = d;
+      all.push_back(std::move(r));
+    }
+  }
+  ensureWritableDir(out_dir);
+  const std::string out_path = (fs::path(out_dir) / kStoreName).string();
+  if (fs::exists(out_path)) throw CampaignError(out_dir + " already holds a campaign; merge into a new directory");
+  TrialStore out = TrialStore::open(out_path);
+  common["shard"] = "1/1";  // the merged store resumes as the whole plan
+  out.setMeta("identity", common.dump());
+  out.setMeta("robot", robot);
+  std::sort(all.begin(), all.end(), [](const TrialRecord& a, const TrialRecord& b) { return a.id < b.id; });
+  for (size_t i = 0; i < all.size(); i += 1000)
+    out.insert(std::vector<TrialRecord>(all.begin() + i, all.begin() + std::min(all.size(), i + 1000)));
+  writeTrialsCsv((fs::path(out_dir) / "trials.csv").string(), robot, all);
+  json manifest{{"travsim_version", TRAVSIM_VERSION}, {"merged_from", dirs}, {"config", common},
+                {"trials", all.size()}, {"merged_utc", utcNow()}};
+  terrain::writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+  return static_cast<std::int64_t>(all.size());
+}
+
+}  // namespace travsim::label

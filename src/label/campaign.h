@@ -1,0 +1,87 @@
+// Campaigns: many trials of one robot on one terrain, in parallel, into a crash-safe store.
+//
+// Plan: every transition (tile x 8 directions) whose two tiles are placeable for the robot (footprint
+// inside the terrain, no unknown cell under it) is a candidate; the candidates are shuffled with the
+// campaign seed and the first N (or a fraction, or all) become trials 0..N-1. Trial k's seed is
+// sim::trialSeed(seed, k). Shard K/N owns the trials with id % N == K - 1. Results depend only on
+// the plan and the trial seeds, never on thread count or order: every trial starts from a reset mjData.
+//
+// Directory: trials.sqlite (source of truth), trials.csv (exported at the end), manifest.json
+// (command, config, seed, version, robot and terrain hashes, summary).
+#pragma once
+
+#include "label/store.h"
+#include "terrain/raster_io.h"
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace travsim::label {
+
+struct CampaignConfig {
+  std::string robot;         ///< built-in name or model directory
+  std::string terrain_path;  ///< raster file
+  terrain::RasterLoadOptions load;
+  double tile_m = 0.65;
+  std::uint64_t seed = 0;
+  enum class Selection { Count, Fraction, All } selection = Selection::Count;
+  std::int64_t trials = 0;   ///< Selection::Count
+  double fraction = 0;       ///< Selection::Fraction, in (0, 1]
+  int threads = 1;
+  int shard_index = 0, shard_count = 1;  ///< 0-based K-1 of N
+  std::optional<double> timestep_s;      ///< overrides the robot's time step
+  double jitter_m = 0, jitter_deg = 0;   ///< seeded spawn jitter (see sim/trial.h)
+  std::string command;                   ///< the command line, for the manifest
+};
+
+struct PlannedTrial {
+  std::int64_t id = 0;
+  int row = 0, col = 0;
+  terrain::Direction dir = terrain::Direction::N;
+};
+
+struct CampaignProgress {
+  std::int64_t done = 0;     ///< finished in this shard, including resumed ones
+  std::int64_t total = 0;    ///< planned in this shard
+  std::int64_t resumed = 0;  ///< already in the store when this run started
+  std::map<sim::Outcome, std::int64_t> outcomes;
+  double elapsed_s = 0, trials_per_s = 0, eta_s = 0;
+};
+
+struct CampaignSummary {
+  CampaignProgress progress;
+  std::int64_t candidates = 0, planned = 0;  ///< whole plan (all shards)
+  std::int64_t sim_steps = 0;                ///< MuJoCo steps run by this invocation
+  double sim_s = 0;                          ///< simulated seconds run by this invocation
+  double wall_s = 0;
+  std::string dir;
+};
+
+/// Validates the config (throws CampaignError naming the flag: trials <= 0, fraction outside (0, 1],
+/// threads < 1, bad shard, tile size) — before any file is touched.
+void validateConfig(const CampaignConfig& config);
+
+/// Runs (or with `resume`, continues) a campaign into `dir`. Throws CampaignError when the directory
+/// is unusable, already holds a campaign and resume is off, or holds one with another robot, terrain
+/// or config; terrain::TerrainError / sim::RobotError for bad inputs. `cancel` (may be null) stops
+/// the workers after their current trial; everything finished is kept.
+CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir, bool resume,
+                            const std::function<void(const CampaignProgress&)>& progress = {},
+                            const std::atomic<bool>* cancel = nullptr);
+
+/// Rewrites DIR/trials.csv from DIR/trials.sqlite; returns the number of trials.
+std::int64_t exportCampaign(const std::string& dir);
+
+/// Joins shard directories of one campaign into `out_dir`. Refuses shards of different campaigns,
+/// the same shard twice, or overlapping trials. Returns the number of trials merged.
+std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::string& out_dir);
+
+/// FNV-1a hash of a heightmap's geometry and heights (hex), as recorded in manifests.
+std::string terrainHash(const terrain::Heightmap& map);
+
+}  // namespace travsim::label

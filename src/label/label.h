@@ -1,0 +1,5 @@
+// Public header of travsim_label: campaigns and their crash-safe trial store.
+#pragma once
+
+#include "label/campaign.h"
+#include "label/store.h"

@@ -1,0 +1,97 @@
+#include "sim/trial.h"
+
+#include "sim/controller.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace travsim::sim {
+namespace {
+
+std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double unitFromSeed(std::uint64_t seed, int k) {  // in [-1, 1)
+  return static_cast<double>(mix64(seed + 0x51ed2701ULL * (k + 1)) >> 11) * 0x1.0p-52 - 1.0;
+}
+
+// Footprint corners and interior sample points inside the terrain and over known ground.
+bool footprintOk(const World& w, double x, double y, double yaw) {
+  const double half_l = 0.5 * w.robot.footprint_m[0], half_w = 0.5 * w.robot.footprint_m[1];
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double step = std::max(w.terrain.geometry.resolution_m, 0.02);
+  for (double u = -half_l; u <= half_l + 1e-9; u += step)
+    for (double v = -half_w; v <= half_w + 1e-9; v += step) {
+      const double px = x + c * u - s * v, py = y + s * u + c * v;
+      if (!w.insideTerrain(px, py) || std::isnan(w.terrainHeight(px, py))) return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+std::uint64_t trialSeed(std::uint64_t campaign_seed, std::uint64_t trial_id) {
+  return mix64(mix64(campaign_seed) ^ (trial_id * 0xd1b54a32d192ed03ULL));
+}
+
+bool transitionPlaceable(const World& w, const terrain::TileGrid& grid, int row, int col,
+                         terrain::Direction dir, std::string* why) {
+  const auto off = terrain::directionOffset(dir);
+  std::ostringstream msg;
+  if (!grid.contains(row, col)) {
+    msg << "tile (" << row << ", " << col << ") is outside the " << grid.rows << " x " << grid.cols << " tile grid";
+  } else if (!grid.contains(row + off[0], col + off[1])) {
+    msg << "the " << terrain::directionName(dir) << " neighbour of tile (" << row << ", " << col
+        << ") is outside the " << grid.rows << " x " << grid.cols << " tile grid";
+  } else {
+    const double yaw = terrain::directionYawRad(dir);
+    if (!footprintOk(w, grid.centerX(col), grid.centerY(row), yaw)) {
+      msg << "the robot's footprint at tile (" << row << ", " << col
+          << ") leaves the terrain or covers unknown (NaN) cells";
+    } else if (!footprintOk(w, grid.centerX(col + off[1]), grid.centerY(row + off[0]), yaw)) {
+      msg << "the robot's footprint at the target tile (" << row + off[0] << ", " << col + off[1]
+          << ") leaves the terrain or covers unknown (NaN) cells";
+    } else {
+      return true;
+    }
+  }
+  if (why) *why = msg.str();
+  return false;
+}
+
+TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, const TrialSpec& spec) {
+  std::string why;
+  if (!transitionPlaceable(w, grid, spec.row, spec.col, spec.dir, &why)) throw SimError(why);
+  const auto off = terrain::directionOffset(spec.dir);
+  TrialResult r;
+  r.start_x_m = grid.centerX(spec.col) + spec.jitter_m * unitFromSeed(spec.seed, 0);
+  r.start_y_m = grid.centerY(spec.row) + spec.jitter_m * unitFromSeed(spec.seed, 1);
+  r.start_yaw_rad = terrain::directionYawRad(spec.dir) + spec.jitter_rad * unitFromSeed(spec.seed, 2);
+  r.goal_x_m = grid.centerX(spec.col + off[1]);
+  r.goal_y_m = grid.centerY(spec.row + off[0]);
+
+  auto controller = makeController(w);
+  placeRobot(w, d, r.start_x_m, r.start_y_m, r.start_yaw_rad, spec.clearance_m);
+  if (!settle(w, d, *controller, spec.settle_max_s, &r.settle_s)) {
+    r.outcome = Outcome::SimError;
+    r.detail = "MuJoCo instability while settling";
+    r.drive.outcome = Outcome::SimError;
+    return r;
+  }
+  DriveSpec drive;
+  drive.goal_x_m = r.goal_x_m;
+  drive.goal_y_m = r.goal_y_m;
+  const double distance = std::hypot(r.goal_x_m - r.start_x_m, r.goal_y_m - r.start_y_m);
+  drive.time_limit_s = spec.time_limit_s.value_or(3.0 * distance / w.robot.nominal_speed_mps);
+  drive.goal_tolerance_m = spec.goal_tolerance_m.value_or(0.25 * grid.tile_m);
+  r.drive = driveToGoal(w, d, *controller, drive);
+  r.outcome = r.drive.outcome;
+  r.detail = r.drive.detail;
+  return r;
+}
+
+}  // namespace travsim::sim

@@ -1,0 +1,51 @@
+// One traversal trial: tile A -> neighbour tile B in one of the 8 directions.
+//
+// The robot is placed at A's centre heading toward B (plus an optional seeded jitter), dropped from
+// `clearance_m` above the highest ground under its footprint, allowed to settle with its drives braked
+// (at most settle_max_s; done when still for 0.2 s), then driven toward B's centre. Success when the
+// base comes within goal_tolerance_m (default 0.25 x tile size, 0.16 m for 0.65 m tiles) of B's
+// centre before the time limit (default 3 x centre distance / nominal speed after settling).
+#pragma once
+
+#include "sim/drive.h"
+#include "sim/world.h"
+#include "terrain/features.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace travsim::sim {
+
+struct TrialSpec {
+  int row = 0, col = 0;  ///< tile A
+  terrain::Direction dir = terrain::Direction::N;
+  std::uint64_t seed = 0;      ///< drives the jitter; recorded with the result
+  double jitter_m = 0.0;       ///< uniform position jitter (each axis, ±) at spawn
+  double jitter_rad = 0.0;     ///< uniform heading jitter (±) at spawn
+  double clearance_m = 0.05;
+  double settle_max_s = 2.0;
+  std::optional<double> time_limit_s;
+  std::optional<double> goal_tolerance_m;
+};
+
+struct TrialResult {
+  Outcome outcome = Outcome::Stuck;
+  std::string detail;
+  double settle_s = 0;
+  double start_x_m = 0, start_y_m = 0, start_yaw_rad = 0, goal_x_m = 0, goal_y_m = 0;
+  DriveResult drive;  ///< time, distance, max |roll| / |pitch|, mean power, end pose, steps
+};
+
+/// Can a trial from tile (row, col) in `dir` be run: both tiles on the grid, the robot's footprint at
+/// both centres inside the terrain and over known ground. `why` (optional) says what is wrong.
+bool transitionPlaceable(const World& world, const terrain::TileGrid& grid, int row, int col,
+                         terrain::Direction dir, std::string* why = nullptr);
+
+/// Runs one trial on `d` (reset inside). Throws SimError when the transition is not placeable.
+TrialResult runTrial(const World& world, mjData* d, const terrain::TileGrid& grid, const TrialSpec& spec);
+
+/// Seed of trial `trial_id` in a campaign seeded `campaign_seed` (independent of order and threads).
+std::uint64_t trialSeed(std::uint64_t campaign_seed, std::uint64_t trial_id);
+
+}  // namespace travsim::sim

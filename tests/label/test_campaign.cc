@@ -1,0 +1,265 @@
+// Campaigns end to end: determinism across threads, crash safety under kill -9, shards, bad inputs.
+#include "label/label.h"
+#include "terrain/terrain.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace travsim::label {
+namespace {
+
+using testing::runTravsim;
+using testing::scratchDir;
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A small mixed terrain where successes and failures are both common.
+const std::string& mixedTerrain() {
+  static const std::string path = [] {
+    const auto dir = scratchDir("campaign_terrain");
+    terrain::GeneratorParams p;
+    p.kind = terrain::TerrainKind::Mixed;
+    p.size_x_m = p.size_y_m = 7.0;
+    p.seed = 3;
+    const std::string out = (dir / "mixed.tif").string();
+    terrain::writeHeightmap(out, terrain::generateTerrain(p));
+    return out;
+  }();
+  return path;
+}
+
+CampaignConfig smallConfig(int threads, std::int64_t trials = 24) {
+  CampaignConfig c;
+  c.robot = "summit_xl";
+  c.terrain_path = mixedTerrain();
+  c.trials = trials;
+  c.seed = 11;
+  c.threads = threads;
+  return c;
+}
+
+std::string csvOf(const std::string& dir) { return slurp(std::filesystem::path(dir) / "trials.csv"); }
+
+TEST(Campaign, SameResultsOnOneAndTwoThreads) {
+  const auto dir = scratchDir("campaign_threads");
+  const auto one = runCampaign(smallConfig(1), (dir / "t1").string(), false);
+  const auto two = runCampaign(smallConfig(2), (dir / "t2").string(), false);
+  EXPECT_EQ(one.progress.done, 24);
+  EXPECT_EQ(two.progress.done, 24);
+  const std::string a = csvOf((dir / "t1").string()), b = csvOf((dir / "t2").string());
+  EXPECT_EQ(a, b);  // every outcome and metric, to 9 significant digits
+  const auto ra = TrialStore::open((dir / "t1" / "trials.sqlite").string()).all();
+  const auto rb = TrialStore::open((dir / "t2" / "trials.sqlite").string()).all();
+  ASSERT_EQ(ra.size(), rb.size());
+  for (size_t i = 0; i < ra.size(); ++i) {  // and bit for bit in the store
+    EXPECT_EQ(ra[i].end_x_m, rb[i].end_x_m);
+    EXPECT_EQ(ra[i].mean_power_w, rb[i].mean_power_w);
+    EXPECT_EQ(ra[i].steps, rb[i].steps);
+  }
+  // Both classes appear on this terrain, and the features travel with the outcomes.
+  EXPECT_NE(a.find(",success,"), std::string::npos);
+  EXPECT_TRUE(a.find(",tipped,") != std::string::npos || a.find(",stuck,") != std::string::npos);
+  EXPECT_EQ(ra[0].features.size(), terrain::featureNames().size());
+  const std::string manifest = slurp(dir / "t1" / "manifest.json");
+  EXPECT_NE(manifest.find("\"seed\": 11"), std::string::npos);
+  EXPECT_NE(manifest.find("robot_hash"), std::string::npos);
+  EXPECT_NE(manifest.find("terrain_hash"), std::string::npos);
+}
+
+pid_t spawnTravsim(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(TRAVSIM_EXE));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    dup2(null_fd, 1), dup2(null_fd, 2);
+    execv(TRAVSIM_EXE, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+TEST(Campaign, SurvivesKillNineAtFiveMomentsAndResumesToTheSameResult) {
+  const auto dir = scratchDir("campaign_kill");
+  const std::string ref = (dir / "reference").string(), crashed = (dir / "crashed").string();
+  const std::vector<std::string> common{"campaign", "--robot", "summit_xl", "--terrain", mixedTerrain(),
+                                        "--trials", "150", "--seed", "5", "--threads", "2"};
+  auto args = [&](const std::string& out, bool resume) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), {"-o", out});
+    if (resume) a.push_back("--resume");
+    return a;
+  };
+  int status = 0;
+  waitpid(spawnTravsim(args(ref, false)), &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  // Kill moments chosen by progress, not by clock (machines and parallel ctest differ in speed): each
+  // run is killed once the store holds at least the next threshold, mid-batch, wherever it is.
+  const std::int64_t kill_at[] = {15, 45, 70, 100, 130};
+  std::int64_t last_count = 0;
+  for (int k = 0; k < 5; ++k) {
+    const pid_t pid = spawnTravsim(args(crashed, k > 0));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(15));
+      if (!std::filesystem::exists(crashed + "/trials.sqlite")) continue;
+      if (TrialStore::open(crashed + "/trials.sqlite").count() >= kill_at[k]) break;
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "run " << k + 1 << " ended before it was killed";
+    const auto n = TrialStore::open(crashed + "/trials.sqlite").count();
+    EXPECT_GE(n, last_count) << "a kill lost committed trials";
+    std::cout << "killed run " << k + 1 << " with " << n << " trials committed\n";
+    last_count = n;
+  }
+  EXPECT_LT(last_count, 150) << "the campaign finished before the last kill; kills came too late";
+  waitpid(spawnTravsim(args(crashed, true)), &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  const auto store = TrialStore::open(crashed + "/trials.sqlite");
+  const auto ids = store.finishedIds();
+  EXPECT_EQ(store.count(), 150);
+  EXPECT_EQ(ids.size(), 150u);
+  EXPECT_EQ(*ids.begin(), 0);
+  EXPECT_EQ(*ids.rbegin(), 149);
+  EXPECT_EQ(csvOf(crashed), csvOf(ref));
+}
+
+TEST(Campaign, ShardsMergeIntoTheWholeCampaign) {
+  const auto dir = scratchDir("campaign_shards");
+  runCampaign(smallConfig(2, 20), (dir / "whole").string(), false);
+  CampaignConfig s1 = smallConfig(1, 20), s2 = smallConfig(1, 20);
+  s1.shard_index = 0, s1.shard_count = 2;
+  s2.shard_index = 1, s2.shard_count = 2;
+  EXPECT_EQ(runCampaign(s1, (dir / "s1").string(), false).progress.total, 10);
+  EXPECT_EQ(runCampaign(s2, (dir / "s2").string(), false).progress.total, 10);
+  EXPECT_EQ(mergeCampaigns({(dir / "s1").string(), (dir / "s2").string()}, (dir / "merged").string()), 20);
+  EXPECT_EQ(csvOf((dir / "merged").string()), csvOf((dir / "whole").string()));
+
+  EXPECT_THROW(mergeCampaigns({(dir / "s1").string(), (dir / "s1").string()}, (dir / "twice").string()),
+               CampaignError);
+  CampaignConfig other = smallConfig(1, 20);
+  other.seed = 12, other.shard_index = 1, other.shard_count = 2;
+  runCampaign(other, (dir / "other").string(), false);
+  try {
+    mergeCampaigns({(dir / "s1").string(), (dir / "other").string()}, (dir / "mixed").string());
+    FAIL() << "merged shards of different campaigns";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();
+  }
+  // The merged store resumes as the whole plan: nothing left to do.
+  EXPECT_EQ(runCampaign(smallConfig(2, 20), (dir / "merged").string(), true).progress.resumed, 20);
+}
+
+TEST(Campaign, ResumeRefusesAnotherCampaignAndReRunRefusesWithoutResume) {
+  const auto dir = scratchDir("campaign_resume_mismatch");
+  const std::string out = (dir / "c").string();
+  runCampaign(smallConfig(2, 6), out, false);
+  EXPECT_THROW(runCampaign(smallConfig(2, 6), out, false), CampaignError);  // no --resume
+  CampaignConfig other_robot = smallConfig(2, 6);
+  other_robot.robot = "asguard";
+  try {
+    runCampaign(other_robot, out, true);
+    FAIL();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot was \"summit_xl\""), std::string::npos) << e.what();
+  }
+  CampaignConfig other_count = smallConfig(2, 8);
+  EXPECT_THROW(runCampaign(other_count, out, true), CampaignError);
+  EXPECT_EQ(runCampaign(smallConfig(1, 6), out, true).progress.resumed, 6);  // threads may change
+}
+
+TEST(Campaign, InstabilityIsRecordedAndTheCampaignGoesOn) {
+  const auto dir = scratchDir("campaign_unstable");
+  CampaignConfig c = smallConfig(2, 6);
+  c.timestep_s = 0.5;
+  const auto s = runCampaign(c, (dir / "c").string(), false);
+  EXPECT_EQ(s.progress.done, 6);
+  EXPECT_EQ(s.progress.outcomes.at(sim::Outcome::SimError), 6);
+}
+
+TEST(CampaignBadInputs, ClearErrorsAndExitTwo) {
+  const auto dir = scratchDir("campaign_bad");
+  const std::string base = "campaign --robot summit_xl --terrain " + mixedTerrain() + " --seed 1 ";
+  auto expect2 = [](const std::string& args, const std::string& fragment) {
+    const auto r = runTravsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  };
+  expect2(base + "--trials 0 -o " + (dir / "a").string(), "--trials must be a positive");
+  expect2(base + "--trials -5 -o " + (dir / "a").string(), "--trials must be a positive");
+  expect2(base + "--trials 5 --threads 0 -o " + (dir / "a").string(), "--threads must be at least 1");
+  expect2(base + "--fraction 1.5 -o " + (dir / "a").string(), "--fraction must be in (0, 1]");
+  expect2(base + "--trials 5 --all -o " + (dir / "a").string(), "exactly one of");
+  expect2(base + "--trials 99999999 -o " + (dir / "a").string(), "exceeds the");
+  expect2(base + "--trials 5 --shard 3/2 -o " + (dir / "a").string(), "--shard");
+  std::ofstream(dir / "file") << "x";
+  expect2(base + "--trials 5 -o " + (dir / "file" / "sub").string(), "cannot create the output directory");
+  expect2("campaign --robot submarine --terrain " + mixedTerrain() + " --trials 5 -o " + (dir / "b").string(),
+          "unknown robot");
+  expect2("campaign --robot summit_xl --terrain " + (dir / "none.tif").string() + " --trials 5 -o " +
+              (dir / "b").string(),
+          "no such file");
+  EXPECT_FALSE(std::filesystem::exists(dir / "a" / "trials.sqlite"));
+}
+
+TEST(TrialBadInputs, TileOutsideTheMapOrOnUnknownGround) {
+  const auto dir = scratchDir("trial_bad");
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 6.5;
+  terrain::Heightmap m = terrain::generateTerrain(p);
+  m.elevation_m.block(0, 0, 40, 40).setConstant(std::numeric_limits<float>::quiet_NaN());  // NW corner unknown
+  const std::string tif = (dir / "holes.tif").string();
+  terrain::writeHeightmap(tif, m);
+  const std::string base = "trial --robot summit_xl --terrain " + tif + " ";
+  auto r = runTravsim(base + "--tile 50,3 --dir E");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("outside the 10 x 10 tile grid"), std::string::npos) << r.output;
+  r = runTravsim(base + "--tile 1,1 --dir E");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown (NaN) cells"), std::string::npos) << r.output;
+  r = runTravsim(base + "--tile 5,5 --dir up");
+  EXPECT_EQ(r.exit_code, 2);
+  r = runTravsim(base + "--tile 5,5 --dir E --json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"outcome\": \"success\""), std::string::npos) << r.output;
+}
+
+TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {
+  const auto dir = scratchDir("campaign_diskfull");
+  const std::string mnt = (dir / "tiny").string();
+  std::filesystem::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=96k") != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
+  const auto r = runTravsim("campaign --robot summit_xl --terrain " + mixedTerrain() +
+                            " --trials 400 --seed 2 --threads 2 -o " + mnt + "/c");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("full"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+  umount(mnt.c_str());
+}
+
+}  // namespace
+}  // namespace travsim::label
