@@ -26,4 +26,8 @@ echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
 for robot in summit_xl asguard asguard_coop; do
   "$travsim" envelope --robot "$robot" -o "$out/envelope_$robot.json" 2>/dev/null
 done
+echo "== campaign: 2000 summit_xl trials on a seeded 20 x 20 m mixed terrain (resumes if interrupted)"
+"$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 1 -o "$out/mixed_terrain.tif"
+"$travsim" campaign --robot summit_xl --terrain "$out/mixed_terrain.tif" --trials 2000 --seed 1 \
+  --threads "$jobs" --resume -o "$out/campaign_summit_xl"
 echo "== done: $(ls "$out" | tr '\n' ' ')"
