@@ -14,6 +14,8 @@ packages=(
   libmujoco-dev libqhull-dev libmujoco-samples
   # crash-safe stores
   libsqlite3-dev
+  # learned models (MLP, decision trees, forests) and figures: only the OpenCV modules travsim uses
+  libopencv-core-dev libopencv-ml-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -33,6 +33,8 @@ void registerTerrainCommands(CLI::App& app);
 void registerSimCommands(CLI::App& app);
 /// Registers `travsim trial`, `campaign`, `export`, `merge`.
 void registerLabelCommands(CLI::App& app);
+/// Registers `travsim train`, `evaluate`, `map`.
+void registerLearnCommands(CLI::App& app);
 /// Remembers the command line for manifests.
 void setCommandLine(int argc, char** argv);
 

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   registerTerrainCommands(app);
   registerSimCommands(app);
   registerLabelCommands(app);
+  registerLearnCommands(app);
   setCommandLine(argc, argv);
 
   try {

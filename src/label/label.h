@@ -2,4 +2,6 @@
 #pragma once
 
 #include "label/campaign.h"
+#include "label/learn.h"
+#include "label/maps.h"
 #include "label/store.h"

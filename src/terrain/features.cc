@@ -148,13 +148,16 @@ std::vector<TileStats> computeTileStats(const Heightmap& map, const TileGrid& gr
 }
 
 const std::vector<std::string>& featureNames() {
-  static const std::vector<std::string> names{"height_diff_m", "slope_rad",  "roughness_m",
-                                              "max_height_m",  "max_step_m", "nan_fraction"};
+  static const std::vector<std::string> names{"height_diff_m",   "slope_rad",       "roughness_m",
+                                              "max_height_m",    "max_step_m",      "nan_fraction",
+                                              "corridor_step_m", "corridor_rise_m", "corridor_dip_m",
+                                              "cross_slope_rad"};
   return names;
 }
 
 std::vector<double> TransitionFeatures::values() const {
-  return {height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction};
+  return {height_diff_m, slope_rad,       roughness_m,     max_height_m,  max_step_m,
+          nan_fraction,  corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad};
 }
 
 namespace {
@@ -180,6 +183,40 @@ double maxStep(const Heightmap& map, const TileGrid& grid, const std::vector<int
   return best;
 }
 
+// Step, rise and dip along the strip between the two tile centres (see the header).
+void corridor(const Heightmap& map, const TileGrid& grid, const TileStats& a, const TileStats& b, int row, int col,
+              int nrow, int ncol, Direction dir, TransitionFeatures& f) {
+  const GridGeometry& g = map.geometry;
+  const auto u = directionVector(dir);
+  const auto off = directionOffset(dir);
+  const double ax = grid.centerX(col), ay = grid.centerY(row);
+  const double length = std::hypot(grid.centerX(ncol) - ax, grid.centerY(nrow) - ay);
+  const double half_width = 0.5 * grid.tile_m;
+  const int r0 = grid.row_begin[std::min(row, nrow)], r1 = grid.row_begin[std::max(row, nrow) + 1];
+  const int c0 = grid.col_begin[std::min(col, ncol)], c1 = grid.col_begin[std::max(col, ncol) + 1];
+  auto inside = [&](int r, int c) {
+    if (r < r0 || r >= r1 || c < c0 || c >= c1) return false;
+    const double dx = g.cellCenterX(c) - ax, dy = g.cellCenterY(r) - ay;
+    const double t = dx * u[0] + dy * u[1], s = -dx * u[1] + dy * u[0];
+    return t >= -1e-9 && t <= length + 1e-9 && std::abs(s) <= half_width + 1e-9;
+  };
+  double step = 0, hi = -std::numeric_limits<double>::infinity(), lo = -hi;
+  for (int r = r0; r < r1; ++r)
+    for (int c = c0; c < c1; ++c) {
+      if (!inside(r, c)) continue;
+      const double z = map.elevation_m(r, c);
+      if (std::isnan(z)) continue;
+      hi = std::max(hi, z), lo = std::min(lo, z);
+      if (inside(r + off[0], c + off[1])) {
+        const double q = map.elevation_m(r + off[0], c + off[1]);
+        if (!std::isnan(q)) step = std::max(step, std::abs(q - z));
+      }
+    }
+  f.corridor_step_m = step;
+  f.corridor_rise_m = hi - a.mean_m;
+  f.corridor_dip_m = std::min(a.mean_m, b.mean_m) - lo;
+}
+
 TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
                            const std::vector<TileStats>& stats, const std::vector<int>& row_tile,
                            const std::vector<int>& col_tile, int row, int col, Direction dir) {
@@ -201,14 +238,17 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
   f.valid = a.valid && b.valid;
   if (!f.valid) {
     f.height_diff_m = f.slope_rad = f.roughness_m = f.max_height_m = f.max_step_m = kNaN;
+    f.corridor_step_m = f.corridor_rise_m = f.corridor_dip_m = f.cross_slope_rad = kNaN;
     return f;
   }
   const auto u = directionVector(dir);
   f.height_diff_m = b.mean_m - a.mean_m;
   f.slope_rad = std::atan(0.5 * ((a.grad_x + b.grad_x) * u[0] + (a.grad_y + b.grad_y) * u[1]));
+  f.cross_slope_rad = std::abs(std::atan(0.5 * (-(a.grad_x + b.grad_x) * u[1] + (a.grad_y + b.grad_y) * u[0])));
   f.roughness_m = 0.5 * (a.roughness_m + b.roughness_m);
   f.max_height_m = std::max(a.max_m, b.max_m) - a.mean_m;
   f.max_step_m = maxStep(map, grid, row_tile, col_tile, row, col, nrow, ncol, off[0], off[1]);
+  corridor(map, grid, a, b, row, col, nrow, ncol, dir, f);
   return f;
 }
 

@@ -17,6 +17,13 @@
 // Extras:
 //   max_step_m    = max |z_p - z_q| over cells p, q of A ∪ B adjacent along u (an edge the robot meets)
 //   nan_fraction  = unknown cells / cells of A ∪ B
+// Corridor extras — the strip the robot actually drives over: cells whose centre lies between A's
+// and B's centres along u and within tile_m / 2 of that line (for diagonals it crosses the two
+// other tiles of the 2 x 2 block):
+//   corridor_step_m = max |z_p - z_q| over corridor cells p, q adjacent along u
+//   corridor_rise_m = max z(corridor) - mean(z_A)            (highest point on the way)
+//   corridor_dip_m  = min(mean z_A, mean z_B) - min z(corridor)   (depth of a dip or ditch on the way)
+//   cross_slope_rad = |atan( 0.5 * (grad_A + grad_B) · v )|, v = u turned 90° left (side slope: roll)
 // A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
 #pragma once
 
@@ -81,6 +88,7 @@ struct TransitionFeatures {
   bool valid = false;
   double height_diff_m = 0, slope_rad = 0, roughness_m = 0, max_height_m = 0;
   double max_step_m = 0, nan_fraction = 0;
+  double corridor_step_m = 0, corridor_rise_m = 0, corridor_dip_m = 0, cross_slope_rad = 0;
   /// The numeric features in featureNames() order.
   std::vector<double> values() const;
 };
@@ -93,8 +101,8 @@ TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid
 /// Every tile x every direction whose neighbour lies on the grid, in (row, col, dir) order.
 std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m);
 
-/// Writes features as CSV: row,col,dir,height_diff_m,slope_rad,roughness_m,max_height_m,
-/// max_step_m,nan_fraction,valid,x_m,y_m (tile centre, local frame). Invalid features are "nan".
+/// Writes features as CSV: row,col,dir, the featureNames() columns, valid,x_m,y_m (tile centre, local
+/// frame). Invalid features are "nan".
 /// Atomic (temporary file + rename). Throws TerrainError.
 void writeFeaturesCsv(const std::string& path, const TileGrid& grid,
                       const std::vector<TransitionFeatures>& features);

@@ -1,0 +1,519 @@
+#include "label/learn.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace travsim::label {
+namespace {
+
+constexpr float kMlpTarget = 0.95f;  // inside the (-1, 1) range of the symmetric sigmoid
+
+std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+struct SplitRng {
+  std::uint64_t state;
+  std::uint64_t next() { return mix64(state++); }
+};
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+bool isDiagonal(terrain::Direction d) {
+  const auto o = terrain::directionOffset(d);
+  return o[0] != 0 && o[1] != 0;
+}
+
+void addRow(Dataset& d, const std::vector<double>& transition_features, terrain::Direction dir, sim::Outcome outcome) {
+  if (outcome == sim::Outcome::SimError) {
+    ++d.excluded_sim_error;
+    return;
+  }
+  std::vector<double> row = modelInputs(transition_features, dir);
+  for (double v : row)
+    if (!std::isfinite(v)) {
+      ++d.excluded_invalid;
+      return;
+    }
+  d.x.push_back(std::move(row));
+  d.y.push_back(outcome == sim::Outcome::Success ? 1 : 0);
+}
+
+void checkUsable(const Dataset& d) {
+  if (d.x.empty())
+    throw CampaignError(d.source + ": no usable trials (" + std::to_string(d.excluded_sim_error) + " sim_error, " +
+                        std::to_string(d.excluded_invalid) + " with unknown features)");
+  const auto pos = d.positives();
+  if (pos == 0 || pos == static_cast<std::int64_t>(d.y.size()))
+    throw CampaignError(d.source + ": every usable trial is a " + (pos == 0 ? "failure" : "success") +
+                        "; a model needs both classes");
+}
+
+Dataset loadCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CampaignError(path + ": cannot be read");
+  Dataset d;
+  d.source = path;
+  d.feature_names = modelFeatureNames();
+  std::string line;
+  if (!std::getline(in, line)) throw CampaignError(path + ": empty file (no header)");
+  const auto header = splitCsvLine(line);
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  std::vector<std::string> needed = {"robot", "dir", "outcome"};
+  for (const std::string& f : terrain::featureNames()) needed.push_back(f);
+  std::string missing;
+  for (const std::string& n : needed)
+    if (!col.count(n)) missing += (missing.empty() ? "" : ", ") + n;
+  if (!missing.empty()) throw CampaignError(path + ": missing columns: " + missing);
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const auto cells = splitCsvLine(line);
+    if (cells.size() < header.size())
+      throw CampaignError(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
+                          " cells, header has " + std::to_string(header.size()));
+    if (d.robot.empty()) d.robot = cells[col["robot"]];
+    else if (cells[col["robot"]] != d.robot)
+      throw CampaignError(path + ":" + std::to_string(line_no) + ": robot '" + cells[col["robot"]] +
+                          "' in a dataset of '" + d.robot + "'");
+    std::vector<double> feats;
+    for (const std::string& f : terrain::featureNames()) {
+      const std::string& cell = cells[col[f]];
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || end != cell.c_str() + cell.size())
+        throw CampaignError(path + ":" + std::to_string(line_no) + ": column '" + f + "' is not a number: '" +
+                            cell + "'");
+      feats.push_back(v);
+    }
+    terrain::Direction dir;
+    try {
+      dir = terrain::parseDirection(cells[col["dir"]]);
+    } catch (const std::exception&) {
+      throw CampaignError(path + ":" + std::to_string(line_no) + ": column 'dir' is not a direction: '" +
+                          cells[col["dir"]] + "'");
+    }
+    const std::string& o = cells[col["outcome"]];
+    sim::Outcome outcome;
+    if (o == "success") outcome = sim::Outcome::Success;
+    else if (o == "stuck") outcome = sim::Outcome::Stuck;
+    else if (o == "tipped") outcome = sim::Outcome::Tipped;
+    else if (o == "off_map") outcome = sim::Outcome::OffMap;
+    else if (o == "sim_error") outcome = sim::Outcome::SimError;
+    else throw CampaignError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
+    addRow(d, feats, dir, outcome);
+  }
+  checkUsable(d);
+  return d;
+}
+
+cv::Mat toMat(const std::vector<std::vector<double>>& rows, const std::vector<double>& mean,
+              const std::vector<double>& scale) {
+  const int n = static_cast<int>(rows.size()), f = static_cast<int>(mean.size());
+  cv::Mat m(n, f, CV_32F);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < f; ++j) m.at<float>(i, j) = static_cast<float>((rows[i][j] - mean[j]) / scale[j]);
+  return m;
+}
+
+void fitNormalisation(const std::vector<std::vector<double>>& rows, std::vector<double>* mean,
+                      std::vector<double>* scale) {
+  const size_t f = rows.front().size();
+  mean->assign(f, 0.0);
+  scale->assign(f, 0.0);
+  for (const auto& r : rows)
+    for (size_t j = 0; j < f; ++j) (*mean)[j] += r[j];
+  for (double& m : *mean) m /= rows.size();
+  for (const auto& r : rows)
+    for (size_t j = 0; j < f; ++j) (*scale)[j] += (r[j] - (*mean)[j]) * (r[j] - (*mean)[j]);
+  for (double& s : *scale) {
+    s = std::sqrt(s / rows.size());
+    if (s < 1e-12) s = 1.0;  // a constant feature carries no information; keep it finite
+  }
+}
+
+cv::Ptr<cv::ml::StatModel> fit(const cv::Mat& x, const std::vector<int>& y, const TrainParams& p) {
+  cv::theRNG().state = p.seed ? p.seed : 0x1234567ULL;  // OpenCV's weight init and bagging draw from it
+  const int n = x.rows, f = x.cols;
+  if (p.kind == ModelKind::Mlp) {
+    cv::Mat targets(n, 1, CV_32F);
+    for (int i = 0; i < n; ++i) targets.at<float>(i) = y[i] ? kMlpTarget : -kMlpTarget;
+    auto mlp = cv::ml::ANN_MLP::create();
+    const cv::Mat layers = (cv::Mat_<int>(3, 1) << f, p.hidden, 1);
+    mlp->setLayerSizes(layers);
+    mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+    mlp->setTrainMethod(cv::ml::ANN_MLP::RPROP, 0.1);
+    mlp->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, p.mlp_iterations, 1e-7));
+    mlp->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, targets),
+               cv::ml::ANN_MLP::NO_INPUT_SCALE | cv::ml::ANN_MLP::NO_OUTPUT_SCALE);
+    return mlp;
+  }
+  cv::Mat targets(n, 1, CV_32F);
+  for (int i = 0; i < n; ++i) targets.at<float>(i) = static_cast<float>(y[i]);
+  cv::Mat var_type(f + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));  // regression on 0/1
+  const auto data = cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, targets, cv::noArray(), cv::noArray(),
+                                              cv::noArray(), var_type);
+  if (p.kind == ModelKind::Tree) {
+    auto tree = cv::ml::DTrees::create();
+    tree->setMaxDepth(p.max_depth);
+    tree->setMinSampleCount(p.min_samples);
+    tree->setCVFolds(p.cv_folds);
+    tree->setUseSurrogates(false);
+    tree->setUse1SERule(true);
+    tree->setTruncatePrunedTree(true);
+    tree->setRegressionAccuracy(1e-6f);
+    tree->train(data);
+    return tree;
+  }
+  auto forest = cv::ml::RTrees::create();
+  forest->setMaxDepth(p.max_depth);
+  forest->setMinSampleCount(p.min_samples);
+  forest->setRegressionAccuracy(1e-6f);
+  forest->setActiveVarCount(0);
+  forest->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, p.forest_trees, 0));
+  forest->train(data);
+  return forest;
+}
+
+std::vector<double> predictWith(const cv::Ptr<cv::ml::StatModel>& m, ModelKind kind, const cv::Mat& x) {
+  cv::Mat out;
+  m->predict(x, out);
+  std::vector<double> p(x.rows);
+  for (int i = 0; i < x.rows; ++i) {
+    const double v = out.at<float>(i, 0);
+    p[i] = std::clamp(kind == ModelKind::Mlp ? 0.5 * (v / kMlpTarget + 1.0) : v, 0.0, 1.0);
+  }
+  return p;
+}
+
+struct Scores {
+  double accuracy, sensitivity, specificity, auc;
+};
+
+Scores score(const std::vector<double>& p, const std::vector<int>& y) {
+  double tp = 0, tn = 0, fp = 0, fn = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const bool pred = p[i] >= 0.5;
+    if (pred && y[i]) ++tp;
+    else if (pred) ++fp;
+    else if (y[i]) ++fn;
+    else ++tn;
+  }
+  // ROC AUC by the rank-sum statistic, ties counted half.
+  std::vector<size_t> idx(p.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  double rank_sum = 0, pos = tp + fn, neg = tn + fp;
+  for (size_t i = 0; i < idx.size();) {
+    size_t j = i;
+    while (j < idx.size() && p[idx[j]] == p[idx[i]]) ++j;
+    const double avg_rank = 0.5 * (i + 1 + j);
+    for (size_t k = i; k < j; ++k)
+      if (y[idx[k]]) rank_sum += avg_rank;
+    i = j;
+  }
+  const double auc = pos > 0 && neg > 0 ? (rank_sum - pos * (pos + 1) / 2) / (pos * neg) : std::nan("");
+  const double n = static_cast<double>(p.size());
+  return {(tp + tn) / n, pos > 0 ? tp / pos : std::nan(""), neg > 0 ? tn / neg : std::nan(""), auc};
+}
+
+Metric summarise(const std::vector<double>& v) {
+  Metric m;
+  std::vector<double> ok;
+  for (double x : v)
+    if (std::isfinite(x)) ok.push_back(x);
+  if (ok.empty()) return {std::nan(""), std::nan("")};
+  for (double x : ok) m.mean += x;
+  m.mean /= ok.size();
+  for (double x : ok) m.std += (x - m.mean) * (x - m.mean);
+  m.std = ok.size() > 1 ? std::sqrt(m.std / (ok.size() - 1)) : 0.0;
+  return m;
+}
+
+std::string serialise(const cv::Ptr<cv::ml::StatModel>& m) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "model"
+     << "{";
+  m->write(fs);
+  fs << "}";
+  return fs.releaseAndGetString();
+}
+
+cv::Ptr<cv::ml::StatModel> deserialise(const std::string& text, ModelKind kind) {
+  cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  cv::Ptr<cv::ml::StatModel> m;
+  if (kind == ModelKind::Mlp) m = cv::ml::ANN_MLP::create();
+  else if (kind == ModelKind::Tree) m = cv::ml::DTrees::create();
+  else m = cv::ml::RTrees::create();
+  m->read(fs["model"]);
+  if (!m->isTrained()) throw CampaignError("the stored OpenCV model is empty or corrupt");
+  return m;
+}
+
+json metricJson(const Metric& m) { return {{"mean", m.mean}, {"std", m.std}}; }
+json evaluationJson(const Evaluation& e) {
+  return {{"accuracy", metricJson(e.accuracy)}, {"sensitivity", metricJson(e.sensitivity)},
+          {"specificity", metricJson(e.specificity)}, {"roc_auc", metricJson(e.auc)},
+          {"repeats", e.repeats}, {"test_fraction", e.test_fraction}, {"samples", e.samples}};
+}
+Metric metricFrom(const json& j) { return {j.at("mean").get<double>(), j.at("std").get<double>()}; }
+Evaluation evaluationFrom(const json& j) {
+  Evaluation e;
+  e.accuracy = metricFrom(j.at("accuracy"));
+  e.sensitivity = metricFrom(j.at("sensitivity"));
+  e.specificity = metricFrom(j.at("specificity"));
+  e.auc = metricFrom(j.at("roc_auc"));
+  e.repeats = j.at("repeats").get<int>();
+  e.test_fraction = j.at("test_fraction").get<double>();
+  e.samples = j.at("samples").get<std::int64_t>();
+  return e;
+}
+
+}  // namespace
+
+std::int64_t Dataset::positives() const { return std::count(y.begin(), y.end(), 1); }
+
+const std::vector<std::string>& modelFeatureNames() {
+  static const std::vector<std::string> names{"height_diff_m",   "slope_rad",       "roughness_m",
+                                              "max_height_m",    "max_step_m",      "corridor_step_m",
+                                              "corridor_rise_m", "corridor_dip_m",  "cross_slope_rad",
+                                              "diagonal"};
+  return names;
+}
+
+std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir) {
+  // terrain::featureNames(): height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction,
+  // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad
+  return {f[0], f[1], f[2], f[3], f[4], f[6], f[7], f[8], f[9], isDiagonal(dir) ? 1.0 : 0.0};
+}
+
+Dataset loadDataset(const std::string& dir_or_csv) {
+  std::error_code ec;
+  if (!fs::exists(dir_or_csv, ec)) throw CampaignError(dir_or_csv + ": no such file or directory");
+  if (fs::is_directory(dir_or_csv)) {
+    const fs::path store = fs::path(dir_or_csv) / "trials.sqlite";
+    if (!fs::exists(store)) {
+      const fs::path csv = fs::path(dir_or_csv) / "trials.csv";
+      if (fs::exists(csv)) return loadCsv(csv.string());
+      throw CampaignError(dir_or_csv + ": no campaign here (neither trials.sqlite nor trials.csv)");
+    }
+    const TrialStore s = TrialStore::open(store.string());
+    Dataset d;
+    d.source = store.string();
+    d.robot = s.meta("robot").value_or("unknown");
+    d.feature_names = modelFeatureNames();
+    for (const TrialRecord& r : s.all()) {
+      if (r.features.size() != terrain::featureNames().size())
+        throw CampaignError(d.source + ": trial " + std::to_string(r.id) + " has " + std::to_string(r.features.size()) +
+                            " features, expected " + std::to_string(terrain::featureNames().size()));
+      addRow(d, r.features, r.dir, r.outcome);
+    }
+    checkUsable(d);
+    return d;
+  }
+  return loadCsv(dir_or_csv);
+}
+
+ModelKind parseModelKind(const std::string& name) {
+  if (name == "mlp") return ModelKind::Mlp;
+  if (name == "tree") return ModelKind::Tree;
+  if (name == "forest") return ModelKind::Forest;
+  throw CampaignError("unknown model kind '" + name + "' (valid: mlp, tree, forest)");
+}
+
+const char* modelKindName(ModelKind k) {
+  switch (k) {
+    case ModelKind::Mlp: return "mlp";
+    case ModelKind::Tree: return "tree";
+    case ModelKind::Forest: return "forest";
+  }
+  return "?";
+}
+
+Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int repeats, double test_fraction) {
+  if (repeats < 1) throw CampaignError("--repeats must be at least 1");
+  if (!(test_fraction > 0 && test_fraction < 1)) throw CampaignError("--test-fraction must be in (0, 1)");
+  const size_t n = data.x.size();
+  const size_t n_test = std::max<size_t>(1, static_cast<size_t>(std::llround(test_fraction * n)));
+  if (n_test >= n) throw CampaignError("too few samples (" + std::to_string(n) + ") to hold out a test split");
+  std::vector<double> acc, sens, spec, auc;
+  for (int rep = 0; rep < repeats; ++rep) {
+    SplitRng rng{mix64(params.seed) ^ (0x5eedULL * (rep + 1))};
+    std::vector<size_t> idx(n);
+    std::iota(idx.begin(), idx.end(), 0);
+    for (size_t i = n; i > 1; --i) std::swap(idx[i - 1], idx[rng.next() % i]);
+    std::vector<std::vector<double>> train_x, test_x;
+    std::vector<int> train_y, test_y;
+    for (size_t i = 0; i < n; ++i) {
+      auto& xs = i < n_test ? test_x : train_x;
+      auto& ys = i < n_test ? test_y : train_y;
+      xs.push_back(data.x[idx[i]]);
+      ys.push_back(data.y[idx[i]]);
+    }
+    if (params.balance) {  // oversample the minority class of the training split
+      std::vector<size_t> pos, neg;
+      for (size_t i = 0; i < train_y.size(); ++i) (train_y[i] ? pos : neg).push_back(i);
+      auto& minority = pos.size() < neg.size() ? pos : neg;
+      const size_t target = std::max(pos.size(), neg.size());
+      for (size_t k = minority.size(); k < target && !minority.empty(); ++k) {
+        const size_t pick = minority[rng.next() % minority.size()];
+        train_x.push_back(train_x[pick]);
+        train_y.push_back(train_y[pick]);
+      }
+    }
+    std::vector<double> mean, scale;
+    fitNormalisation(train_x, &mean, &scale);
+    TrainParams p = params;
+    p.seed = mix64(params.seed + rep);
+    const auto model = fit(toMat(train_x, mean, scale), train_y, p);
+    const Scores s = score(predictWith(model, params.kind, toMat(test_x, mean, scale)), test_y);
+    acc.push_back(s.accuracy), sens.push_back(s.sensitivity), spec.push_back(s.specificity), auc.push_back(s.auc);
+  }
+  Evaluation e;
+  e.accuracy = summarise(acc), e.sensitivity = summarise(sens), e.specificity = summarise(spec);
+  e.auc = summarise(auc);
+  e.repeats = repeats;
+  e.test_fraction = test_fraction;
+  e.samples = static_cast<std::int64_t>(n);
+  return e;
+}
+
+Model trainModel(const Dataset& data, const TrainParams& params, const Evaluation& evaluation) {
+  Model m;
+  m.robot = data.robot;
+  m.kind = params.kind;
+  m.feature_names = data.feature_names;
+  m.params = params;
+  m.evaluation = evaluation;
+  m.data_source = data.source;
+  m.data_rows = static_cast<std::int64_t>(data.x.size());
+  m.data_positives = data.positives();
+  m.data_excluded_sim_error = data.excluded_sim_error;
+  m.data_excluded_invalid = data.excluded_invalid;
+  std::vector<std::vector<double>> x = data.x;
+  std::vector<int> y = data.y;
+  fitNormalisation(x, &m.mean, &m.scale);
+  m.opencv_model = serialise(fit(toMat(x, m.mean, m.scale), y, params));
+  return m;
+}
+
+std::vector<double> Model::predict(const std::vector<std::vector<double>>& rows) const {
+  if (rows.empty()) return {};
+  // Deserialising per call keeps Model a plain copyable value; callers batch their rows.
+  return predictWith(deserialise(opencv_model, kind), kind, toMat(rows, mean, scale));
+}
+
+Evaluation evaluateModel(const Model& model, const Dataset& data) {
+  if (model.robot != data.robot)
+    throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
+  if (model.feature_names != data.feature_names)
+    throw CampaignError("the model's features differ from the data's");
+  const Scores s = score(model.predict(data.x), data.y);
+  Evaluation e;
+  e.accuracy = {s.accuracy, 0}, e.sensitivity = {s.sensitivity, 0}, e.specificity = {s.specificity, 0};
+  e.auc = {s.auc, 0};
+  e.repeats = 1;
+  e.samples = static_cast<std::int64_t>(data.x.size());
+  return e;
+}
+
+void saveModel(const Model& m, const std::string& path) {
+  json sweep = json::array();
+  for (const auto& [setting, e] : m.sweep) sweep.push_back({{"setting", setting}, {"evaluation", evaluationJson(e)}});
+  const json j{{"format", "travsim-model-1"},
+               {"robot", m.robot},
+               {"kind", modelKindName(m.kind)},
+               {"features", m.feature_names},
+               {"normalisation", {{"mean", m.mean}, {"scale", m.scale}}},
+               {"parameters",
+                {{"hidden", m.params.hidden}, {"max_depth", m.params.max_depth}, {"min_samples", m.params.min_samples},
+                 {"cv_folds", m.params.cv_folds}, {"forest_trees", m.params.forest_trees},
+                 {"mlp_iterations", m.params.mlp_iterations}, {"balance", m.params.balance}, {"seed", m.params.seed}}},
+               {"metrics", evaluationJson(m.evaluation)},
+               {"sweep", sweep},
+               {"data",
+                {{"source", m.data_source}, {"rows", m.data_rows}, {"positives", m.data_positives},
+                 {"excluded_sim_error", m.data_excluded_sim_error}, {"excluded_invalid", m.data_excluded_invalid}}},
+               {"opencv_model", m.opencv_model}};
+  terrain::writeFileAtomically(path, j.dump(2) + "\n");
+}
+
+Model loadModel(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CampaignError(path + ": cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw CampaignError(path + ": corrupted model file (not JSON): " + e.what());
+  }
+  Model m;
+  try {
+    if (j.value("format", "") != "travsim-model-1") throw CampaignError(path + ": not a travsim model file");
+    m.robot = j.at("robot").get<std::string>();
+    m.kind = parseModelKind(j.at("kind").get<std::string>());
+    m.feature_names = j.at("features").get<std::vector<std::string>>();
+    m.mean = j.at("normalisation").at("mean").get<std::vector<double>>();
+    m.scale = j.at("normalisation").at("scale").get<std::vector<double>>();
+    const json& p = j.at("parameters");
+    m.params.kind = m.kind;
+    m.params.hidden = p.at("hidden").get<int>();
+    m.params.max_depth = p.at("max_depth").get<int>();
+    m.params.min_samples = p.at("min_samples").get<int>();
+    m.params.seed = p.at("seed").get<std::uint64_t>();
+    m.evaluation = evaluationFrom(j.at("metrics"));
+    m.data_source = j.at("data").at("source").get<std::string>();
+    m.data_rows = j.at("data").at("rows").get<std::int64_t>();
+    m.opencv_model = j.at("opencv_model").get<std::string>();
+  } catch (const json::exception& e) {
+    throw CampaignError(path + ": incomplete model file: " + e.what());
+  }
+  if (m.mean.size() != m.feature_names.size() || m.scale.size() != m.feature_names.size())
+    throw CampaignError(path + ": normalisation does not match the feature list");
+  try {
+    deserialise(m.opencv_model, m.kind);
+  } catch (const cv::Exception& e) {
+    throw CampaignError(path + ": the stored OpenCV model is corrupt: " + e.what());
+  }
+  return m;
+}
+
+}  // namespace travsim::label

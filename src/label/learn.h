@@ -1,0 +1,97 @@
+// Learned traversability models (OpenCV ml): MLP, decision tree, random forest, with the paper's
+// evaluation (accuracy, sensitivity, specificity, ROC AUC as mean ± std over random splits).
+//
+// Positive class = success. Inputs are the transition features plus `diagonal` (1 for NE/SE/SW/NW),
+// z-score normalised with statistics of the training split (stored in the model). Every model
+// predicts a probability of success in [0, 1]: MLP output (tanh-like, targets ±0.95) mapped to [0, 1];
+// trees and forests regress the 0/1 outcome, so a leaf holds the fraction of successes it saw.
+#pragma once
+
+#include "label/store.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace travsim::label {
+
+/// Rows ready for learning.
+struct Dataset {
+  std::string robot, source;
+  std::vector<std::string> feature_names;  ///< model inputs, in column order
+  std::vector<std::vector<double>> x;      ///< one row per usable trial
+  std::vector<int> y;                      ///< 1 success, 0 failure
+  std::int64_t excluded_sim_error = 0;     ///< sim_error rows, never learned from
+  std::int64_t excluded_invalid = 0;       ///< rows whose features are unknown (NaN)
+  std::int64_t positives() const;
+};
+
+/// The model inputs travsim uses (transition features without nan_fraction, plus `diagonal`).
+const std::vector<std::string>& modelFeatureNames();
+/// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values.
+std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir);
+
+/// Loads a campaign directory (trials.sqlite, else trials.csv) or a trials CSV. Throws CampaignError:
+/// missing file, missing columns (named), non-numeric cells (line and column), no usable rows,
+/// only one class.
+Dataset loadDataset(const std::string& dir_or_csv);
+
+enum class ModelKind { Mlp, Tree, Forest };
+ModelKind parseModelKind(const std::string& name);  ///< throws CampaignError
+const char* modelKindName(ModelKind k);
+
+struct TrainParams {
+  ModelKind kind = ModelKind::Mlp;
+  int hidden = 10;          ///< MLP hidden neurons
+  int max_depth = 8;        ///< tree / forest depth
+  int min_samples = 10;     ///< tree / forest: smallest node that is split
+  int cv_folds = 0;         ///< tree: cross-validated pruning folds (0 = none)
+  int forest_trees = 50;
+  int mlp_iterations = 300;
+  bool balance = false;     ///< oversample the minority class in each training split
+  std::uint64_t seed = 0;
+};
+
+struct Metric {
+  double mean = 0, std = 0;
+};
+struct Evaluation {
+  Metric accuracy, sensitivity, specificity, auc;
+  int repeats = 0;
+  double test_fraction = 0;
+  std::int64_t samples = 0;
+};
+
+/// A trained model with everything needed to use and to trust it.
+struct Model {
+  std::string robot;
+  ModelKind kind = ModelKind::Mlp;
+  std::vector<std::string> feature_names;
+  std::vector<double> mean, scale;  ///< z-score: (x - mean) / scale
+  TrainParams params;
+  Evaluation evaluation;            ///< of the training campaign, over repeated splits
+  std::string data_source;
+  std::int64_t data_rows = 0, data_positives = 0, data_excluded_sim_error = 0, data_excluded_invalid = 0;
+  std::string opencv_model;         ///< the OpenCV model, serialised (YAML)
+  std::vector<std::pair<int, Evaluation>> sweep;  ///< setting -> evaluation, when swept
+
+  /// Probabilities of success for rows of inputs (modelFeatureNames() order).
+  std::vector<double> predict(const std::vector<std::vector<double>>& rows) const;
+};
+
+/// Mean ± std of the metrics over `repeats` seeded random splits (test_fraction held out).
+Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int repeats, double test_fraction);
+
+/// Trains on every row of `data` (normalisation from all rows) and attaches `evaluation`.
+Model trainModel(const Dataset& data, const TrainParams& params, const Evaluation& evaluation);
+
+/// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws CampaignError when the model
+/// was made for another robot or other features.
+Evaluation evaluateModel(const Model& model, const Dataset& data);
+
+/// JSON model file (see README). Throws CampaignError on unreadable, corrupt or incomplete files.
+void saveModel(const Model& model, const std::string& path);
+Model loadModel(const std::string& path);
+
+}  // namespace travsim::label

@@ -1,0 +1,179 @@
+#include "label/maps.h"
+
+#include "terrain/features.h"
+#include "terrain/raster_io.h"
+
+#include <gdal_priv.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+namespace travsim::label {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+cv::Vec3b colourOf(float p) {  // BGR: red -> yellow -> green
+  if (std::isnan(p)) return {128, 128, 128};
+  const float t = std::clamp(p, 0.0f, 1.0f);
+  const float r = t < 0.5f ? 1.0f : 2.0f * (1.0f - t);
+  const float g = t < 0.5f ? 2.0f * t : 1.0f;
+  return {static_cast<uchar>(40), static_cast<uchar>(220 * g), static_cast<uchar>(220 * r)};
+}
+
+cv::Mat hillshade(const terrain::Heightmap& t, int size) {
+  const int rows = t.rows(), cols = t.cols();
+  cv::Mat shade(rows, cols, CV_8UC3);
+  const double res = t.resolution();
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const auto at = [&](int rr, int cc) {
+        rr = std::clamp(rr, 0, rows - 1), cc = std::clamp(cc, 0, cols - 1);
+        const float v = t.at(rr, cc);
+        return std::isnan(v) ? t.at(r, c) : v;
+      };
+      if (std::isnan(t.at(r, c))) {
+        shade.at<cv::Vec3b>(r, c) = {128, 128, 128};
+        continue;
+      }
+      const double dzdx = (at(r, c + 1) - at(r, c - 1)) / (2 * res), dzdy = (at(r - 1, c) - at(r + 1, c)) / (2 * res);
+      // Light from the north-west, 45 deg up.
+      const double nx = -dzdx, ny = -dzdy, nz = 1.0, norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+      const double lambert = std::max(0.0, (nx * -0.5 + ny * 0.5 + nz * 0.7071) / norm);
+      const auto g = static_cast<uchar>(40 + 200 * lambert);
+      shade.at<cv::Vec3b>(r, c) = {g, g, g};
+    }
+  cv::Mat out;
+  const double s = static_cast<double>(size) / std::max(rows, cols);
+  cv::resize(shade, out, cv::Size(), s, s, cv::INTER_AREA);
+  return out;
+}
+
+}  // namespace
+
+TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m) {
+  if (model.feature_names != modelFeatureNames())
+    throw CampaignError("the model expects features this version of travsim does not compute");
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, tile_m);
+  const auto features = terrain::computeAllTransitionFeatures(terrain, tile_m);
+  TraversabilityMaps maps;
+  maps.robot = model.robot;
+  maps.tile_m = tile_m;
+  maps.terrain_height_m = terrain.geometry.heightM();
+  terrain::GridGeometry& g = maps.geometry;
+  g.rows = grid.rows;
+  g.cols = grid.cols;
+  g.resolution_m = tile_m;
+  g.crs_wkt = terrain.geometry.crs_wkt;
+  const double crs_per_m = terrain.geometry.geotransform[1] / terrain.geometry.resolution_m;
+  g.geotransform = {terrain.geometry.geotransform[0], tile_m * crs_per_m, 0.0, terrain.geometry.geotransform[3], 0.0,
+                    -tile_m * crs_per_m};
+  for (auto& band : maps.p) band.setConstant(grid.rows, grid.cols, kNaN);
+  std::vector<std::vector<double>> rows;
+  std::vector<const terrain::TransitionFeatures*> where;
+  rows.reserve(features.size());
+  for (const auto& f : features) {
+    if (!f.valid) continue;
+    rows.push_back(modelInputs(f.values(), f.dir));
+    where.push_back(&f);
+  }
+  const std::vector<double> p = model.predict(rows);
+  for (size_t i = 0; i < p.size(); ++i)
+    maps.p[static_cast<int>(where[i]->dir)](where[i]->row, where[i]->col) = static_cast<float>(p[i]);
+  return maps;
+}
+
+void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
+                      const std::map<std::string, std::string>& metadata) {
+  std::vector<terrain::RasterBand> bands;
+  for (terrain::Direction d : terrain::kDirections) bands.push_back({terrain::directionName(d), &maps.p[static_cast<int>(d)]});
+  std::map<std::string, std::string> meta = metadata;
+  meta["TRAVSIM_MAPS"] = "P(successful transition) per tile toward bands N,NE,E,SE,S,SW,W,NW; NaN unknown";
+  meta["TRAVSIM_ROBOT"] = maps.robot;
+  meta["TRAVSIM_TILE_M"] = std::to_string(maps.tile_m);
+  meta["TRAVSIM_TERRAIN_HEIGHT_M"] = std::to_string(maps.terrain_height_m);
+  terrain::writeGeoTiff(path, maps.geometry, bands, meta);
+}
+
+TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw CampaignError(path + ": no such file");
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  if (!ds) throw CampaignError(path + ": not a raster");
+  const bool eight = ds->GetRasterCount() == terrain::kDirectionCount;
+  bool names_ok = eight;
+  for (int b = 0; names_ok && b < terrain::kDirectionCount; ++b)
+    names_ok = std::string(ds->GetRasterBand(b + 1)->GetDescription()) == terrain::directionName(terrain::kDirections[b]);
+  const char* robot = ds->GetMetadataItem("TRAVSIM_ROBOT");
+  const char* tile = ds->GetMetadataItem("TRAVSIM_TILE_M");
+  const char* height = ds->GetMetadataItem("TRAVSIM_TERRAIN_HEIGHT_M");
+  TraversabilityMaps maps;
+  maps.robot = robot ? robot : "";
+  maps.tile_m = tile ? std::atof(tile) : 0;
+  maps.terrain_height_m = height ? std::atof(height) : 0;
+  GDALClose(ds);
+  if (!names_ok || !robot || !tile)
+    throw CampaignError(path + ": not a travsim maps file (need 8 bands N..NW and TRAVSIM_ROBOT / TRAVSIM_TILE_M metadata)");
+  for (int b = 0; b < terrain::kDirectionCount; ++b) {
+    terrain::RasterLoadOptions opts;
+    opts.band = b + 1;
+    terrain::Heightmap band = terrain::loadRaster(path, opts);  // NaN where unknown, georeferenced
+    if (b == 0) maps.geometry = band.geometry;
+    maps.p[b] = std::move(band.elevation_m);
+  }
+  return maps;
+}
+
+void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain) {
+  const int panel = 240, gap = 28, margin = 20, legend_h = 60;
+  const int rows = maps.geometry.rows, cols = maps.geometry.cols;
+  const double scale = static_cast<double>(panel) / std::max(rows, cols);
+  const int pw = std::max(1, static_cast<int>(std::lround(cols * scale))), ph = std::max(1, static_cast<int>(std::lround(rows * scale)));
+  const int width = 2 * margin + 3 * pw + 2 * gap, height = 2 * margin + 3 * (ph + gap) + legend_h;
+  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  // Compass positions (grid row, grid col) of N, NE, E, SE, S, SW, W, NW.
+  const int pos[8][2] = {{0, 1}, {0, 2}, {1, 2}, {2, 2}, {2, 1}, {2, 0}, {1, 0}, {0, 0}};
+  for (int d = 0; d < terrain::kDirectionCount; ++d) {
+    cv::Mat small(rows, cols, CV_8UC3);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) small.at<cv::Vec3b>(r, c) = colourOf(maps.p[d](r, c));
+    cv::Mat big;
+    cv::resize(small, big, cv::Size(pw, ph), 0, 0, cv::INTER_NEAREST);
+    const int x = margin + pos[d][1] * (pw + gap), y = margin + gap + pos[d][0] * (ph + gap);
+    big.copyTo(canvas(cv::Rect(x, y, pw, ph)));
+    cv::putText(canvas, terrain::directionName(terrain::kDirections[d]), {x, y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  const int cx = margin + pw + gap, cy = margin + gap + ph + gap;
+  if (terrain) {
+    cv::Mat shade = hillshade(*terrain, std::max(pw, ph));
+    cv::Mat fit;
+    cv::resize(shade, fit, cv::Size(pw, ph), 0, 0, cv::INTER_AREA);
+    fit.copyTo(canvas(cv::Rect(cx, cy, pw, ph)));
+    cv::putText(canvas, "terrain", {cx, cy - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(canvas, maps.robot + ": P(success) toward each neighbour", {margin, margin + 10}, cv::FONT_HERSHEY_SIMPLEX,
+              0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const int bar_y = height - legend_h + 10, bar_w = width - 2 * margin - 120;
+  for (int i = 0; i < bar_w; ++i)
+    cv::line(canvas, {margin + 40 + i, bar_y}, {margin + 40 + i, bar_y + 16}, cv::Scalar(colourOf(float(i) / (bar_w - 1))));
+  cv::putText(canvas, "0", {margin + 25, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, "1", {margin + 46 + bar_w, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::rectangle(canvas, {width - margin - 50, bar_y}, {width - margin - 34, bar_y + 16}, cv::Scalar(128, 128, 128), cv::FILLED);
+  cv::putText(canvas, "?", {width - margin - 28, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, canvas);
+  } catch (const cv::Exception& e) {
+    throw CampaignError(path + ": cannot write the PNG: " + e.what());
+  }
+  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+}
+
+}  // namespace travsim::label

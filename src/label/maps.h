@@ -1,0 +1,41 @@
+// 8-direction traversability maps: a model's probability of a successful transition from every tile
+// toward each neighbour.
+//
+// Geometry: one pixel per tile, so rows x cols = the terrain's tile grid (see terrain/features.h),
+// resolution = tile size; the raster's north-west corner is the terrain's north-west corner, in the
+// terrain's CRS. Bands N, NE, E, SE, S, SW, W, NW. NaN where the transition is unknown: the
+// neighbour is off the grid, or either tile holds unknown cells.
+#pragma once
+
+#include "label/learn.h"
+#include "terrain/heightmap.h"
+
+#include <array>
+#include <string>
+
+namespace travsim::label {
+
+struct TraversabilityMaps {
+  std::string robot;
+  double tile_m = 0;
+  terrain::GridGeometry geometry;                        ///< one cell per tile
+  std::array<terrain::Grid, terrain::kDirectionCount> p;  ///< P(success), in kDirections order
+  double terrain_height_m = 0;  ///< the terrain's extent along y (tile centres: see TileGrid)
+};
+
+/// Features of every tile x 8 directions, predicted in one batch. Throws CampaignError when the model
+/// expects other features, terrain::TerrainError for a bad tile size.
+TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m);
+
+/// 8-band Float32 GeoTIFF; metadata records robot, model kind, tile size and band order.
+void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
+                      const std::map<std::string, std::string>& metadata = {});
+
+/// Reads maps written by writeMapsGeoTiff (8 bands, band names checked). Throws CampaignError.
+TraversabilityMaps loadMapsGeoTiff(const std::string& path);
+
+/// The 8 maps as a 3 x 3 compass (N at the top, E right) around a hillshade of the terrain, red (0)
+/// to green (1), grey = unknown, with a colour bar. Throws CampaignError if the PNG cannot be written.
+void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain);
+
+}  // namespace travsim::label
