@@ -30,5 +30,5 @@ set(TRAVSIM_TEST_LIBS travsim_sim travsim_terrain)
 travsim_test(test_sim sim/test_world.cc sim/test_regression.cc)
 
 set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
-travsim_test(test_label label/test_campaign.cc)
+travsim_test(test_label label/test_campaign.cc label/test_learn.cc)
 add_dependencies(test_label travsim)

@@ -128,11 +128,11 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
 }
 
 void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain) {
-  const int panel = 240, gap = 28, margin = 20, legend_h = 60;
+  const int panel = 240, gap = 28, margin = 20, legend_h = 60, title_h = 24;
   const int rows = maps.geometry.rows, cols = maps.geometry.cols;
   const double scale = static_cast<double>(panel) / std::max(rows, cols);
   const int pw = std::max(1, static_cast<int>(std::lround(cols * scale))), ph = std::max(1, static_cast<int>(std::lround(rows * scale)));
-  const int width = 2 * margin + 3 * pw + 2 * gap, height = 2 * margin + 3 * (ph + gap) + legend_h;
+  const int width = 2 * margin + 3 * pw + 2 * gap, height = 2 * margin + title_h + 3 * (ph + gap) + legend_h;
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   // Compass positions (grid row, grid col) of N, NE, E, SE, S, SW, W, NW.
   const int pos[8][2] = {{0, 1}, {0, 2}, {1, 2}, {2, 2}, {2, 1}, {2, 0}, {1, 0}, {0, 0}};
@@ -142,12 +142,12 @@ void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const
       for (int c = 0; c < cols; ++c) small.at<cv::Vec3b>(r, c) = colourOf(maps.p[d](r, c));
     cv::Mat big;
     cv::resize(small, big, cv::Size(pw, ph), 0, 0, cv::INTER_NEAREST);
-    const int x = margin + pos[d][1] * (pw + gap), y = margin + gap + pos[d][0] * (ph + gap);
+    const int x = margin + pos[d][1] * (pw + gap), y = margin + title_h + gap + pos[d][0] * (ph + gap);
     big.copyTo(canvas(cv::Rect(x, y, pw, ph)));
     cv::putText(canvas, terrain::directionName(terrain::kDirections[d]), {x, y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  const int cx = margin + pw + gap, cy = margin + gap + ph + gap;
+  const int cx = margin + pw + gap, cy = margin + title_h + gap + ph + gap;
   if (terrain) {
     cv::Mat shade = hillshade(*terrain, std::max(pw, ph));
     cv::Mat fit;
@@ -155,7 +155,7 @@ void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const
     fit.copyTo(canvas(cv::Rect(cx, cy, pw, ph)));
     cv::putText(canvas, "terrain", {cx, cy - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(canvas, maps.robot + ": P(success) toward each neighbour", {margin, margin + 10}, cv::FONT_HERSHEY_SIMPLEX,
+  cv::putText(canvas, maps.robot + ": P(success) toward each neighbour", {margin, margin + 8}, cv::FONT_HERSHEY_SIMPLEX,
               0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   const int bar_y = height - legend_h + 10, bar_w = width - 2 * margin - 120;
   for (int i = 0; i < bar_w; ++i)

@@ -1,0 +1,193 @@
+// Learned models and maps on a real campaign: accuracy, the wall map, round trips, bad inputs.
+#include "label/label.h"
+#include "terrain/terrain.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace travsim::label {
+namespace {
+
+using testing::runTravsim;
+using testing::scratchDir;
+
+// One 800-trial summit_xl campaign on a 14 x 14 m mixed terrain, shared by every test of this file
+// (ctest runs each test in its own process, possibly in parallel: a lock file serialises the first run,
+// later runs resume it, which finds nothing left to do).
+const std::string& trainingCampaign() {
+  static const std::string dir = [] {
+    const std::filesystem::path base = std::filesystem::path(TEST_TMP_DIR) / "learn_shared";
+    std::filesystem::create_directories(base);
+    const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+    flock(lock, LOCK_EX);
+    const std::string tif = (base / "mixed.tif").string();
+    if (!std::filesystem::exists(tif)) {
+      terrain::GeneratorParams p;
+      p.kind = terrain::TerrainKind::Mixed;
+      p.size_x_m = p.size_y_m = 14.0;
+      p.seed = 21;
+      terrain::writeHeightmap(tif, terrain::generateTerrain(p));
+    }
+    CampaignConfig c;
+    c.robot = "summit_xl";
+    c.terrain_path = tif;
+    c.trials = 800;
+    c.seed = 4;
+    c.threads = 2;
+    runCampaign(c, (base / "campaign").string(), true);
+    flock(lock, LOCK_UN);
+    ::close(lock);
+    return (base / "campaign").string();
+  }();
+  return dir;
+}
+
+Model quickModel(ModelKind kind) {
+  const Dataset data = loadDataset(trainingCampaign());
+  TrainParams p;
+  p.kind = kind;
+  p.max_depth = 5;
+  p.seed = 9;
+  return trainModel(data, p, evaluateBySplits(data, p, 3, 0.2));
+}
+
+TEST(Learn, ModelsPredictHeldOutTrialsWellAboveChance) {
+  const Dataset data = loadDataset(trainingCampaign());
+  EXPECT_EQ(data.x.size() + data.excluded_sim_error + data.excluded_invalid, 800u);
+  const double base_rate = static_cast<double>(data.positives()) / data.x.size();
+  for (ModelKind kind : {ModelKind::Mlp, ModelKind::Tree, ModelKind::Forest}) {
+    TrainParams p;
+    p.kind = kind;
+    p.max_depth = 5;
+    const Evaluation e = evaluateBySplits(data, p, 5, 0.2);
+    EXPECT_GT(e.accuracy.mean, std::max(0.8, base_rate + 0.05)) << modelKindName(kind);
+    EXPECT_GT(e.auc.mean, 0.85) << modelKindName(kind);
+    EXPECT_GE(e.accuracy.std, 0.0);
+  }
+}
+
+TEST(Learn, FlatGroundIsPassableAndAWallIsNot) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Step;
+  p.size_x_m = p.size_y_m = 10.0;
+  p.step_height_m = 0.6;
+  p.at_m = 4.55;  // the boundary between tile columns 6 and 7
+  const terrain::Heightmap wall = terrain::generateTerrain(p);
+  // The MLP is the map model. Tree-like models give a leaf's success fraction, and a leaf that holds
+  // the wall also holds smaller steps (p ~ 0.11 for a depth-5 tree, ~0.33 for a depth-5 forest here).
+  for (ModelKind kind : {ModelKind::Mlp}) {
+    const TraversabilityMaps maps = computeMaps(quickModel(kind), wall, 0.65);
+    ASSERT_EQ(maps.geometry.rows, 15);
+    for (terrain::Direction d : terrain::kDirections) {
+      const auto& band = maps.p[static_cast<int>(d)];
+      const auto off = terrain::directionOffset(d);
+      for (int r = 0; r < 15; ++r)
+        for (int c = 0; c < 15; ++c) {
+          const float v = band(r, c);
+          if (r + off[0] < 0 || r + off[0] >= 15 || c + off[1] < 0 || c + off[1] >= 15) {
+            EXPECT_TRUE(std::isnan(v));  // the neighbour is off the grid
+            continue;
+          }
+          const int to = c + off[1];
+          if (c == 6 && to == 7) {
+            EXPECT_LT(v, 0.1) << modelKindName(kind) << " into the wall " << r << "," << c;
+          } else if (c != 6 && c != 7 && to != 6 && to != 7) {
+            EXPECT_GT(v, 0.9) << modelKindName(kind) << " flat " << terrain::directionName(d) << " " << r << "," << c;
+          }
+        }
+    }
+  }
+}
+
+TEST(Learn, ModelFileRoundTripsAndTrainingIsDeterministic) {
+  const auto dir = scratchDir("learn_roundtrip");
+  const Model a = quickModel(ModelKind::Mlp), b = quickModel(ModelKind::Mlp);
+  saveModel(a, (dir / "a.json").string());
+  saveModel(b, (dir / "b.json").string());
+  std::ifstream fa(dir / "a.json"), fb(dir / "b.json");
+  const std::string ta((std::istreambuf_iterator<char>(fa)), {}), tb((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_EQ(ta, tb);
+  const Model back = loadModel((dir / "a.json").string());
+  const Dataset data = loadDataset(trainingCampaign());
+  const std::vector<std::vector<double>> some(data.x.begin(), data.x.begin() + 50);
+  EXPECT_EQ(a.predict(some), back.predict(some));
+  EXPECT_EQ(back.robot, "summit_xl");
+  EXPECT_EQ(back.feature_names, modelFeatureNames());
+}
+
+TEST(Learn, MapsGeoTiffAndPngThroughTheCli) {
+  const auto dir = scratchDir("learn_cli_maps");
+  const std::string model = (dir / "m.json").string();
+  auto r = runTravsim("train --data " + trainingCampaign() + " --model tree --max-depth 5 --repeats 3 -o " + model);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("accuracy"), std::string::npos);
+  const std::string terrain_tif = (dir / "t.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind rough --size-m 6.5,3.25 -o " + terrain_tif).exit_code, 0);
+  r = runTravsim("map --model " + model + " --terrain " + terrain_tif + " -o " + (dir / "maps.tif").string() +
+                 " --png " + (dir / "maps.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const TraversabilityMaps maps = loadMapsGeoTiff((dir / "maps.tif").string());
+  EXPECT_EQ(maps.geometry.rows, 5);
+  EXPECT_EQ(maps.geometry.cols, 10);
+  EXPECT_DOUBLE_EQ(maps.geometry.resolution_m, 0.65);
+  EXPECT_EQ(maps.robot, "summit_xl");
+  EXPECT_TRUE(std::isnan(maps.p[0](0, 3)));   // N of the north row: off the grid
+  EXPECT_FALSE(std::isnan(maps.p[0](1, 3)));
+  EXPECT_GT(std::filesystem::file_size(dir / "maps.png"), 1000u);
+  r = runTravsim("evaluate --model " + model + " --data " + trainingCampaign() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST(LearnBadInputs, DatasetsAndModelFiles) {
+  const auto dir = scratchDir("learn_bad");
+  auto expect2 = [](const std::string& args, const std::string& fragment) {
+    const auto r = runTravsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  };
+  const std::string header =
+      "id,robot,row,col,dir,seed,height_diff_m,slope_rad,roughness_m,max_height_m,max_step_m,nan_fraction,"
+      "corridor_step_m,corridor_rise_m,corridor_dip_m,cross_slope_rad,outcome\n";
+  std::ofstream(dir / "empty.csv") << header;
+  expect2("train --data " + (dir / "empty.csv").string() + " -o " + (dir / "m.json").string(), "no usable trials");
+  std::ofstream(dir / "one_class.csv") << header << "0,summit_xl,1,1,N,0,0,0,0,0,0,0,0,0,0,0,success\n"
+                                       << "1,summit_xl,1,1,E,0,0.1,0,0,0,0,0,0,0,0,0,success\n";
+  expect2("train --data " + (dir / "one_class.csv").string() + " -o " + (dir / "m.json").string(), "both classes");
+  std::ofstream(dir / "columns.csv") << "id,robot,dir,outcome\n0,summit_xl,N,success\n";
+  expect2("train --data " + (dir / "columns.csv").string() + " -o " + (dir / "m.json").string(),
+          "missing columns: height_diff_m");
+  std::ofstream(dir / "text.csv") << header << "0,summit_xl,1,1,N,0,abc,0,0,0,0,0,0,0,0,0,success\n";
+  expect2("train --data " + (dir / "text.csv").string() + " -o " + (dir / "m.json").string(),
+          "text.csv:2: column 'height_diff_m' is not a number: 'abc'");
+  expect2("train --data " + (dir / "nothing").string() + " -o " + (dir / "m.json").string(), "no such file");
+  expect2("train --data " + trainingCampaign() + " --model svm -o " + (dir / "m.json").string(), "unknown model kind");
+  EXPECT_FALSE(std::filesystem::exists(dir / "m.json"));
+
+  std::ofstream(dir / "corrupt.json") << "{ \"format\": \"travsim-model-1\", ";
+  expect2("evaluate --model " + (dir / "corrupt.json").string() + " --data " + trainingCampaign(), "corrupted model file");
+  std::ofstream(dir / "incomplete.json") << "{ \"format\": \"travsim-model-1\", \"robot\": \"summit_xl\" }";
+  expect2("evaluate --model " + (dir / "incomplete.json").string() + " --data " + trainingCampaign(), "incomplete model file");
+
+  Model other = quickModel(ModelKind::Tree);
+  other.robot = "asguard";
+  saveModel(other, (dir / "asguard.json").string());
+  expect2("evaluate --model " + (dir / "asguard.json").string() + " --data " + trainingCampaign(),
+          "trained for robot 'asguard'");
+  Model features = quickModel(ModelKind::Tree);
+  features.feature_names[0] = "colour";
+  saveModel(features, (dir / "features.json").string());
+  expect2("evaluate --model " + (dir / "features.json").string() + " --data " + trainingCampaign(), "features differ");
+  expect2("map --model " + (dir / "features.json").string() + " --terrain " + trainingCampaign() + "/../mixed.tif -o " +
+              (dir / "x.tif").string(),
+          "features");
+}
+
+}  // namespace
+}  // namespace travsim::label
