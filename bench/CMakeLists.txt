@@ -3,3 +3,6 @@ target_link_libraries(bench_terrain PRIVATE travsim_terrain benchmark::benchmark
 
 add_executable(bench_sim bench_sim.cc)
 target_link_libraries(bench_sim PRIVATE travsim_sim benchmark::benchmark travsim_warnings)
+
+add_executable(bench_label bench_label.cc)
+target_link_libraries(bench_label PRIVATE travsim_label benchmark::benchmark travsim_warnings)

@@ -30,4 +30,11 @@ echo "== campaign: 2000 summit_xl trials on a seeded 20 x 20 m mixed terrain (re
 "$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 1 -o "$out/mixed_terrain.tif"
 "$travsim" campaign --robot summit_xl --terrain "$out/mixed_terrain.tif" --trials 2000 --seed 1 \
   --threads "$jobs" --resume -o "$out/campaign_summit_xl"
+echo "== models: MLP and decision tree, metrics over 100 random splits"
+"$travsim" train --data "$out/campaign_summit_xl" --model mlp --hidden 10 --repeats 100 --seed 1 -o "$out/model_summit_xl_mlp.json"
+"$travsim" train --data "$out/campaign_summit_xl" --model tree --max-depth 5 --repeats 100 --seed 1 -o "$out/model_summit_xl_tree.json"
+echo "== maps of a different terrain (mixed, seed 2)"
+"$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 2 -o "$out/target_terrain.tif"
+"$travsim" map --model "$out/model_summit_xl_mlp.json" --terrain "$out/target_terrain.tif" \
+  -o "$out/maps_summit_xl.tif" --png "$out/maps_summit_xl.png"
 echo "== done: $(ls "$out" | tr '\n' ' ')"

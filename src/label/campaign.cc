@@ -62,6 +62,7 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
          {"jitter_m", c.jitter_m},
          {"jitter_deg", c.jitter_deg},
          {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)},
+         {"features", terrain::featureNames()},
          {"shard", std::to_string(c.shard_index + 1) + "/" + std::to_string(c.shard_count)}};
   switch (c.selection) {
     case CampaignConfig::Selection::Count: j["trials"] = c.trials; break;
