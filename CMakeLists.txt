@@ -24,6 +24,7 @@ target_compile_options(travsim_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_subdirectory(src/terrain)
 add_subdirectory(src/sim)
 add_subdirectory(src/label)
+add_subdirectory(src/plan)
 add_subdirectory(src/cli)
 
 if(TRAVSIM_BUILD_TESTS)

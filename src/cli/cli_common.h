@@ -12,10 +12,16 @@
 namespace travsim::cli {
 
 /// Exit codes of every travsim command (documented in the README).
-enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2 };
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitNoPath = 3 };
 
 /// Bad usage found after parsing (conflicting or inapplicable flags, malformed values): exit 2.
 class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// No path between start and goal: exit code 3.
+class NoPathError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -35,6 +41,8 @@ void registerSimCommands(CLI::App& app);
 void registerLabelCommands(CLI::App& app);
 /// Registers `travsim train`, `evaluate`, `map`.
 void registerLearnCommands(CLI::App& app);
+/// Registers `travsim plan`, `compare`, `replay`.
+void registerPlanCommands(CLI::App& app);
 /// Remembers the command line for manifests.
 void setCommandLine(int argc, char** argv);
 

@@ -3,6 +3,7 @@
 #include "cli/cli_common.h"
 #include "cli/version.h"
 #include "label/store.h"
+#include "plan/route.h"
 #include "sim/robot.h"
 #include "sim/world.h"
 #include "terrain/heightmap.h"
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
   using namespace travsim::cli;
   CLI::App app{"travsim " TRAVSIM_VERSION
                " - robot traversal simulator and labelling tool (MuJoCo)\n"
-               "Exit codes: 0 ok, 2 bad usage or bad input, 1 anything else."};
+               "Exit codes: 0 ok, 2 bad usage or bad input, 3 no path (plan), 1 anything else."};
   app.set_version_flag("--version", std::string("travsim ") + TRAVSIM_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
   registerSimCommands(app);
   registerLabelCommands(app);
   registerLearnCommands(app);
+  registerPlanCommands(app);
   setCommandLine(argc, argv);
 
   try {
@@ -63,6 +65,12 @@ int main(int argc, char** argv) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const travsim::terrain::TerrainError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const travsim::cli::NoPathError& e) {
+    std::cerr << "travsim: " << e.what() << "\n";
+    return kExitNoPath;
+  } catch (const travsim::plan::PlanInputError& e) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const travsim::label::CampaignError& e) {

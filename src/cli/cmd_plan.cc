@@ -1,0 +1,219 @@
+// travsim plan | compare | replay
+#include "cli/cli_common.h"
+#include "label/label.h"
+#include "plan/plan.h"
+#include "terrain/terrain.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace travsim::cli {
+
+namespace {
+
+struct PlanArgs {
+  std::string maps, from, to, planner = "dijkstra", out;
+  double time_s = 1.0;
+  bool crs = false;
+  plan::CostModel cost;
+  unsigned seed = 1;
+};
+
+plan::Waypoint point(const label::TraversabilityMaps& maps, const std::string& flag, const std::string& text, bool crs) {
+  const auto p = parsePair(flag, text);
+  return crs ? plan::mapsFromCrs(maps, {p[0], p[1]}) : plan::Waypoint{p[0], p[1]};
+}
+
+void printRoute(const plan::Route& r, const std::string& out) {
+  std::cout << std::fixed << std::setprecision(3) << r.robot << " " << r.planner << ": " << r.tiles.size()
+            << " tiles, length " << r.length_m << " m, cost " << r.cost << ", P(success) " << r.success_probability
+            << ", planning " << r.time_s * 1000 << " ms";
+  if (r.expanded) std::cout << ", " << r.expanded << " nodes expanded";
+  std::cout << "\n  wrote " << out << "\n";
+}
+
+void validateCost(const plan::CostModel& c) {
+  if (!(c.lambda >= 0)) throw UsageError("--lambda must be >= 0");
+  if (!(c.min_probability >= 0 && c.min_probability < 1)) throw UsageError("--min-p must be in [0, 1)");
+}
+
+void runPlan(const PlanArgs& a) {
+  validateCost(a.cost);
+  if (!(a.time_s > 0)) throw UsageError("--time-s must be positive");
+  const label::TraversabilityMaps maps = label::loadMapsGeoTiff(a.maps);
+  plan::RouteRequest req;
+  req.from = point(maps, "--from", a.from, a.crs);
+  req.to = point(maps, "--to", a.to, a.crs);
+  req.planner = plan::parsePlanner(a.planner);
+  req.cost = a.cost;
+  req.time_s = a.time_s;
+  req.seed = a.seed;
+  const plan::Route r = plan::planRoute(maps, req);
+  if (!r.found) throw NoPathError("no path from --from to --to for " + maps.robot + " (planner " + a.planner + ")");
+  plan::writeRoute(a.out, maps, r);
+  printRoute(r, a.out);
+}
+
+struct CompareArgs {
+  std::string robots, terrain, from, to, models, out, planner = "dijkstra";
+  double tile_m = 0.65, time_s = 1.0;
+  plan::CostModel cost;
+  terrain::RasterLoadOptions load;
+};
+
+std::string findModel(const std::string& dir, const std::string& robot) {
+  for (const std::string& name : {robot + ".json", robot + "_mlp.json", "model_" + robot + "_mlp.json", robot + "/model.json"}) {
+    const fs::path p = fs::path(dir) / name;
+    if (fs::exists(p)) return p.string();
+  }
+  throw UsageError("compare: no model for '" + robot + "' in " + dir + " (looked for " + robot + ".json, " + robot +
+                   "_mlp.json, model_" + robot + "_mlp.json)");
+}
+
+void runCompare(const CompareArgs& a) {
+  validateCost(a.cost);
+  std::vector<std::string> robots;
+  std::stringstream ss(a.robots);
+  for (std::string r; std::getline(ss, r, ',');)
+    if (!r.empty()) robots.push_back(r);
+  if (robots.empty()) throw UsageError("--robots needs at least one robot");
+  const terrain::Heightmap terrain = terrain::loadRaster(a.terrain, a.load);
+  const auto from = parsePair("--from", a.from), to = parsePair("--to", a.to);
+  nlohmann::json rows = nlohmann::json::array();
+  std::ostringstream md, csv;
+  md << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) |\n|---|---|---|---|---|---|\n";
+  csv << "robot,found,tiles_crossed,length_m,cost,success_probability,planner_time_ms\n";
+  fs::create_directories(a.out);
+  for (const std::string& robot : robots) {
+    const label::Model model = label::loadModel(findModel(a.models, robot));
+    if (model.robot != robot) throw UsageError("compare: the model for '" + robot + "' was trained for '" + model.robot + "'");
+    const label::TraversabilityMaps maps = label::computeMaps(model, terrain, a.tile_m);
+    label::writeMapsGeoTiff((fs::path(a.out) / ("maps_" + robot + ".tif")).string(), maps);
+    plan::RouteRequest req;
+    req.from = {from[0], from[1]};
+    req.to = {to[0], to[1]};
+    req.planner = plan::parsePlanner(a.planner);
+    req.cost = a.cost;
+    req.time_s = a.time_s;
+    plan::Route r;
+    try {
+      r = plan::planRoute(maps, req);
+    } catch (const plan::PlanInputError& e) {
+      r.robot = robot;  // start or goal blocked for this robot: no path, not a usage error
+    }
+    const std::string path_file = (fs::path(a.out) / ("path_" + robot + ".geojson")).string();
+    if (r.found) plan::writeRoute(path_file, maps, r);
+    char line[256];
+    if (r.found)
+      std::snprintf(line, sizeof line, "| %s | %zu | %.2f | %.2f | %.3f | %.1f |\n", robot.c_str(), r.tiles.size(),
+                    r.length_m, r.cost, r.success_probability, r.time_s * 1000);
+    else
+      std::snprintf(line, sizeof line, "| %s | no path | - | - | 0 | %.1f |\n", robot.c_str(), r.time_s * 1000);
+    md << line;
+    csv << robot << "," << (r.found ? 1 : 0) << "," << r.tiles.size() << "," << r.length_m << "," << r.cost << ","
+        << r.success_probability << "," << r.time_s * 1000 << "\n";
+    rows.push_back({{"robot", robot}, {"found", r.found}, {"tiles_crossed", r.tiles.size()}, {"length_m", r.length_m},
+                    {"cost", r.cost}, {"success_probability", r.success_probability},
+                    {"planner_time_ms", r.time_s * 1000}, {"path", r.found ? path_file : ""}});
+  }
+  const std::string header = "# Robot comparison on " + a.terrain + "\n\nFrom (" + a.from + ") to (" + a.to +
+                             ") m, planner " + a.planner + ", cost = distance x (1 + " + std::to_string(a.cost.lambda) +
+                             " x -ln p), edges with p < " + std::to_string(a.cost.min_probability) + " impassable.\n\n";
+  terrain::writeFileAtomically((fs::path(a.out) / "compare.md").string(), header + md.str());
+  terrain::writeFileAtomically((fs::path(a.out) / "compare.csv").string(), csv.str());
+  terrain::writeFileAtomically((fs::path(a.out) / "compare.json").string(),
+                               nlohmann::json{{"terrain", a.terrain}, {"from", from}, {"to", to}, {"planner", a.planner},
+                                              {"lambda", a.cost.lambda}, {"min_probability", a.cost.min_probability},
+                                              {"robots", rows}}
+                                       .dump(2) +
+                                   "\n");
+  std::cout << md.str() << "wrote " << a.out << "/compare.{md,csv,json}\n";
+}
+
+struct ReplayArgs {
+  std::string robot, terrain, path;
+  bool json = false;
+  terrain::RasterLoadOptions load;
+};
+
+void runReplay(const ReplayArgs& a) {
+  const terrain::Heightmap terrain = terrain::loadRaster(a.terrain, a.load);
+  std::vector<plan::Waypoint> pts = plan::readLineString(a.path);
+  for (plan::Waypoint& p : pts) {  // GeoJSON holds CRS coordinates
+    const auto local = terrain.geometry.fromCrs(p.x, p.y);
+    p = {local[0], local[1]};
+  }
+  const plan::ReplayResult r = plan::replayRoute(a.robot, terrain, pts);
+  if (a.json) {
+    std::cout << nlohmann::json{{"robot", a.robot}, {"reached", r.reached}, {"outcome", sim::outcomeName(r.outcome)},
+                                {"detail", r.detail}, {"failed_leg", r.failed_leg},
+                                {"fail_at_m", {r.fail_x_m, r.fail_y_m}}, {"time_s", r.time_s},
+                                {"distance_m", r.distance_m}, {"legs", r.legs}, {"waypoints", pts.size()}}
+                     .dump(2)
+              << "\n";
+    return;
+  }
+  std::cout << std::fixed << std::setprecision(2);
+  if (r.reached)
+    std::cout << a.robot << " reached the end of " << a.path << ": " << pts.size() << " waypoints, " << r.distance_m
+              << " m in " << r.time_s << " s (simulated)\n";
+  else
+    std::cout << a.robot << " failed on leg " << r.failed_leg << " of " << pts.size() - 1 << ": "
+              << sim::outcomeName(r.outcome) << " at (" << r.fail_x_m << ", " << r.fail_y_m << ") m after " << r.time_s
+              << " s" << (r.detail.empty() ? "" : " (" + r.detail + ")") << "\n";
+}
+
+}  // namespace
+
+void registerPlanCommands(CLI::App& app) {
+  auto pa = std::make_shared<PlanArgs>();
+  CLI::App* p = app.add_subcommand("plan", "Plan a path over a robot's 8-direction maps");
+  p->footer("Cost = distance x (1 + lambda x -ln p); edges with p < min-p are impassable. Coordinates: the terrain's "
+            "local frame in m (x east from the west edge, y north from the south edge), or its CRS with --crs.\n"
+            "Exit codes: 0 path written, 2 bad input (start/goal outside the map or blocked), 3 no path.");
+  p->add_option("--maps", pa->maps, "Maps GeoTIFF from `travsim map`")->required();
+  p->add_option("--from", pa->from, "Start X,Y")->required();
+  p->add_option("--to", pa->to, "Goal X,Y")->required();
+  p->add_option("--planner", pa->planner, "dijkstra, astar, rrtstar, prmstar, informedrrtstar, bitstar")->capture_default_str();
+  p->add_option("--time-s", pa->time_s, "Sampling planners: planning time")->capture_default_str();
+  p->add_flag("--crs", pa->crs, "--from/--to are in the raster's CRS");
+  p->add_option("--lambda", pa->cost.lambda, "Risk weight")->capture_default_str();
+  p->add_option("--min-p", pa->cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  p->add_option("--seed", pa->seed, "Sampling planners' seed")->capture_default_str();
+  p->add_option("-o,--output", pa->out, "Path GeoJSON (a CSV of tiles is written beside it)")->required();
+  p->callback([pa] { runPlan(*pa); });
+
+  auto ca = std::make_shared<CompareArgs>();
+  CLI::App* c = app.add_subcommand("compare", "Plan the same route for several robots and tabulate (paper's Table V)");
+  c->add_option("--robots", ca->robots, "Comma-separated robot names")->required();
+  c->add_option("--terrain", ca->terrain, "Terrain raster")->required();
+  c->add_option("--from", ca->from, "Start X,Y (local frame, m)")->required();
+  c->add_option("--to", ca->to, "Goal X,Y (local frame, m)")->required();
+  c->add_option("--models", ca->models, "Directory with ROBOT.json (or ROBOT_mlp.json) models")->required();
+  c->add_option("--planner", ca->planner, "Planner")->capture_default_str();
+  c->add_option("--tile-m", ca->tile_m, "Tile edge in m")->capture_default_str();
+  c->add_option("--time-s", ca->time_s, "Sampling planners: planning time")->capture_default_str();
+  c->add_option("--lambda", ca->cost.lambda, "Risk weight")->capture_default_str();
+  c->add_option("--min-p", ca->cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  c->add_option("-o,--output", ca->out, "Output directory: compare.md/.csv/.json, paths, maps")->required();
+  addRasterLoadOptions(*c, ca->load);
+  c->callback([ca] { runCompare(*ca); });
+
+  auto ra = std::make_shared<ReplayArgs>();
+  CLI::App* r = app.add_subcommand("replay", "Drive a robot along a path in MuJoCo and report where and how it ends");
+  r->add_option("--robot", ra->robot, "Built-in robot name or model directory")->required();
+  r->add_option("--terrain", ra->terrain, "Terrain raster")->required();
+  r->add_option("--path", ra->path, "Path GeoJSON (terrain CRS)")->required();
+  r->add_flag("--json", ra->json, "Print one JSON object");
+  addRasterLoadOptions(*r, ra->load);
+  r->callback([ra] { runReplay(*ra); });
+}
+
+}  // namespace travsim::cli

@@ -1,0 +1,54 @@
+// Sampling-based planners (OMPL 1.5) over the same cost field as the graph planners, behind one
+// small adapter.
+//
+// State space: R² in the terrain's local frame (m), bounded by the tile grid. A motion is valid when
+// every sub-step (a quarter tile) leaves its tile in a passable direction (the 8-direction map of that
+// tile, quantised to the nearest direction, p >= min_probability). Motion cost = the integral of
+// (1 + lambda x (-ln p)) over the segment, so costs are in the graph planners' units. PRM*'s roadmap
+// edges are undirected, so for it a motion must be passable both ways.
+#pragma once
+
+#include "plan/graph.h"
+
+#include <string>
+#include <vector>
+
+namespace travsim::plan {
+
+/// Tile-grid placement in the terrain's local frame (see label/maps.h).
+struct MapFrame {
+  double tile_m = 0, terrain_height_m = 0;
+  int rows = 0, cols = 0;
+  double centerX(int col) const { return (col + 0.5) * tile_m; }
+  double centerY(int row) const { return terrain_height_m - (row + 0.5) * tile_m; }
+  /// Tile holding (x, y); row/col may fall outside the grid.
+  Tile tileAt(double x, double y) const;
+  bool contains(Tile t) const { return t.row >= 0 && t.col >= 0 && t.row < rows && t.col < cols; }
+};
+MapFrame mapFrame(const label::TraversabilityMaps& maps);
+
+struct Waypoint {
+  double x = 0, y = 0;
+};
+
+/// A planner's answer in metres; tiles crossed and probability computed along the polyline.
+struct ContinuousPath {
+  bool found = false;
+  std::vector<Waypoint> points;
+  std::vector<Tile> tiles;   ///< distinct tiles crossed, in order
+  double cost = 0, length_m = 0, success_probability = 0, time_s = 0;
+};
+
+enum class Sampler { RrtStar, PrmStar, InformedRrtStar, BitStar };
+Sampler parseSampler(const std::string& name);  ///< rrtstar, prmstar, informedrrtstar, bitstar
+const char* samplerName(Sampler s);
+
+/// Plans for `time_s` seconds (timed termination: RRT* keeps improving until then) from start to goal.
+ContinuousPath planSampling(const CostGrid& grid, const MapFrame& frame, const CostModel& model, Sampler sampler,
+                            Waypoint start, Waypoint goal, double time_s, unsigned seed);
+
+/// Cost, length, tiles and success probability of any polyline under the continuous cost field.
+ContinuousPath scorePolyline(const CostGrid& grid, const MapFrame& frame, const CostModel& model,
+                             const std::vector<Waypoint>& points);
+
+}  // namespace travsim::plan

@@ -1,0 +1,52 @@
+// Shortest paths over 8-direction traversability maps.
+//
+// Graph: one node per tile; an edge from a tile to each of its 8 neighbours, weighted from the robot's
+// map as   cost = d x (1 + lambda x (-ln p)),   d = tile size (x sqrt 2 on diagonals), p = P(success)
+// of that transition. Edges with p < min_probability (or unknown p) are impassable. The cost is
+// never below the distance, so the octile distance is an admissible A* heuristic, and a path's cost
+// reads "metres, inflated by risk". The path's success probability is the product of its edge p.
+#pragma once
+
+#include "label/maps.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace travsim::plan {
+
+struct CostModel {
+  double lambda = 2.0;            ///< weight of the risk term
+  double min_probability = 0.5;   ///< edges below this are impassable
+};
+
+struct Tile {
+  int row = 0, col = 0;
+  bool operator==(const Tile& o) const { return row == o.row && col == o.col; }
+};
+
+struct GridPath {
+  bool found = false;
+  std::vector<Tile> tiles;       ///< start ... goal
+  std::vector<double> edge_p;    ///< P(success) of each step (tiles.size() - 1)
+  double cost = 0, length_m = 0, success_probability = 0;
+  std::int64_t expanded = 0;     ///< nodes taken from the open list
+  double time_s = 0;
+};
+
+/// Edge weights of every tile x direction, precomputed once per map (infinity = impassable).
+struct CostGrid {
+  int rows = 0, cols = 0;
+  double tile_m = 0;
+  std::vector<float> cost;  ///< [(row * cols + col) * 8 + dir]
+  std::vector<float> p;     ///< same layout
+};
+CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& model);
+
+/// True when no outgoing edge of the tile is passable.
+bool isBlocked(const CostGrid& grid, Tile t);
+
+GridPath dijkstra(const CostGrid& grid, Tile start, Tile goal);
+GridPath astar(const CostGrid& grid, Tile start, Tile goal);
+
+}  // namespace travsim::plan
