@@ -1,0 +1,230 @@
+// Planning on 8-direction maps: optimality of Dijkstra/A*, the sampling planners, files, bad inputs,
+// and the robot comparison on a wall with a step and a ramp.
+#include "label/label.h"
+#include "plan/plan.h"
+#include "terrain/terrain.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+
+#include <cmath>
+#include <fcntl.h>
+#include <fstream>
+#include <random>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace travsim::plan {
+namespace {
+
+using testing::runTravsim;
+using testing::scratchDir;
+
+label::TraversabilityMaps randomMaps(int rows, int cols, std::uint32_t seed, double unknown_fraction = 0.05) {
+  std::mt19937 rng(seed);  // test data only; the planners themselves are deterministic
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  label::TraversabilityMaps m;
+  m.robot = "test";
+  m.tile_m = 0.65;
+  m.terrain_height_m = rows * 0.65;
+  m.geometry = terrain::localGeometry(rows, cols, 0.65);
+  for (auto& band : m.p) {
+    band.resize(rows, cols);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) band(r, c) = u(rng) < unknown_fraction ? std::nanf("") : 0.3f + 0.7f * u(rng);
+  }
+  return m;
+}
+
+TEST(GraphPlanners, DijkstraAndAStarAgreeOnCostAndAStarExpandsFewer) {
+  CostModel model;
+  model.min_probability = 0.45;
+  std::int64_t dijkstra_expanded = 0, astar_expanded = 0;
+  int found = 0;
+  for (std::uint32_t seed = 1; seed <= 25; ++seed) {
+    const CostGrid g = makeCostGrid(randomMaps(40, 60, seed), model);
+    const Tile s{static_cast<int>(seed % 40), 0}, t{static_cast<int>((seed * 7) % 40), 59};
+    const GridPath d = dijkstra(g, s, t), a = astar(g, s, t);
+    ASSERT_EQ(d.found, a.found) << seed;
+    if (!d.found) continue;
+    ++found;
+    EXPECT_NEAR(d.cost, a.cost, 1e-6 * d.cost) << seed;
+    EXPECT_GE(d.cost, d.length_m - 1e-9);  // risk only adds
+    EXPECT_EQ(d.tiles.front(), s);
+    EXPECT_EQ(d.tiles.back(), t);
+    dijkstra_expanded += d.expanded, astar_expanded += a.expanded;
+  }
+  EXPECT_GE(found, 15);
+  EXPECT_LT(astar_expanded, dijkstra_expanded);
+  std::cout << "expanded over " << found << " random maps: dijkstra " << dijkstra_expanded << ", A* " << astar_expanded << "\n";
+}
+
+TEST(GraphPlanners, ImpassableEdgesAreNeverUsed) {
+  label::TraversabilityMaps m = randomMaps(10, 10, 3, 0.0);
+  for (auto& band : m.p) band.col(5).setConstant(0.1f);  // nothing leaves column 5
+  for (int d : {0, 4}) m.p[d].col(5).setConstant(0.99f);  // ... except north and south
+  const GridPath p = dijkstra(makeCostGrid(m, {}), {5, 0}, {5, 9});
+  EXPECT_FALSE(p.found);  // column 5 is a trap: you can enter it but never leave east or west
+}
+
+TEST(SamplingPlanners, FindPathsNoCheaperThanTheFieldAllows) {
+  label::TraversabilityMaps m = randomMaps(20, 30, 5, 0.0);
+  const CostModel model;
+  const CostGrid g = makeCostGrid(m, model);
+  const MapFrame f = mapFrame(m);
+  const Waypoint s{1.0, 1.0}, t{18.0, 11.0};
+  for (Sampler sampler : {Sampler::RrtStar, Sampler::PrmStar}) {
+    const ContinuousPath p = planSampling(g, f, model, sampler, s, t, 0.5, 7);
+    ASSERT_TRUE(p.found) << samplerName(sampler);
+    EXPECT_GE(p.cost, std::hypot(t.x - s.x, t.y - s.y) - 1e-6);
+    EXPECT_TRUE(std::isfinite(p.cost));
+    EXPECT_NEAR(p.points.front().x, s.x, 1e-9);
+  }
+}
+
+// Flat ground split by a 1 m wall along x = 9.75 m, with two openings: a 0.30 m step straight ahead
+// (short way) and, near the south edge, a 6 deg ramp up to the same 0.30 m plateau (long way).
+// summit_xl's envelope stops at 0.22 m steps, asguard_coop's at 0.38 m. A cautious planner
+// (--min-p 0.6) is used: the 800-trial summit model rates the 0.30 m step at p ~ 0.56.
+std::string wallTerrain(const std::filesystem::path& dir) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = 19.5, p.size_y_m = 13.0;
+  terrain::Heightmap m = terrain::generateTerrain(p);
+  const auto& g = m.geometry;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const double x = g.cellCenterX(c), y = g.cellCenterY(r);
+      float z = x >= 9.75 ? 0.30f : 0.0f;
+      const bool step_gap = y >= 5.2 && y <= 7.8;
+      const bool ramp_lane = y <= 2.6;
+      if (ramp_lane) z = static_cast<float>(std::clamp((x - 7.0) * std::tan(6 * M_PI / 180), 0.0, 0.30));
+      if (!step_gap && !ramp_lane && std::abs(x - 9.75) < 0.65) z = 1.0f;  // the wall
+      m.elevation_m(r, c) = z;
+    }
+  const std::string path = (dir / "wall.tif").string();
+  terrain::writeHeightmap(path, m);
+  return path;
+}
+
+// Models of two robots with different step envelopes (summit_xl ~0.22 m, asguard_coop ~0.38 m),
+// trained on shared campaigns; built once for all test processes (lock file).
+std::string models() {
+  const std::filesystem::path base = std::filesystem::path(TEST_TMP_DIR) / "plan_models";
+  std::filesystem::create_directories(base);
+  const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+  flock(lock, LOCK_EX);
+  const std::string tif = (base / "mixed.tif").string();
+  if (!std::filesystem::exists(tif)) {
+    terrain::GeneratorParams p;
+    p.kind = terrain::TerrainKind::Mixed;
+    p.size_x_m = p.size_y_m = 14.0;
+    p.seed = 21;
+    terrain::writeHeightmap(tif, terrain::generateTerrain(p));
+  }
+  for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 500}}) {
+    const std::string model = (base / (robot + ".json")).string();
+    if (std::filesystem::exists(model)) continue;
+    label::CampaignConfig c;
+    c.robot = robot;
+    c.terrain_path = tif;
+    c.trials = trials;
+    c.seed = 4;
+    c.threads = 2;
+    label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
+    const label::Dataset data = label::loadDataset((base / ("campaign_" + robot)).string());
+    label::TrainParams tp;
+    tp.seed = 3;
+    label::saveModel(label::trainModel(data, tp, label::evaluateBySplits(data, tp, 3, 0.2)), model);
+  }
+  flock(lock, LOCK_UN);
+  ::close(lock);
+  return base.string();
+}
+
+TEST(Compare, RobotsThatClimbTheStepTakeTheShortWay) {
+  const auto dir = scratchDir("compare_wall");
+  const std::string terrain_tif = wallTerrain(dir);
+  const std::string out = (dir / "out").string();
+  const auto r = runTravsim("compare --robots summit_xl,asguard_coop --terrain " + terrain_tif +
+                            " --from 2,6.5 --to 17,6.5 --min-p 0.6 --models " + models() + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out + "/compare.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& rows = j["robots"];
+  ASSERT_EQ(rows.size(), 2u);
+  const auto& summit = rows[0], &coop = rows[1];
+  ASSERT_TRUE(coop["found"].get<bool>()) << r.output;
+  ASSERT_TRUE(summit["found"].get<bool>()) << r.output;
+  EXPECT_LT(coop["length_m"].get<double>(), 17.0) << r.output;            // through the step
+  EXPECT_GT(summit["length_m"].get<double>(), coop["length_m"].get<double>() + 2.5) << r.output;  // round by the ramp
+  double summit_min_y = 1e9, coop_min_y = 1e9;
+  for (const Waypoint& w : readLineString(out + "/path_summit_xl.geojson")) summit_min_y = std::min(summit_min_y, w.y);
+  for (const Waypoint& w : readLineString(out + "/path_asguard_coop.geojson")) coop_min_y = std::min(coop_min_y, w.y);
+  EXPECT_LT(summit_min_y, 2.6);  // through the ramp lane
+  EXPECT_GT(coop_min_y, 5.0);    // straight through the step gap
+  EXPECT_TRUE(std::filesystem::exists(out + "/compare.md"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/compare.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/path_summit_xl.geojson"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/path_summit_xl.csv"));
+}
+
+TEST(PlanCli, ExitCodesAndFiles) {
+  const auto dir = scratchDir("plan_cli");
+  label::TraversabilityMaps m = randomMaps(10, 20, 9, 0.0);
+  m.robot = "summit_xl";
+  for (auto& band : m.p) band.col(10).setConstant(0.05f);  // a barrier nobody crosses
+  const std::string maps = (dir / "maps.tif").string();
+  label::writeMapsGeoTiff(maps, m);
+  auto r = runTravsim("plan --maps " + maps + " --from 1,1 --to 5,5 -o " + (dir / "p.geojson").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto pts = readLineString((dir / "p.geojson").string());
+  EXPECT_GE(pts.size(), 2u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "p.csv"));
+  r = runTravsim("plan --maps " + maps + " --from 1,1 --to 12,5 -o " + (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no path"), std::string::npos);
+  r = runTravsim("plan --maps " + maps + " --from -3,1 --to 5,5 -o " + (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("outside the map"), std::string::npos);
+  r = runTravsim("plan --maps " + maps + " --from 1,1 --to 500,5 -o " + (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 2);
+  r = runTravsim("plan --maps " + maps + " --from 6.9,1 --to 1,5 -o " + (dir / "q.geojson").string());  // start in the barrier
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot leave"), std::string::npos) << r.output;
+  r = runTravsim("plan --maps " + maps + " --from 1,1 --to 5,5 --planner teleport -o " + (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 2);
+  const std::string terrain_tif = (dir / "flat.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind flat --size-m 4,4 -o " + terrain_tif).exit_code, 0);
+  r = runTravsim("plan --maps " + terrain_tif + " --from 1,1 --to 2,2 -o " + (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 2);  // a terrain is not a maps file
+  EXPECT_NE(r.output.find("not a travsim maps file"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "q.geojson"));
+}
+
+TEST(Replay, DrivesAPlannedPathOnFlatGround) {
+  const auto dir = scratchDir("replay_flat");
+  const std::string terrain_tif = (dir / "flat.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind flat --size-m 8,6 -o " + terrain_tif).exit_code, 0);
+  std::ofstream(dir / "path.geojson") << R"({"type":"Feature","geometry":{"type":"LineString",
+      "coordinates":[[1.5,1.5],[3.5,1.5],[5.5,3.5],[6.5,4.5]]},"properties":{}})";
+  auto r = runTravsim("replay --robot summit_xl --terrain " + terrain_tif + " --path " + (dir / "path.geojson").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_TRUE(j["reached"].get<bool>()) << r.output;
+  // Into a wall: the replay says where and how it ended.
+  const std::string wall = (dir / "wall.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind step --step-height-m 0.6 --at-m 4 --size-m 8,6 -o " + wall).exit_code, 0);
+  r = runTravsim("replay --robot summit_xl --terrain " + wall + " --path " + (dir / "path.geojson").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto k = nlohmann::json::parse(r.output);
+  EXPECT_FALSE(k["reached"].get<bool>());
+  EXPECT_EQ(k["failed_leg"], 2);
+  EXPECT_LT(k["fail_at_m"][0].get<double>(), 4.2);
+}
+
+}  // namespace
+}  // namespace travsim::plan
