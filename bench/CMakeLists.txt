@@ -6,3 +6,7 @@ target_link_libraries(bench_sim PRIVATE travsim_sim benchmark::benchmark travsim
 
 add_executable(bench_label bench_label.cc)
 target_link_libraries(bench_label PRIVATE travsim_label benchmark::benchmark travsim_warnings)
+
+find_package(Boost REQUIRED COMPONENTS graph)
+add_executable(bench_plan bench_plan.cc)
+target_link_libraries(bench_plan PRIVATE travsim_plan Boost::graph benchmark::benchmark travsim_warnings)

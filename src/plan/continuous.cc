@@ -26,21 +26,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Index 0..7 (kDirections order) of the direction nearest to the motion (dx, dy).
-int nearestDirection(double dx, double dy) {
-  const double yaw = std::atan2(dy, dx);  // E = 0, N = pi/2
-  // kDirections: N, NE, E, SE, S, SW, W, NW  -> yaw pi/2, pi/4, 0, -pi/4, ...
-  int k = static_cast<int>(std::lround((M_PI / 2 - yaw) / (M_PI / 4)));
-  return ((k % 8) + 8) % 8;
-}
-
-// Cost rate per metre and passability of leaving tile t in direction d.
-double rate(const CostGrid& g, const CostModel& m, Tile t, int d) {
-  const float p = g.p[(static_cast<size_t>(t.row) * g.cols + t.col) * 8 + d];
-  if (!(p >= m.min_probability) || p <= 0) return kInf;
-  return 1.0 + m.lambda * -std::log(p);
-}
-
 // Calls fn(tile, length) for every tile the segment a-b passes through, in order, with the length of
 // the segment inside it (a grid walk over tile edges, so no tile is skipped, however small the cut).
 template <typename F>
@@ -63,19 +48,40 @@ void forEachTilePiece(const MapFrame& f, Waypoint a, Waypoint b, F fn) {
     if (dv > 0) tv = (std::floor(vm) + 1 - v0) / dv;
     if (dv < 0) tv = (std::floor(vm) - v0) / dv;
     const double next = std::min({tu, tv, 1.0});
-    fn(tile, (std::max(next, t) - t) * len);
+    // A path through a tile corner touches the two other tiles at a point only: not a crossing.
+    if (next - t > 1e-7) fn(tile, (next - t) * len);
     t = std::max(next, t + 1e-9);
   }
 }
 
-// Integrates the cost of a straight motion; kInf if it crosses an impassable tile or leaves the grid.
-double segmentCost(const CostGrid& g, const MapFrame& f, const CostModel& m, Waypoint a, Waypoint b) {
-  const int d = nearestDirection(b.x - a.x, b.y - a.y);
+// Index (kDirections order) of a neighbour offset, -1 if the tiles are not neighbours.
+int offsetDirection(Tile from, Tile to) {
+  for (int d = 0; d < 8; ++d) {
+    const auto o = terrain::directionOffset(terrain::kDirections[d]);
+    if (from.row + o[0] == to.row && from.col + o[1] == to.col) return d;
+  }
+  return -1;
+}
+
+// Cost of a straight motion = the graph cost of the tile transitions it makes, so a path through
+// tile centres costs exactly what Dijkstra charges; kInf if a transition is impassable or leaves the grid.
+double segmentCost(const CostGrid& g, const MapFrame& f, const CostModel&, Waypoint a, Waypoint b) {
   double cost = 0;
-  forEachTilePiece(f, a, b, [&](Tile tile, double piece) {
+  bool first = true;
+  Tile prev{};
+  forEachTilePiece(f, a, b, [&](Tile tile, double) {
     if (cost == kInf) return;
-    const double r = f.contains(tile) ? rate(g, m, tile, d) : kInf;
-    cost = r == kInf ? kInf : cost + r * piece;
+    if (!f.contains(tile)) {
+      cost = kInf;
+      return;
+    }
+    if (!first && !(tile == prev)) {
+      const int d = offsetDirection(prev, tile);
+      const float c = d < 0 ? std::numeric_limits<float>::infinity() : g.cost[(static_cast<size_t>(prev.row) * g.cols + prev.col) * 8 + d];
+      cost = std::isfinite(c) ? cost + c : kInf;
+    }
+    first = false;
+    prev = tile;
   });
   return cost;
 }
@@ -96,10 +102,11 @@ class FieldObjective : public ob::OptimizationObjective {
   ob::Cost motionCost(const ob::State* a, const ob::State* b) const override {
     return ob::Cost(segmentCost(g_, f_, m_, toWaypoint(a), toWaypoint(b)));
   }
-  // Every metre costs at least 1: the straight-line distance never overestimates.
+  // Transitions cost at least the distance between tile centres; the points may sit up to half a
+  // tile diagonal from their centres: never an overestimate.
   ob::Cost motionCostHeuristic(const ob::State* a, const ob::State* b) const override {
     const Waypoint p = toWaypoint(a), q = toWaypoint(b);
-    return ob::Cost(std::hypot(q.x - p.x, q.y - p.y));
+    return ob::Cost(std::max(0.0, std::hypot(q.x - p.x, q.y - p.y) - std::sqrt(2.0) * f_.tile_m));
   }
 
  private:
@@ -176,14 +183,15 @@ ContinuousPath scorePolyline(const CostGrid& g, const MapFrame& f, const CostMod
     out.cost += segmentCost(g, f, m, points[i - 1], points[i]);
     out.length_m += std::hypot(points[i].x - points[i - 1].x, points[i].y - points[i - 1].y);
   }
-  // Tiles crossed; each change of tile is one transition, taken in the segment's direction.
+  // Tiles crossed; each change of tile is one transition with its own p.
   for (size_t i = 0; i + 1 < points.size(); ++i) {
-    const int dir = nearestDirection(points[i + 1].x - points[i].x, points[i + 1].y - points[i].y);
     forEachTilePiece(f, points[i], points[i + 1], [&](Tile tile, double) {
       if (!out.tiles.empty() && out.tiles.back() == tile) return;
       if (!out.tiles.empty()) {
         const Tile prev = out.tiles.back();
-        out.success_probability *= f.contains(prev) ? g.p[(static_cast<size_t>(prev.row) * g.cols + prev.col) * 8 + dir] : 0.f;
+        const int dir = offsetDirection(prev, tile);
+        out.success_probability *=
+            dir >= 0 && f.contains(prev) ? g.p[(static_cast<size_t>(prev.row) * g.cols + prev.col) * 8 + dir] : 0.f;
       }
       out.tiles.push_back(tile);
     });

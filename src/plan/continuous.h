@@ -1,11 +1,12 @@
 // Sampling-based planners (OMPL 1.5) over the same cost field as the graph planners, behind one
 // small adapter.
 //
-// State space: R² in the terrain's local frame (m), bounded by the tile grid. A motion is valid when
-// every sub-step (a quarter tile) leaves its tile in a passable direction (the 8-direction map of that
-// tile, quantised to the nearest direction, p >= min_probability). Motion cost = the integral of
-// (1 + lambda x (-ln p)) over the segment, so costs are in the graph planners' units. PRM*'s roadmap
-// edges are undirected, so for it a motion must be passable both ways.
+// State space: R² in the terrain's local frame (m), bounded by the tile grid. A straight motion is
+// scored by the tiles it passes through (an exact grid walk): each change from a tile to its
+// neighbour is one graph edge, with the graph's cost and passability. So a path through tile centres
+// costs exactly what Dijkstra charges, and no sampled path can beat the Dijkstra optimum. A motion is
+// valid when all its transitions are passable; PRM*'s roadmap edges are undirected, so for it a motion
+// must be passable both ways.
 #pragma once
 
 #include "plan/graph.h"
