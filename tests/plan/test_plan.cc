@@ -70,19 +70,27 @@ TEST(GraphPlanners, ImpassableEdgesAreNeverUsed) {
   EXPECT_FALSE(p.found);  // column 5 is a trap: you can enter it but never leave east or west
 }
 
-TEST(SamplingPlanners, FindPathsNoCheaperThanTheFieldAllows) {
+TEST(SamplingPlanners, FindPathsNoCheaperThanTheDijkstraOptimum) {
   label::TraversabilityMaps m = randomMaps(20, 30, 5, 0.0);
-  const CostModel model;
+  CostModel model;
+  model.min_probability = 0.25;  // every edge passable: the samplers must find a path
   const CostGrid g = makeCostGrid(m, model);
   const MapFrame f = mapFrame(m);
-  const Waypoint s{1.0, 1.0}, t{18.0, 11.0};
+  const Tile st = f.tileAt(1.0, 1.0), gt = f.tileAt(18.0, 11.0);
+  const Waypoint s{f.centerX(st.col), f.centerY(st.row)}, t{f.centerX(gt.col), f.centerY(gt.row)};
+  const GridPath optimum = dijkstra(g, st, gt);
+  ASSERT_TRUE(optimum.found);
   for (Sampler sampler : {Sampler::RrtStar, Sampler::PrmStar}) {
     const ContinuousPath p = planSampling(g, f, model, sampler, s, t, 0.5, 7);
     ASSERT_TRUE(p.found) << samplerName(sampler);
-    EXPECT_GE(p.cost, std::hypot(t.x - s.x, t.y - s.y) - 1e-6);
-    EXPECT_TRUE(std::isfinite(p.cost));
+    EXPECT_GE(p.cost, optimum.cost - 1e-6) << samplerName(sampler);
+    EXPECT_LT(p.cost, 3.0 * optimum.cost) << samplerName(sampler);
     EXPECT_NEAR(p.points.front().x, s.x, 1e-9);
   }
+  // A path through tile centres costs exactly what Dijkstra charged for it.
+  std::vector<Waypoint> centres;
+  for (const Tile& tile : optimum.tiles) centres.push_back({f.centerX(tile.col), f.centerY(tile.row)});
+  EXPECT_NEAR(scorePolyline(g, f, model, centres).cost, optimum.cost, 1e-4 * optimum.cost);
 }
 
 // Flat ground split by a 1 m wall along x = 9.75 m, with two openings: a 0.30 m step straight ahead
