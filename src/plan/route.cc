@@ -72,7 +72,11 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
     r.cost = p.cost;
     r.length_m = p.length_m;
     r.success_probability = p.success_probability;
-    for (const Tile& tile : p.tiles) r.points.push_back({frame.centerX(tile.col), frame.centerY(tile.row)});
+    // Tile centres between the exact start and goal points (one tile: a straight line).
+    r.points.push_back(req.from);
+    for (size_t i = 1; i + 1 < p.tiles.size(); ++i)
+      r.points.push_back({frame.centerX(p.tiles[i].col), frame.centerY(p.tiles[i].row)});
+    r.points.push_back(req.to);
     return r;
   }
   const Sampler sampler = req.planner == Planner::RrtStar   ? Sampler::RrtStar
