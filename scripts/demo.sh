@@ -37,4 +37,8 @@ echo "== maps of a different terrain (mixed, seed 2)"
 "$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 2 -o "$out/target_terrain.tif"
 "$travsim" map --model "$out/model_summit_xl_mlp.json" --terrain "$out/target_terrain.tif" \
   -o "$out/maps_summit_xl.tif" --png "$out/maps_summit_xl.png"
+echo "== a path across the target terrain, planned on the map and replayed in MuJoCo"
+"$travsim" plan --maps "$out/maps_summit_xl.tif" --from 2,2 --to 10,18 --min-p 0.6 -o "$out/path_summit_xl.geojson"
+"$travsim" replay --robot summit_xl --terrain "$out/target_terrain.tif" --path "$out/path_summit_xl.geojson" \
+  | tee "$out/replay_summit_xl.txt"
 echo "== done: $(ls "$out" | tr '\n' ' ')"

@@ -1,5 +1,6 @@
 #include "label/maps.h"
 
+#include "sim/robot.h"
 #include "terrain/features.h"
 #include "terrain/raster_io.h"
 
@@ -81,8 +82,31 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
     where.push_back(&f);
   }
   const std::vector<double> p = model.predict(rows);
-  for (size_t i = 0; i < p.size(); ++i)
-    maps.p[static_cast<int>(where[i]->dir)](where[i]->row, where[i]->col) = static_cast<float>(p[i]);
+  // A robot whose footprint hangs over the terrain's edge was never tried there (campaigns cannot
+  // place it): such transitions are unknown, not extrapolated.
+  std::array<double, 2> footprint{0, 0};
+  try {
+    footprint = sim::loadRobot(model.robot).footprint_m;
+  } catch (const sim::RobotError&) {
+  }
+  const double W = terrain.geometry.widthM(), H = terrain.geometry.heightM();
+  auto inside = [&](int row, int col, double yaw) {
+    const double x = grid.centerX(col), y = grid.centerY(row), c = std::cos(yaw), s = std::sin(yaw);
+    for (double u : {-0.5, 0.5})
+      for (double v : {-0.5, 0.5}) {
+        const double px = x + c * u * footprint[0] - s * v * footprint[1];
+        const double py = y + s * u * footprint[0] + c * v * footprint[1];
+        if (px < 0 || py < 0 || px > W || py > H) return false;
+      }
+    return true;
+  };
+  for (size_t i = 0; i < p.size(); ++i) {
+    const terrain::TransitionFeatures& f = *where[i];
+    const auto off = terrain::directionOffset(f.dir);
+    const double yaw = terrain::directionYawRad(f.dir);
+    const bool placeable = inside(f.row, f.col, yaw) && inside(f.row + off[0], f.col + off[1], yaw);
+    maps.p[static_cast<int>(f.dir)](f.row, f.col) = placeable ? static_cast<float>(p[i]) : kNaN;
+  }
   return maps;
 }
 
