@@ -41,7 +41,12 @@ const std::string& trainingCampaign() {
     c.trials = 800;
     c.seed = 4;
     c.threads = 2;
-    runCampaign(c, (base / "campaign").string(), true);
+    try {
+      runCampaign(c, (base / "campaign").string(), true);
+    } catch (const CampaignError&) {  // a cache left by an older build: start over
+      std::filesystem::remove_all(base / "campaign");
+      runCampaign(c, (base / "campaign").string(), true);
+    }
     flock(lock, LOCK_UN);
     ::close(lock);
     return (base / "campaign").string();

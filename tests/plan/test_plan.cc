@@ -142,7 +142,12 @@ std::string models() {
     c.trials = trials;
     c.seed = 4;
     c.threads = 2;
-    label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
+    try {
+      label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
+    } catch (const label::CampaignError&) {  // a cache left by an older build: start over
+      std::filesystem::remove_all(base / ("campaign_" + robot));
+      label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
+    }
     const label::Dataset data = label::loadDataset((base / ("campaign_" + robot)).string());
     label::TrainParams tp;
     tp.seed = 3;
