@@ -101,6 +101,12 @@ TEST(Learn, FlatGroundIsPassableAndAWallIsNot) {
             continue;
           }
           const int to = c + off[1];
+          const bool edge_ring = r == 0 || c == 0 || r == 14 || c == 14 || r + off[0] == 0 || to == 0 ||
+                                 r + off[0] == 14 || to == 14;
+          if (std::isnan(v)) {  // only where the footprint would hang over the terrain's edge
+            EXPECT_TRUE(edge_ring) << terrain::directionName(d) << " " << r << "," << c;
+            continue;
+          }
           if (c == 6 && to == 7) {
             EXPECT_LT(v, 0.1) << modelKindName(kind) << " into the wall " << r << "," << c;
           } else if (c != 6 && c != 7 && to != 6 && to != 7) {
@@ -144,7 +150,9 @@ TEST(Learn, MapsGeoTiffAndPngThroughTheCli) {
   EXPECT_DOUBLE_EQ(maps.geometry.resolution_m, 0.65);
   EXPECT_EQ(maps.robot, "summit_xl");
   EXPECT_TRUE(std::isnan(maps.p[0](0, 3)));   // N of the north row: off the grid
-  EXPECT_FALSE(std::isnan(maps.p[0](1, 3)));
+  EXPECT_TRUE(std::isnan(maps.p[0](1, 3)));   // into the north row: summit_xl would hang over the edge
+  EXPECT_FALSE(std::isnan(maps.p[0](2, 3)));
+  EXPECT_FALSE(std::isnan(maps.p[2](0, 3)));  // along the north row, heading east: it fits
   EXPECT_GT(std::filesystem::file_size(dir / "maps.png"), 1000u);
   r = runTravsim("evaluate --model " + model + " --data " + trainingCampaign() + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
