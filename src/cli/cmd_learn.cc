@@ -36,6 +36,12 @@ nlohmann::json evalJson(const label::Evaluation& e) {
 }
 
 void printEvaluation(const std::string& what, const label::Evaluation& e) {
+  if (e.repeats == 1) {
+    std::cout << std::fixed << std::setprecision(3) << what << ": accuracy " << e.accuracy.mean << ", sensitivity "
+              << e.sensitivity.mean << ", specificity " << e.specificity.mean << ", ROC AUC " << e.auc.mean << "  ("
+              << e.samples << " samples)\n";
+    return;
+  }
   std::cout << what << ": accuracy " << fmt(e.accuracy) << ", sensitivity " << fmt(e.sensitivity)
             << ", specificity " << fmt(e.specificity) << ", ROC AUC " << fmt(e.auc) << "  (" << e.repeats
             << (e.repeats == 1 ? " evaluation" : " random splits") << ", " << e.samples << " samples)\n";

@@ -216,6 +216,23 @@ TEST(PlanCli, ExitCodesAndFiles) {
   EXPECT_EQ(r.exit_code, 2);  // a terrain is not a maps file
   EXPECT_NE(r.output.find("not a travsim maps file"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "q.geojson"));
+
+  // Georeferenced maps: --crs takes and the GeoJSON gives coordinates in the raster's CRS.
+  label::TraversabilityMaps geo = randomMaps(10, 20, 9, 0.0);
+  geo.robot = "summit_xl";
+  geo.geometry.geotransform = {500000.0, 0.65, 0.0, 4000000.0 + 6.5, 0.0, -0.65};
+  const std::string geo_maps = (dir / "geo.tif").string();
+  label::writeMapsGeoTiff(geo_maps, geo);
+  r = runTravsim("plan --maps " + geo_maps + " --crs --from 500001,4000001 --to 500005,4000005 -o " +
+                 (dir / "geo.geojson").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto geo_pts = readLineString((dir / "geo.geojson").string());
+  EXPECT_NEAR(geo_pts.front().x, 500001.0, 1e-6);
+  EXPECT_NEAR(geo_pts.front().y, 4000001.0, 1e-6);
+  EXPECT_NEAR(geo_pts.back().x, 500005.0, 1e-6);
+  r = runTravsim("plan --maps " + geo_maps + " --from 500001,4000001 --to 500005,4000005 -o " +
+                 (dir / "q.geojson").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // without --crs these are metres far outside the map
 }
 
 TEST(Replay, DrivesAPlannedPathOnFlatGround) {
@@ -237,6 +254,13 @@ TEST(Replay, DrivesAPlannedPathOnFlatGround) {
   EXPECT_FALSE(k["reached"].get<bool>());
   EXPECT_EQ(k["failed_leg"], 2);
   EXPECT_LT(k["fail_at_m"][0].get<double>(), 4.2);
+  std::ofstream(dir / "outside.geojson") << R"({"type":"LineString","coordinates":[[1.5,1.5],[30,1.5]]})";
+  r = runTravsim("replay --robot summit_xl --terrain " + terrain_tif + " --path " + (dir / "outside.geojson").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("outside the terrain"), std::string::npos) << r.output;
+  std::ofstream(dir / "broken.geojson") << "{ not json";
+  r = runTravsim("replay --robot summit_xl --terrain " + terrain_tif + " --path " + (dir / "broken.geojson").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
 }  // namespace
