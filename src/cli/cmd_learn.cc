@@ -156,6 +156,7 @@ void registerLearnCommands(CLI::App& app) {
   t->add_option("--max-depth", train->params.max_depth, "Tree/forest depth")->capture_default_str()->check(CLI::Range(1, 64));
   t->add_option("--min-samples", train->params.min_samples, "Tree/forest: smallest node split")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_option("--cv-folds", train->params.cv_folds, "Tree: cross-validated pruning folds (0: none)")->capture_default_str()->check(CLI::Range(0, 50));
+  t->add_option("--iterations", train->params.mlp_iterations, "MLP: RPROP iterations")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_option("--trees", train->params.forest_trees, "Forest: number of trees")->capture_default_str()->check(CLI::Range(1, 10000));
   t->add_option("--repeats", train->repeats, "Random train/test splits for the metrics")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_option("--test-fraction", train->test_fraction, "Held-out share of each split")->capture_default_str();
