@@ -171,6 +171,9 @@ void fitNormalisation(const std::vector<std::vector<double>>& rows, std::vector<
 }
 
 cv::Ptr<cv::ml::StatModel> fit(const cv::Mat& x, const std::vector<int>& y, const TrainParams& p) {
+  // OpenCV's thread pool costs more than it gains on 2,000 small samples (mostly system time), and
+  // one thread keeps training reproducible and off the cores a campaign may be using.
+  cv::setNumThreads(1);
   cv::theRNG().state = p.seed ? p.seed : 0x1234567ULL;  // OpenCV's weight init and bagging draw from it
   const int n = x.rows, f = x.cols;
   if (p.kind == ModelKind::Mlp) {
