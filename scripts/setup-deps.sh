@@ -16,6 +16,8 @@ packages=(
   libsqlite3-dev
   # learned models (MLP, decision trees, forests) and figures: only the OpenCV modules travsim uses
   libopencv-core-dev libopencv-ml-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  # headless rendering: MuJoCo's renderer on an off-screen OSMesa context (CPU, no display)
+  libosmesa6-dev
   # planning: OMPL 1.5 (links against Boost serialization/filesystem/system); BGL for the benchmark
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-graph-dev
   # tests and benchmarks

@@ -10,7 +10,7 @@
     <default class="asguard">
       <geom contype="2" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.005 1"/>
       <default class="spoke">
-        <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001"/>
+        <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001" rgba="0.2 0.2 0.2 1"/>
       </default>
       <default class="star">
         <joint type="hinge" axis="0 1 0" armature="0.01" damping="0.05"/>
@@ -20,7 +20,7 @@
   <worldbody>
     <body name="base" childclass="asguard">
       <freejoint name="root"/>
-      <geom name="chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6"/>
+      <geom name="chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6" rgba="0.15 0.35 0.8 1"/>
       <body name="wheel_fl" pos="0.25 0.19 0"><joint name="wheel_fl" class="star"/>
           <geom name="wheel_fl_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>
           <geom name="wheel_fl_spoke1" class="spoke" fromto="0 0 0 0.16643 0 -0.05408"/>

@@ -11,7 +11,7 @@
     <default class="asguard">
       <geom contype="2" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.005 1"/>
       <default class="spoke">
-        <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001"/>
+        <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001" rgba="0.2 0.2 0.2 1"/>
       </default>
       <default class="star">
         <joint type="hinge" axis="0 1 0" armature="0.01" damping="0.05"/>
@@ -21,7 +21,7 @@
   <worldbody>
     <body name="base" childclass="asguard">
       <freejoint name="root"/>
-      <geom name="front_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6"/>
+      <geom name="front_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6" rgba="0.15 0.35 0.8 1"/>
       <body name="front_wheel_fl" pos="0.25 0.19 0"><joint name="front_wheel_fl" class="star"/>
           <geom name="front_wheel_fl_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>
           <geom name="front_wheel_fl_spoke1" class="spoke" fromto="0 0 0 0.16643 0 -0.05408"/>
@@ -52,7 +52,7 @@
         <joint name="latch_yaw" type="hinge" axis="0 0 1" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
         <joint name="latch_roll" type="hinge" axis="1 0 0" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
         <geom name="latch" type="capsule" fromto="0.25 0 0.02 0.70 0 0.02" size="0.02" mass="0.2"/>
-        <geom name="rear_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6"/>
+        <geom name="rear_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6" rgba="0.15 0.35 0.8 1"/>
         <body name="rear_wheel_fl" pos="0.25 0.19 0"><joint name="rear_wheel_fl" class="star"/>
           <geom name="rear_wheel_fl_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>
           <geom name="rear_wheel_fl_spoke1" class="spoke" fromto="0 0 0 0.16643 0 -0.05408"/>

@@ -11,7 +11,7 @@
     <default class="summit">
       <geom contype="2" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.005 1"/>
       <default class="summit_wheel">
-        <geom type="ellipsoid" size="0.11 0.11 0.07" euler="1.5707963 0 0" mass="6.5" friction="1.0 0.01 0.0001"/>
+        <geom type="ellipsoid" size="0.11 0.11 0.07" euler="1.5707963 0 0" mass="6.5" friction="1.0 0.01 0.0001" rgba="0.15 0.15 0.15 1"/>
         <joint type="hinge" axis="0 1 0" armature="0.05" damping="0.05"/>
       </default>
     </default>
@@ -20,7 +20,7 @@
     <body name="base" childclass="summit">
       <freejoint name="root"/>
       <!-- chassis 0.62 x 0.38 x 0.26 m, 25 kg, bottom 0.06 m above the axle plane -->
-      <geom name="chassis" type="box" size="0.31 0.19 0.13" pos="0 0 0.11" mass="25" friction="0.3 0.005 0.0001"/>
+      <geom name="chassis" type="box" size="0.31 0.19 0.13" pos="0 0 0.11" mass="25" friction="0.3 0.005 0.0001" rgba="0.85 0.22 0.1 1"/>
       <body name="wheel_fl" pos="0.229 0.235 0"><joint name="wheel_fl" class="summit_wheel"/><geom name="wheel_fl" class="summit_wheel"/></body>
       <body name="wheel_fr" pos="0.229 -0.235 0"><joint name="wheel_fr" class="summit_wheel"/><geom name="wheel_fr" class="summit_wheel"/></body>
       <body name="wheel_rl" pos="-0.229 0.235 0"><joint name="wheel_rl" class="summit_wheel"/><geom name="wheel_rl" class="summit_wheel"/></body>

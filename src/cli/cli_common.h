@@ -43,6 +43,8 @@ void registerLabelCommands(CLI::App& app);
 void registerLearnCommands(CLI::App& app);
 /// Registers `travsim plan`, `compare`, `replay`.
 void registerPlanCommands(CLI::App& app);
+/// Registers `travsim render scene|maps|paths`.
+void registerRenderCommands(CLI::App& app);
 /// Remembers the command line for manifests.
 void setCommandLine(int argc, char** argv);
 

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   registerLabelCommands(app);
   registerLearnCommands(app);
   registerPlanCommands(app);
+  registerRenderCommands(app);
   setCommandLine(argc, argv);
 
   try {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 namespace travsim::label {
 namespace {
@@ -188,6 +189,63 @@ void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const
   cv::putText(canvas, "1", {margin + 46 + bar_w, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::rectangle(canvas, {width - margin - 50, bar_y}, {width - margin - 34, bar_y + 16}, cv::Scalar(128, 128, 128), cv::FILLED);
   cv::putText(canvas, "?", {width - margin - 28, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, canvas);
+  } catch (const cv::Exception& e) {
+    throw CampaignError(path + ": cannot write the PNG: " + e.what());
+  }
+  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+}
+
+void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, const std::vector<FigurePath>& paths) {
+  const int map_px = 700, margin = 30, legend_w = 190;
+  cv::Mat shade = hillshade(terrain, map_px);
+  const double px_per_m = shade.cols / terrain.geometry.widthM();
+  cv::Mat canvas(shade.rows + 2 * margin + 30, shade.cols + 2 * margin + legend_w, CV_8UC3, cv::Scalar(255, 255, 255));
+  shade.copyTo(canvas(cv::Rect(margin, margin + 20, shade.cols, shade.rows)));
+  auto toPx = [&](const std::array<double, 2>& p) {
+    return cv::Point(margin + static_cast<int>(std::lround(p[0] * px_per_m)),
+                     margin + 20 + static_cast<int>(std::lround((terrain.geometry.heightM() - p[1]) * px_per_m)));
+  };
+  // Tableau-like colours (BGR), distinct on grey.
+  const cv::Scalar colours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}, {189, 103, 148},
+                                {75, 86, 140},  {194, 119, 227}, {34, 189, 188}};
+  cv::putText(canvas, "paths (local frame, north up)", {margin, margin + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const cv::Scalar c = colours[i % 8];
+    std::vector<cv::Point> pts;
+    for (const auto& p : paths[i].points) pts.push_back(toPx(p));
+    if (pts.size() >= 2) cv::polylines(canvas, pts, false, c, 3, cv::LINE_AA);
+    if (!pts.empty()) {
+      cv::circle(canvas, pts.front(), 7, c, cv::FILLED, cv::LINE_AA);
+      cv::circle(canvas, pts.front(), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::rectangle(canvas, pts.back() - cv::Point(6, 6), pts.back() + cv::Point(6, 6), c, cv::FILLED);
+      cv::rectangle(canvas, pts.back() - cv::Point(6, 6), pts.back() + cv::Point(6, 6), cv::Scalar(0, 0, 0), 1);
+    }
+    const int ly = margin + 40 + static_cast<int>(i) * 26, lx = margin + shade.cols + 20;
+    cv::line(canvas, {lx, ly}, {lx + 30, ly}, c, 3, cv::LINE_AA);
+    cv::putText(canvas, paths[i].label, {lx + 38, ly + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  const int ky = margin + 40 + static_cast<int>(paths.size()) * 26 + 10, kx = margin + shade.cols + 20;
+  cv::circle(canvas, {kx + 7, ky}, 6, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
+  cv::putText(canvas, "start", {kx + 38, ky + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::rectangle(canvas, {kx + 1, ky + 20}, {kx + 13, ky + 32}, cv::Scalar(90, 90, 90), cv::FILLED);
+  cv::putText(canvas, "goal", {kx + 38, ky + 31}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // Scale bar: a round length near a fifth of the width.
+  const double target = terrain.geometry.widthM() / 5;
+  const double pow10 = std::pow(10.0, std::floor(std::log10(target)));
+  const double bar_m = target / pow10 >= 5 ? 5 * pow10 : target / pow10 >= 2 ? 2 * pow10 : pow10;
+  const int by = canvas.rows - 18, bx = margin;
+  cv::line(canvas, {bx, by}, {bx + static_cast<int>(bar_m * px_per_m), by}, cv::Scalar(0, 0, 0), 3);
+  std::ostringstream label;
+  label << bar_m << " m";
+  cv::putText(canvas, label.str(), {bx + static_cast<int>(bar_m * px_per_m) + 8, by + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   std::error_code ec;
   const std::filesystem::path p(path);
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);

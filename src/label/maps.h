@@ -38,4 +38,14 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path);
 /// to green (1), grey = unknown, with a colour bar. Throws CampaignError if the PNG cannot be written.
 void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain);
 
+/// A path to draw: label and points in the terrain's local frame (m).
+struct FigurePath {
+  std::string label;
+  std::vector<std::array<double, 2>> points;
+};
+
+/// Every path in its own colour over a hillshade of the terrain, start (circle) and goal (square)
+/// marked, with a legend and a scale bar. Throws CampaignError if the PNG cannot be written.
+void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, const std::vector<FigurePath>& paths);
+
 }  // namespace travsim::label

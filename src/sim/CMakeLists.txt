@@ -1,3 +1,5 @@
+# OSMesa: the CPU GL that MuJoCo's renderer draws into (off-screen, no display).
+find_library(TRAVSIM_OSMESA OSMesa REQUIRED)
 add_library(travsim_sim
   robot.cc
   world.cc
@@ -5,9 +7,10 @@ add_library(travsim_sim
   drive.cc
   envelope.cc
   trial.cc
+  renderer.cc
 )
 target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(travsim_sim
   PUBLIC travsim_terrain mujoco::mujoco
-  PRIVATE nlohmann_json::nlohmann_json travsim_warnings)
+  PRIVATE nlohmann_json::nlohmann_json GDAL::GDAL ${TRAVSIM_OSMESA} travsim_warnings)

@@ -8,3 +8,4 @@
 #include "sim/robot.h"
 #include "sim/world.h"
 #include "sim/trial.h"
+#include "sim/renderer.h"

@@ -1,0 +1,139 @@
+// travsim render scene | maps | paths
+#include "cli/cli_common.h"
+#include "label/label.h"
+#include "plan/plan.h"
+#include "sim/sim.h"
+#include "terrain/terrain.h"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace travsim::cli {
+namespace {
+
+struct SceneArgs {
+  std::string robot, terrain, tile, dir, pose, camera = "chase", quality = "figure", out;
+  int width = 800, height = 600;
+  double tile_m = 0.65;
+  bool settle = true;
+  terrain::RasterLoadOptions load;
+};
+
+void runScene(const SceneArgs& a) {
+  const terrain::Heightmap map = terrain::loadRaster(a.terrain, a.load);
+  const sim::World world = sim::buildWorld(map, sim::loadRobot(a.robot));
+  sim::DataPtr d = sim::makeData(world);
+  double x = 0.5 * map.geometry.widthM(), y = 0.5 * map.geometry.heightM(), yaw = 0;
+  if (!a.tile.empty() && !a.pose.empty()) throw UsageError("render scene: give --tile/--dir or --pose, not both");
+  if (!a.tile.empty()) {
+    const auto t = parsePair("--tile", a.tile);
+    const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, a.tile_m);
+    if (!grid.contains(static_cast<int>(t[0]), static_cast<int>(t[1])))
+      throw UsageError("--tile " + a.tile + " is outside the tile grid");
+    x = grid.centerX(static_cast<int>(t[1])), y = grid.centerY(static_cast<int>(t[0]));
+    if (!a.dir.empty()) yaw = terrain::directionYawRad(terrain::parseDirection(a.dir));
+  } else if (!a.pose.empty()) {
+    std::stringstream ss(a.pose);
+    char c1 = 0, c2 = 0;
+    if (!(ss >> x >> c1 >> y >> c2 >> yaw) || c1 != ',' || c2 != ',')
+      throw UsageError("--pose expects X,Y,YAW (m, m, rad); got '" + a.pose + "'");
+  }
+  sim::placeRobot(world, d.get(), x, y, yaw, 0.02);
+  if (a.settle) {
+    auto controller = sim::makeController(world);
+    sim::settle(world, d.get(), *controller, 2.0, nullptr);
+  }
+  const sim::Quality q = a.quality == "fast" ? sim::Quality::Fast : sim::Quality::Figure;
+  if (a.quality != "fast" && a.quality != "figure") throw UsageError("--quality must be figure or fast");
+  sim::Renderer renderer(world, a.width, a.height, q);
+  sim::CameraSpec cam;
+  cam.kind = sim::parseCameraKind(a.camera);
+  if (cam.kind == sim::CameraKind::Free) throw UsageError("render scene: --camera free needs a pose API; use chase, top or side");
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::Image img = renderer.render(d.get(), cam);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  sim::writePng(a.out, img);
+  std::cout << "wrote " << a.out << ": " << a.width << " x " << a.height << ", " << a.camera << " camera, "
+            << world.robot.name << " at (" << x << ", " << y << ") m, " << ms << " ms\n";
+}
+
+struct MapsArgs {
+  std::string maps, terrain, out;
+  terrain::RasterLoadOptions load;
+};
+
+struct PathsArgs {
+  std::string terrain, labels, out;
+  std::vector<std::string> paths;
+  terrain::RasterLoadOptions load;
+};
+
+}  // namespace
+
+void registerRenderCommands(CLI::App& app) {
+  CLI::App* render = app.add_subcommand("render", "Headless pictures: robot scenes (MuJoCo on OSMesa), maps, paths");
+  render->require_subcommand(1);
+
+  auto sa = std::make_shared<SceneArgs>();
+  CLI::App* s = render->add_subcommand("scene", "Render a robot on its terrain (off-screen, no display needed)");
+  s->add_option("--robot", sa->robot, "Built-in robot name or model directory")->required();
+  s->add_option("--terrain", sa->terrain, "Terrain raster")->required();
+  s->add_option("--tile", sa->tile, "Place at tile ROW,COL ...");
+  s->add_option("--dir", sa->dir, "... heading toward this neighbour (N, NE, ...)");
+  s->add_option("--pose", sa->pose, "Or place at X,Y,YAW (m, m, rad; local frame)");
+  s->add_option("--tile-m", sa->tile_m, "Tile edge in m")->capture_default_str();
+  s->add_option("--camera", sa->camera, "chase, top or side")->capture_default_str();
+  s->add_option("--quality", sa->quality, "figure (shadows, reflections, anti-aliasing) or fast")->capture_default_str();
+  s->add_option("--width", sa->width, "Image width (px)")->capture_default_str();
+  s->add_option("--height", sa->height, "Image height (px)")->capture_default_str();
+  s->add_option("-o,--output", sa->out, "PNG file")->required();
+  addRasterLoadOptions(*s, sa->load);
+  s->callback([sa] { runScene(*sa); });
+
+  auto ma = std::make_shared<MapsArgs>();
+  CLI::App* m = render->add_subcommand("maps", "The 8 maps as a compass around a hillshade, with a colour scale");
+  m->add_option("maps", ma->maps, "Maps GeoTIFF from `travsim map`")->required();
+  m->add_option("--terrain", ma->terrain, "Terrain raster for the hillshade");
+  m->add_option("-o,--output", ma->out, "PNG file")->required();
+  addRasterLoadOptions(*m, ma->load);
+  m->callback([ma] {
+    const label::TraversabilityMaps maps = label::loadMapsGeoTiff(ma->maps);
+    std::unique_ptr<terrain::Heightmap> t;
+    if (!ma->terrain.empty()) t = std::make_unique<terrain::Heightmap>(terrain::loadRaster(ma->terrain, ma->load));
+    label::writeMapsPng(ma->out, maps, t.get());
+    std::cout << "wrote " << ma->out << "\n";
+  });
+
+  auto pa = std::make_shared<PathsArgs>();
+  CLI::App* p = render->add_subcommand("paths", "Every path in its own colour over a hillshade, start and goal marked");
+  p->add_option("--terrain", pa->terrain, "Terrain raster")->required();
+  p->add_option("paths", pa->paths, "Path GeoJSON files")->required();
+  p->add_option("--labels", pa->labels, "Comma-separated legend labels (default: the robots in the files)");
+  p->add_option("-o,--output", pa->out, "PNG file")->required();
+  addRasterLoadOptions(*p, pa->load);
+  p->callback([pa] {
+    const terrain::Heightmap t = terrain::loadRaster(pa->terrain, pa->load);
+    std::vector<std::string> labels;
+    std::stringstream ss(pa->labels);
+    for (std::string l; std::getline(ss, l, ',');) labels.push_back(l);
+    if (!labels.empty() && labels.size() != pa->paths.size())
+      throw UsageError("--labels has " + std::to_string(labels.size()) + " names for " + std::to_string(pa->paths.size()) + " paths");
+    std::vector<label::FigurePath> figure;
+    for (size_t i = 0; i < pa->paths.size(); ++i) {
+      label::FigurePath fp;
+      fp.label = labels.empty() ? std::filesystem::path(pa->paths[i]).stem().string() : labels[i];
+      for (const plan::Waypoint& w : plan::readLineString(pa->paths[i])) {
+        const auto local = t.geometry.fromCrs(w.x, w.y);
+        fp.points.push_back({local[0], local[1]});
+      }
+      figure.push_back(std::move(fp));
+    }
+    label::writePathsPng(pa->out, t, figure);
+    std::cout << "wrote " << pa->out << "\n";
+  });
+}
+
+}  // namespace travsim::cli

@@ -1,0 +1,55 @@
+// Headless off-screen rendering: an OSMesa GL context on the CPU and MuJoCo's renderer (mjr_*).
+// No display and no GPU needed; Debian's libmujoco takes its GL functions from the process, which is
+// linked against libOSMesa.
+#pragma once
+
+#include "sim/world.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace travsim::sim {
+
+enum class CameraKind { Chase, Top, Side, Free };
+CameraKind parseCameraKind(const std::string& name);  ///< chase, top, side, free; throws SimError
+
+struct CameraSpec {
+  CameraKind kind = CameraKind::Chase;
+  // Free camera (and overrides): where it looks, from how far, azimuth/elevation in degrees (MuJoCo's).
+  double lookat[3] = {0, 0, 0};
+  double distance_m = 3.0, azimuth_deg = 0, elevation_deg = -20;
+};
+
+enum class Quality { Figure, Fast };  ///< figure: shadows and reflections; fast: neither
+
+/// RGB image, rows from the top.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  ///< width * height * 3
+};
+
+/// Owns the GL context and MuJoCo's render context for one World; render from one thread only.
+class Renderer {
+ public:
+  /// Throws SimError when no OSMesa context can be made or the size is out of range (16..4096).
+  Renderer(const World& world, int width, int height, Quality quality = Quality::Figure);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders the world in state d. Chase/side cameras follow the robot's base; top frames the terrain.
+  Image render(mjData* d, const CameraSpec& camera);
+  /// Re-uploads the terrain after World::terrain / hfield_data changed.
+  void terrainChanged();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes an 8-bit RGB PNG (via GDAL); creates parent directories. Throws SimError.
+void writePng(const std::string& path, const Image& image);
+
+}  // namespace travsim::sim
