@@ -41,4 +41,11 @@ echo "== a path across the target terrain, planned on the map and replayed in Mu
 "$travsim" plan --maps "$out/maps_summit_xl.tif" --from 2,2 --to 10,18 --min-p 0.6 -o "$out/path_summit_xl.geojson"
 "$travsim" replay --robot summit_xl --terrain "$out/target_terrain.tif" --path "$out/path_summit_xl.geojson" \
   | tee "$out/replay_summit_xl.txt"
+echo "== renders (off-screen, no display needed)"
+for robot in summit_xl asguard asguard_coop; do
+  "$travsim" render scene --robot "$robot" --terrain "$out/target_terrain.tif" --tile 15,15 --dir NE \
+    --width 640 --height 480 -o "$out/renders/scene_$robot.png"
+done
+"$travsim" render paths --terrain "$out/target_terrain.tif" "$out/path_summit_xl.geojson" --labels summit_xl \
+  -o "$out/renders/paths.png"
 echo "== done: $(ls "$out" | tr '\n' ' ')"

@@ -27,7 +27,7 @@ travsim_test(test_cli cli/test_cli.cc)
 add_dependencies(test_cli travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_sim travsim_terrain)
-travsim_test(test_sim sim/test_world.cc sim/test_regression.cc)
+travsim_test(test_sim sim/test_world.cc sim/test_regression.cc sim/test_render.cc)
 
 set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
 travsim_test(test_label label/test_campaign.cc label/test_learn.cc)

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -29,6 +31,9 @@ struct TrialArgs {
   double tile_m = 0.65;
   bool json = false;
   std::uint64_t seed = 0;
+  std::string frames;
+  double fps = 30;
+  int width = 640, height = 480;
   terrain::RasterLoadOptions load;
 };
 
@@ -44,9 +49,37 @@ void runTrialCmd(const TrialArgs& a) {
   sim::DataPtr data = sim::makeData(world);
   sim::TrialSpec spec;
   spec.row = tile[0], spec.col = tile[1], spec.dir = dir, spec.seed = a.seed;
+  // Frames render from a copy of the state, so recording never changes the trial's numbers.
+  std::unique_ptr<sim::Renderer> renderer;
+  sim::DataPtr scratch;
+  int frame = 0;
+  double next_frame_t = 0;
+  if (!a.frames.empty()) {
+    if (!(a.fps > 0 && a.fps <= 240)) throw UsageError("--fps must be in (0, 240]");
+    std::filesystem::create_directories(a.frames);
+    renderer = std::make_unique<sim::Renderer>(world, a.width, a.height, sim::Quality::Fast);
+    scratch = sim::makeData(world);
+    spec.observer = [&](const mjData* d) {
+      if (d->time + 1e-9 < next_frame_t) return;
+      next_frame_t += 1.0 / a.fps;
+      mj_copyData(scratch.get(), world.model.get(), d);
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d.png", frame++);
+      sim::writePng((std::filesystem::path(a.frames) / name).string(), renderer->render(scratch.get(), {}));
+    };
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const sim::TrialResult r = sim::runTrial(world, data.get(), grid, spec);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!a.frames.empty()) {
+    std::cerr << "trial: " << frame << " frames in " << a.frames << " at " << a.fps << " fps";
+    if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
+      const std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(a.fps) + " -i '" + a.frames +
+                              "/frame_%05d.png' -pix_fmt yuv420p '" + a.frames + "/trial.mp4'";
+      std::cerr << (std::system(cmd.c_str()) == 0 ? ", and trial.mp4" : ", (ffmpeg failed: no MP4)");
+    }
+    std::cerr << "\n";
+  }
   const auto features = terrain::transitionFeatures(map, grid, terrain::computeTileStats(map, grid), tile[0], tile[1], dir);
   nlohmann::json feats;
   const auto values = features.values();
@@ -164,6 +197,10 @@ void registerLabelCommands(CLI::App& app) {
   t->add_option("--tile-m", trial->tile_m, "Tile edge in m")->capture_default_str();
   t->add_option("--seed", trial->seed, "Trial seed (recorded)")->capture_default_str();
   t->add_flag("--json", trial->json, "Print one JSON object");
+  t->add_option("--frames", trial->frames, "Write the trial as PNG frames into this directory (and trial.mp4 with ffmpeg)");
+  t->add_option("--fps", trial->fps, "Frames per simulated second")->capture_default_str();
+  t->add_option("--width", trial->width, "Frame width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
+  t->add_option("--height", trial->height, "Frame height (px)")->capture_default_str()->check(CLI::Range(16, 4096));
   addRasterLoadOptions(*t, trial->load);
   t->callback([trial] { runTrialCmd(*trial); });
 

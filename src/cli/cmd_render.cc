@@ -50,7 +50,11 @@ void runScene(const SceneArgs& a) {
   if (a.quality != "fast" && a.quality != "figure") throw UsageError("--quality must be figure or fast");
   sim::Renderer renderer(world, a.width, a.height, q);
   sim::CameraSpec cam;
-  cam.kind = sim::parseCameraKind(a.camera);
+  try {
+    cam.kind = sim::parseCameraKind(a.camera);
+  } catch (const sim::SimError& e) {
+    throw UsageError(std::string("--camera: ") + e.what());
+  }
   if (cam.kind == sim::CameraKind::Free) throw UsageError("render scene: --camera free needs a pose API; use chase, top or side");
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Image img = renderer.render(d.get(), cam);

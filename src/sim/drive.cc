@@ -17,7 +17,8 @@ const char* outcomeName(Outcome o) {
   return "?";
 }
 
-bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s) {
+bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,
+            const std::function<void(const mjData*)>& observer) {
   const mjModel* m = w.model.get();
   controller.stop();
   const double t0 = d->time;
@@ -25,6 +26,7 @@ bool settle(const World& w, mjData* d, Controller& controller, double max_time_s
   while (d->time - t0 < max_time_s) {
     controller.update(m, d);
     if (!stepChecked(w, d)) return false;
+    if (observer) observer(d);
     const mjtNum* v = d->qvel + w.root_dof;
     const bool still = std::hypot(v[0], v[1], v[2]) < 0.02 && std::hypot(v[3], v[4], v[5]) < 0.05;
     if (!still) still_since = -1;
@@ -57,6 +59,7 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
     controller.update(m, d);
     if (!stepChecked(w, d)) return finish(Outcome::SimError, "MuJoCo instability (bad qacc/qvel or runaway speed)");
     ++r.steps;
+    if (spec.observer) spec.observer(d);
     s = baseState(w, d);
     for (int a = 0; a < m->nu; ++a) power_sum += std::abs(d->actuator_force[a] * d->actuator_velocity[a]);
     r.distance_m += std::hypot(s.x - last_x, s.y - last_y);

@@ -4,6 +4,7 @@
 #include "sim/controller.h"
 #include "sim/world.h"
 
+#include <functional>
 #include <string>
 
 namespace travsim::sim {
@@ -20,6 +21,8 @@ struct DriveSpec {
   /// Stuck when the distance to the goal shrank by less than min_progress_m over progress_window_s.
   double progress_window_s = 4.0;
   double min_progress_m = 0.05;
+  /// Called after every step with the current state (read only: render from a copy). May be empty.
+  std::function<void(const mjData*)> observer;
 };
 
 struct DriveResult {
@@ -35,7 +38,8 @@ struct DriveResult {
 
 /// Lets a freshly placed robot come to rest with its drives braked: at most max_time_s, done when the
 /// base is slower than 0.02 m/s and 0.05 rad/s for 0.2 s. Returns false on a simulation error.
-bool settle(const World& world, mjData* d, Controller& controller, double max_time_s, double* settle_time_s);
+bool settle(const World& world, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,
+            const std::function<void(const mjData*)>& observer = {});
 
 /// Drives toward the goal until success, tipping, leaving the terrain, no progress, the time limit or
 /// a simulation error.

@@ -76,7 +76,7 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
 
   auto controller = makeController(w);
   placeRobot(w, d, r.start_x_m, r.start_y_m, r.start_yaw_rad, spec.clearance_m);
-  if (!settle(w, d, *controller, spec.settle_max_s, &r.settle_s)) {
+  if (!settle(w, d, *controller, spec.settle_max_s, &r.settle_s, spec.observer)) {
     r.outcome = Outcome::SimError;
     r.detail = "MuJoCo instability while settling";
     r.drive.outcome = Outcome::SimError;
@@ -88,6 +88,7 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   const double distance = std::hypot(r.goal_x_m - r.start_x_m, r.goal_y_m - r.start_y_m);
   drive.time_limit_s = spec.time_limit_s.value_or(3.0 * distance / w.robot.nominal_speed_mps);
   drive.goal_tolerance_m = spec.goal_tolerance_m.value_or(0.25 * grid.tile_m);
+  drive.observer = spec.observer;
   r.drive = driveToGoal(w, d, *controller, drive);
   r.outcome = r.drive.outcome;
   r.detail = r.drive.detail;

@@ -12,6 +12,7 @@
 #include "terrain/features.h"
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -27,6 +28,8 @@ struct TrialSpec {
   double settle_max_s = 2.0;
   std::optional<double> time_limit_s;
   std::optional<double> goal_tolerance_m;
+  /// Called after every step of settling and driving (e.g. to record frames). May be empty.
+  std::function<void(const mjData*)> observer;
 };
 
 struct TrialResult {

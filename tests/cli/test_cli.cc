@@ -172,3 +172,36 @@ TEST(CliSim, BadRobotInputIsExitTwo) {
 
 }  // namespace
 }  // namespace travsim
+
+namespace travsim {
+namespace {
+
+TEST(CliRender, SceneMapsPathsAndTrialFrames) {
+  const auto dir = testing::scratchDir("cli_render");
+  const std::string tif = (dir / "bumps.tif").string();
+  ASSERT_EQ(testing::runTravsim("terrain generate --kind bumps --size-m 5,5 --seed 2 -o " + tif).exit_code, 0);
+  for (const char* camera : {"chase", "top", "side"}) {
+    const auto r = testing::runTravsim("render scene --robot asguard --terrain " + tif + " --tile 3,3 --dir E --camera " +
+                                       camera + " --width 160 --height 120 --quality fast -o " +
+                                       (dir / (std::string(camera) + ".png")).string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_GT(std::filesystem::file_size(dir / (std::string(camera) + ".png")), 500u);
+  }
+  auto r = testing::runTravsim("render scene --robot asguard --terrain " + tif + " --camera fisheye -o " + (dir / "x.png").string());
+  EXPECT_EQ(r.exit_code, 2);
+  std::ofstream(dir / "p.geojson") << R"({"type":"LineString","coordinates":[[1,1],[4,4]]})";
+  r = testing::runTravsim("render paths --terrain " + tif + " " + (dir / "p.geojson").string() + " --labels a,b -o " +
+                          (dir / "paths.png").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // two labels for one path
+  r = testing::runTravsim("render paths --terrain " + tif + " " + (dir / "p.geojson").string() + " -o " +
+                          (dir / "paths.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = testing::runTravsim("trial --robot asguard --terrain " + tif + " --tile 3,3 --dir E --frames " +
+                          (dir / "frames").string() + " --fps 5 --width 96 --height 72 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_00000.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_00003.png"));
+}
+
+}  // namespace
+}  // namespace travsim
