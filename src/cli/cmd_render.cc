@@ -15,7 +15,8 @@ namespace travsim::cli {
 namespace {
 
 struct SceneArgs {
-  std::string robot, terrain, tile, dir, pose, camera = "chase", quality = "figure", out;
+  std::string robot, terrain, tile, dir, pose, camera = "chase", quality = "figure", out, lookat;
+  double distance_m = 4, azimuth_deg = 45, elevation_deg = -30;
   int width = 800, height = 600;
   double tile_m = 0.65;
   bool settle = true;
@@ -55,7 +56,17 @@ void runScene(const SceneArgs& a) {
   } catch (const sim::SimError& e) {
     throw UsageError(std::string("--camera: ") + e.what());
   }
-  if (cam.kind == sim::CameraKind::Free) throw UsageError("render scene: --camera free needs a pose API; use chase, top or side");
+  if (cam.kind == sim::CameraKind::Free) {
+    if (a.lookat.empty()) throw UsageError("render scene: --camera free needs --lookat X,Y,Z");
+    std::stringstream ss(a.lookat);
+    char c1 = 0, c2 = 0;
+    if (!(ss >> cam.lookat[0] >> c1 >> cam.lookat[1] >> c2 >> cam.lookat[2]) || c1 != ',' || c2 != ',')
+      throw UsageError("--lookat expects X,Y,Z in m; got '" + a.lookat + "'");
+    if (!(a.distance_m > 0)) throw UsageError("--distance-m must be positive");
+    cam.distance_m = a.distance_m, cam.azimuth_deg = a.azimuth_deg, cam.elevation_deg = a.elevation_deg;
+  } else if (!a.lookat.empty()) {
+    throw UsageError("--lookat applies to --camera free only");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Image img = renderer.render(d.get(), cam);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -89,7 +100,11 @@ void registerRenderCommands(CLI::App& app) {
   s->add_option("--dir", sa->dir, "... heading toward this neighbour (N, NE, ...)");
   s->add_option("--pose", sa->pose, "Or place at X,Y,YAW (m, m, rad; local frame)");
   s->add_option("--tile-m", sa->tile_m, "Tile edge in m")->capture_default_str();
-  s->add_option("--camera", sa->camera, "chase, top or side")->capture_default_str();
+  s->add_option("--camera", sa->camera, "chase, top, side or free")->capture_default_str();
+  s->add_option("--lookat", sa->lookat, "free camera: point looked at, X,Y,Z (m, local frame)");
+  s->add_option("--distance-m", sa->distance_m, "free camera: distance from that point")->capture_default_str();
+  s->add_option("--azimuth-deg", sa->azimuth_deg, "free camera: azimuth (MuJoCo's, deg)")->capture_default_str();
+  s->add_option("--elevation-deg", sa->elevation_deg, "free camera: elevation (deg, negative looks down)")->capture_default_str();
   s->add_option("--quality", sa->quality, "figure (shadows, reflections, anti-aliasing) or fast")->capture_default_str();
   s->add_option("--width", sa->width, "Image width (px)")->capture_default_str();
   s->add_option("--height", sa->height, "Image height (px)")->capture_default_str();
