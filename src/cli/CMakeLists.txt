@@ -8,6 +8,7 @@ add_executable(travsim
   cmd_learn.cc
   cmd_plan.cc
   cmd_render.cc
+  cmd_pipeline.cc
 )
 target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label travsim_plan CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)

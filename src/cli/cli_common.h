@@ -45,6 +45,8 @@ void registerLearnCommands(CLI::App& app);
 void registerPlanCommands(CLI::App& app);
 /// Registers `travsim render scene|maps|paths`.
 void registerRenderCommands(CLI::App& app);
+/// Registers `travsim pipeline`.
+void registerPipelineCommands(CLI::App& app);
 /// Remembers the command line for manifests.
 void setCommandLine(int argc, char** argv);
 

@@ -3,6 +3,7 @@
 #include "cli/cli_common.h"
 #include "cli/version.h"
 #include "label/store.h"
+#include "plan/pipeline.h"
 #include "plan/route.h"
 #include "sim/robot.h"
 #include "sim/world.h"
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
   registerLearnCommands(app);
   registerPlanCommands(app);
   registerRenderCommands(app);
+  registerPipelineCommands(app);
   setCommandLine(argc, argv);
 
   try {
@@ -71,6 +73,9 @@ int main(int argc, char** argv) {
   } catch (const travsim::cli::NoPathError& e) {
     std::cerr << "travsim: " << e.what() << "\n";
     return kExitNoPath;
+  } catch (const travsim::plan::PipelineError& e) {
+    std::cerr << "travsim: error: " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const travsim::plan::PlanInputError& e) {
     std::cerr << "travsim: error: " << e.what() << "\n";
     return kExitBadInput;

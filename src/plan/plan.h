@@ -4,3 +4,4 @@
 #include "plan/continuous.h"
 #include "plan/graph.h"
 #include "plan/route.h"
+#include "plan/pipeline.h"

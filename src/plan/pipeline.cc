@@ -1,0 +1,363 @@
+#include "plan/pipeline.h"
+
+#include "label/label.h"
+#include "plan/route.h"
+#include "sim/sim.h"
+#include "terrain/terrain.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace travsim::plan {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+json terrainJson(const TerrainSource& t) {
+  if (!t.file.empty()) return {{"file", t.file}};
+  return {{"generator", {{"kind", t.kind}, {"size_m", t.size_m}, {"resolution_m", t.resolution_m}, {"seed", t.seed}}}};
+}
+
+// Typed reads with errors that name the field.
+template <typename T>
+T get(const json& j, const std::string& key, const std::string& where, T fallback) {
+  if (!j.contains(key)) return fallback;
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw PipelineError(where + ": field '" + key + "' has the wrong type (" + j.at(key).dump() + ")");
+  }
+}
+
+void onlyKeys(const json& j, const std::set<std::string>& allowed, const std::string& where) {
+  for (const auto& [key, _] : j.items())
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw PipelineError(where + ": unknown field '" + key + "' (known: " + list + ")");
+    }
+}
+
+TerrainSource terrainFrom(const json& j, const std::string& where, TerrainSource t) {
+  if (!j.is_object()) throw PipelineError(where + " must be an object with 'file' or 'generator'");
+  onlyKeys(j, {"file", "generator"}, where);
+  if (j.contains("file")) {
+    t.file = get<std::string>(j, "file", where, "");
+    return t;
+  }
+  if (!j.contains("generator")) throw PipelineError(where + " needs 'file' or 'generator'");
+  const json& g = j["generator"];
+  onlyKeys(g, {"kind", "size_m", "resolution_m", "seed"}, where + ".generator");
+  t.file.clear();
+  t.kind = get<std::string>(g, "kind", where + ".generator", t.kind);
+  t.size_m = get<std::array<double, 2>>(g, "size_m", where + ".generator", t.size_m);
+  t.resolution_m = get<double>(g, "resolution_m", where + ".generator", t.resolution_m);
+  t.seed = get<unsigned long long>(g, "seed", where + ".generator", t.seed);
+  return t;
+}
+
+terrain::Heightmap materialise(const TerrainSource& t, const std::string& path) {
+  if (!t.file.empty()) return terrain::loadRaster(t.file);
+  if (fs::exists(path)) return terrain::loadRaster(path);
+  terrain::GeneratorParams p;
+  p.kind = terrain::parseTerrainKind(t.kind);
+  p.size_x_m = t.size_m[0], p.size_y_m = t.size_m[1];
+  p.resolution_m = t.resolution_m;
+  p.seed = t.seed;
+  terrain::Heightmap map = terrain::generateTerrain(p);
+  terrain::writeHeightmap(path, map);
+  return map;
+}
+
+std::string fixed(double v, int digits = 3) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+}  // namespace
+
+PipelineConfig defaultPipelineConfig() { return {}; }
+
+PipelineConfig loadPipelineConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw PipelineError(path + ": cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw PipelineError(path + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
+  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "tile_m", "seed", "threads", "start_m", "goal_m",
+               "lambda", "min_probability", "repeats", "hidden", "max_depth", "render_width", "render_height"},
+           path);
+  PipelineConfig c;
+  c.robots = get<std::vector<std::string>>(j, "robots", path, c.robots);
+  if (j.contains("training_terrain")) c.training = terrainFrom(j["training_terrain"], path + ": training_terrain", c.training);
+  if (j.contains("target_terrain")) c.target = terrainFrom(j["target_terrain"], path + ": target_terrain", c.target);
+  c.trials = get<long long>(j, "trials", path, c.trials);
+  c.tile_m = get<double>(j, "tile_m", path, c.tile_m);
+  c.seed = get<unsigned long long>(j, "seed", path, c.seed);
+  c.threads = get<int>(j, "threads", path, c.threads);
+  c.start_m = get<std::array<double, 2>>(j, "start_m", path, c.start_m);
+  c.goal_m = get<std::array<double, 2>>(j, "goal_m", path, c.goal_m);
+  c.lambda = get<double>(j, "lambda", path, c.lambda);
+  c.min_probability = get<double>(j, "min_probability", path, c.min_probability);
+  c.repeats = get<int>(j, "repeats", path, c.repeats);
+  c.hidden = get<int>(j, "hidden", path, c.hidden);
+  c.max_depth = get<int>(j, "max_depth", path, c.max_depth);
+  c.render_width = get<int>(j, "render_width", path, c.render_width);
+  c.render_height = get<int>(j, "render_height", path, c.render_height);
+  auto range = [&](const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw PipelineError(path + ": field '" + field + "' = " + fixed(v, 6) + " is outside [" + fixed(lo, 3) + ", " + fixed(hi, 3) + "]");
+  };
+  if (c.robots.empty()) throw PipelineError(path + ": field 'robots' is empty");
+  range("trials", static_cast<double>(c.trials), 1, 1e7);
+  range("tile_m", c.tile_m, 0.05, 100);
+  range("threads", c.threads, 1, 256);
+  range("lambda", c.lambda, 0, 1000);
+  range("min_probability", c.min_probability, 0, 0.999);
+  range("repeats", c.repeats, 1, 100000);
+  range("hidden", c.hidden, 1, 10000);
+  range("max_depth", c.max_depth, 1, 64);
+  range("render_width", c.render_width, 16, 4096);
+  range("render_height", c.render_height, 16, 4096);
+  return c;
+}
+
+std::string pipelineConfigJson(const PipelineConfig& c) {
+  return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
+              {"trials", c.trials}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
+              {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
+              {"min_probability", c.min_probability}, {"repeats", c.repeats}, {"hidden", c.hidden},
+              {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height}}
+      .dump(2);
+}
+
+std::string runPipeline(const PipelineConfig& c, const std::string& dir, const std::function<void(const std::string&)>& log) {
+  auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+  for (const std::string& r : c.robots) sim::loadRobot(r);  // unknown robots fail before any work
+  fs::create_directories(dir);
+  const fs::path root(dir);
+  // Threads change speed, never results: they are not part of the identity.
+  json identity = json::parse(pipelineConfigJson(c));
+  identity.erase("threads");
+  const fs::path config_file = root / "pipeline_config.json";
+  if (fs::exists(config_file)) {
+    std::ifstream in(config_file);
+    json old;
+    try {
+      old = json::parse(in);
+    } catch (const json::exception&) {
+      throw PipelineError(config_file.string() + ": corrupt; remove it or choose another directory");
+    }
+    old.erase("threads");
+    if (old != identity)
+      throw PipelineError(dir + " holds a pipeline run with another config; choose another directory (or delete it)");
+  }
+  terrain::writeFileAtomically(config_file.string(), pipelineConfigJson(c) + "\n");
+
+  std::vector<std::pair<std::string, double>> timings;
+  auto stage = [&](const std::string& name, const std::function<void()>& fn) {
+    const auto t0 = Clock::now();
+    fn();
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    timings.emplace_back(name, s);
+    say(name + ": " + fixed(s, 1) + " s");
+  };
+
+  terrain::Heightmap training, target;
+  stage("terrains", [&] {
+    training = materialise(c.training, (root / "training_terrain.tif").string());
+    target = materialise(c.target, (root / "target_terrain.tif").string());
+  });
+
+  json robots = json::array();
+  std::vector<label::FigurePath> figure_paths;
+  std::ostringstream table;
+  table << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) | replay |\n"
+           "|---|---|---|---|---|---|---|\n";
+  for (const std::string& robot : c.robots) {
+    const fs::path rdir = root / robot;
+    json r{{"robot", robot}};
+    // Campaign: resumes trial by trial.
+    stage(robot + " campaign", [&] {
+      label::CampaignConfig cc;
+      cc.robot = robot;
+      cc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
+      cc.trials = c.trials;
+      cc.seed = c.seed;
+      cc.threads = c.threads;
+      cc.tile_m = c.tile_m;
+      cc.command = "travsim pipeline";
+      const label::CampaignSummary s = label::runCampaign(cc, (rdir / "campaign").string(), true);
+      json outcomes;
+      for (const auto& [o, n] : s.progress.outcomes) outcomes[sim::outcomeName(o)] = n;
+      r["campaign"] = {{"trials", s.progress.done}, {"outcomes", outcomes}};
+    });
+    // Models.
+    label::Model mlp;
+    stage(robot + " models", [&] {
+      const label::Dataset data = label::loadDataset((rdir / "campaign").string());
+      for (const char* kind : {"mlp", "tree"}) {
+        const fs::path file = rdir / (std::string("model_") + kind + ".json");
+        if (!fs::exists(file)) {
+          label::TrainParams p;
+          p.kind = label::parseModelKind(kind);
+          p.hidden = c.hidden;
+          p.max_depth = c.max_depth;
+          p.seed = c.seed;
+          const label::Evaluation e = label::evaluateBySplits(data, p, c.repeats, 0.2);
+          label::saveModel(label::trainModel(data, p, e), file.string());
+        }
+        const label::Model m = label::loadModel(file.string());
+        const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
+        r["models"][kind] = {{"accuracy", metric(m.evaluation.accuracy)}, {"sensitivity", metric(m.evaluation.sensitivity)},
+                             {"specificity", metric(m.evaluation.specificity)}, {"roc_auc", metric(m.evaluation.auc)}};
+        if (std::string(kind) == "mlp") mlp = m;
+      }
+    });
+    // Maps, path, replay, renders.
+    label::TraversabilityMaps maps;
+    stage(robot + " maps", [&] {
+      const fs::path file = rdir / "maps.tif";
+      if (fs::exists(file)) {
+        maps = label::loadMapsGeoTiff(file.string());
+      } else {
+        maps = label::computeMaps(mlp, target, c.tile_m);
+        label::writeMapsGeoTiff(file.string(), maps);
+      }
+      if (!fs::exists(rdir / "maps.png")) label::writeMapsPng((rdir / "maps.png").string(), maps, &target);
+    });
+    Route route;
+    stage(robot + " path", [&] {
+      RouteRequest req;
+      req.from = {c.start_m[0], c.start_m[1]};
+      req.to = {c.goal_m[0], c.goal_m[1]};
+      req.cost.lambda = c.lambda;
+      req.cost.min_probability = c.min_probability;
+      try {
+        route = planRoute(maps, req);
+      } catch (const PlanInputError& e) {
+        r["path_error"] = e.what();
+      }
+      r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
+                   {"cost", route.cost}, {"success_probability", route.success_probability}};
+      if (route.found) {
+        writeRoute((rdir / "path.geojson").string(), maps, route);
+        label::FigurePath fp;
+        fp.label = robot;
+        for (const Waypoint& w : route.points) fp.points.push_back({w.x, w.y});
+        figure_paths.push_back(std::move(fp));
+      }
+    });
+    std::string replay_text = "-";
+    stage(robot + " replay", [&] {
+      if (!route.found) return;
+      const ReplayResult rr = replayRoute(robot, target, route.points);
+      r["replay"] = {{"reached", rr.reached}, {"outcome", sim::outcomeName(rr.outcome)}, {"failed_leg", rr.failed_leg},
+                     {"time_s", rr.time_s}};
+      replay_text = rr.reached ? "reached in " + fixed(rr.time_s, 1) + " s"
+                               : std::string(sim::outcomeName(rr.outcome)) + " on leg " + std::to_string(rr.failed_leg);
+    });
+    stage(robot + " render", [&] {
+      const fs::path png = rdir / "scene.png";
+      if (fs::exists(png)) return;
+      const sim::World world = sim::buildWorld(target, sim::loadRobot(robot));
+      sim::DataPtr d = sim::makeData(world);
+      const double x = route.found ? route.points.front().x : c.start_m[0];
+      const double y = route.found ? route.points.front().y : c.start_m[1];
+      const double yaw = route.found && route.points.size() > 1
+                             ? std::atan2(route.points[1].y - y, route.points[1].x - x)
+                             : 0.0;
+      sim::placeRobot(world, d.get(), x, y, yaw);
+      auto ctl = sim::makeController(world);
+      sim::settle(world, d.get(), *ctl, 2.0, nullptr);
+      sim::Renderer renderer(world, c.render_width, c.render_height);
+      sim::writePng(png.string(), renderer.render(d.get(), {}));
+    });
+    table << "| " << robot << " | " << (route.found ? std::to_string(route.tiles.size()) : "no path") << " | "
+          << fixed(route.length_m, 2) << " | " << fixed(route.cost, 2) << " | " << fixed(route.success_probability)
+          << " | " << fixed(route.time_s * 1000, 2) << " | " << replay_text << " |\n";
+    robots.push_back(r);
+  }
+  stage("figures", [&] { label::writePathsPng((root / "paths.png").string(), target, figure_paths); });
+
+  // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
+  terrain::writeFileAtomically((root / "summary.json").string(),
+                               json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
+  std::ostringstream md;
+  md << "# travsim pipeline report\n\n" << c.robots.size() << " robots; training terrain "
+     << terrainJson(c.training).dump() << "; target terrain " << terrainJson(c.target).dump() << "; " << c.trials
+     << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
+     << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance x (1 + " << c.lambda
+     << " x -ln p), edges with p < " << c.min_probability << " impassable.\n\n## Models (mean ± std over " << c.repeats
+     << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const json& r : robots)
+    for (const char* kind : {"mlp", "tree"}) {
+      const json& m = r["models"][kind];
+      auto pm = [&](const char* k) { return fixed(m[k]["mean"].get<double>()) + " ± " + fixed(m[k]["std"].get<double>()); };
+      const json& o = r["campaign"]["outcomes"];
+      md << "| " << r["robot"].get<std::string>() << " | " << kind << " | " << pm("accuracy") << " | " << pm("sensitivity")
+         << " | " << pm("specificity") << " | " << pm("roc_auc") << " | " << o.value("success", 0) << " / "
+         << r["campaign"]["trials"].get<long long>() << " |\n";
+    }
+  md << "\n## Comparison on the target terrain\n\n" << table.str() << "\n![all paths](paths.png)\n\n## Robots\n\n";
+  for (const std::string& robot : c.robots)
+    md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot
+       << "/maps.png)\n\n";
+  md << "## Stage timings (this run)\n\n| stage | wall s |\n|---|---|\n";
+  double total = 0;
+  for (const auto& [name, s] : timings) md << "| " << name << " | " << fixed(s, 1) << " |\n", total += s;
+  md << "| total | " << fixed(total, 1) << " |\n";
+  terrain::writeFileAtomically((root / "report.md").string(), md.str());
+
+  // HTML: the same content, tables and images, no external assets.
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>travsim pipeline report</title><style>"
+          "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
+          "td,th{border:1px solid #bbb;padding:4px 8px}img{max-width:100%}</style></head><body>\n";
+  std::istringstream lines(md.str());
+  bool in_table = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("|", 0) == 0) {
+      if (line.find("|---") == 0) continue;
+      if (!in_table) html << "<table>\n", in_table = true;
+      html << "<tr>";
+      std::stringstream cells(line.substr(1));
+      for (std::string cell; std::getline(cells, cell, '|');) html << "<td>" << cell << "</td>";
+      html << "</tr>\n";
+      continue;
+    }
+    if (in_table) html << "</table>\n", in_table = false;
+    if (line.rfind("### ", 0) == 0) html << "<h3>" << line.substr(4) << "</h3>\n";
+    else if (line.rfind("## ", 0) == 0) html << "<h2>" << line.substr(3) << "</h2>\n";
+    else if (line.rfind("# ", 0) == 0) html << "<h1>" << line.substr(2) << "</h1>\n";
+    else if (line.rfind("![", 0) == 0) {
+      const auto open = line.find('('), close = line.rfind(')');
+      html << "<p><img src=\"" << line.substr(open + 1, close - open - 1) << "\"></p>\n";
+    } else if (!line.empty()) html << "<p>" << line << "</p>\n";
+  }
+  if (in_table) html << "</table>\n";
+  html << "</body></html>\n";
+  terrain::writeFileAtomically((root / "report.html").string(), html.str());
+  say("report: " + (root / "report.md").string() + ", " + (root / "report.html").string());
+  return (root / "report.md").string();
+}
+
+}  // namespace travsim::plan

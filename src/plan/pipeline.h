@@ -1,0 +1,59 @@
+// The main job: for each robot, a campaign on a training terrain, MLP and tree models, maps of a
+// target terrain, a planned path replayed in simulation, renders; then the comparison table and a
+// report (report.md, report.html, summary.json) that a person reads instead of the logs.
+//
+// Stages write their outputs atomically and are skipped when their output exists, so an interrupted
+// run continues where it stopped (campaigns resume trial by trial). DIR/pipeline_config.json records
+// the config; a DIR made with another config is refused.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace travsim::plan {
+
+/// Bad pipeline config (unknown key, wrong type, value out of range), naming the field: exit code 2.
+class PipelineError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TerrainSource {
+  std::string file;  ///< a raster, or empty for the generator below
+  std::string kind = "mixed";
+  std::array<double, 2> size_m{20, 20};
+  double resolution_m = 0.05;
+  unsigned long long seed = 1;
+};
+
+struct PipelineConfig {
+  std::vector<std::string> robots{"summit_xl", "asguard", "asguard_coop"};
+  TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
+  TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
+  long long trials = 2000;
+  double tile_m = 0.65;
+  unsigned long long seed = 1;
+  int threads = 2;
+  std::array<double, 2> start_m{2, 2}, goal_m{10, 18};
+  double lambda = 2.0, min_probability = 0.6;
+  int repeats = 100, hidden = 10, max_depth = 5;
+  int render_width = 640, render_height = 480;
+};
+
+/// The built-in default (above), as documented in the README.
+PipelineConfig defaultPipelineConfig();
+/// Reads and validates a JSON config; missing keys keep their defaults. Throws PipelineError.
+PipelineConfig loadPipelineConfig(const std::string& path);
+/// The config as JSON text (what pipeline_config.json holds).
+std::string pipelineConfigJson(const PipelineConfig& c);
+
+/// Runs (or continues) the pipeline into `dir`; `log` receives one line per stage. Returns the
+/// path of report.md.
+std::string runPipeline(const PipelineConfig& config, const std::string& dir,
+                        const std::function<void(const std::string&)>& log = {});
+
+}  // namespace travsim::plan

@@ -1,0 +1,72 @@
+// The pipeline end to end on a small config: same seed, same numbers; re-runs skip; bad configs.
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace travsim {
+namespace {
+
+using testing::runTravsim;
+using testing::scratchDir;
+
+const char* kSmall = R"({ "robots": ["summit_xl"], "trials": 40, "repeats": 2,
+  "training_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 3}},
+  "target_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 4}},
+  "start_m": [2.3, 2.3], "goal_m": [5.0, 5.0], "min_probability": 0.3, "threads": 2,
+  "render_width": 96, "render_height": 72 })";
+
+nlohmann::json robotsOf(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in)["robots"];
+}
+
+TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
+  const auto dir = scratchDir("pipeline_small");
+  std::ofstream(dir / "config.json") << kSmall;
+  const std::string config = (dir / "config.json").string();
+  auto r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = runTravsim("pipeline --config " + config + " --threads 1 -o " + (dir / "b").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = robotsOf(dir / "a"), b = robotsOf(dir / "b");
+  EXPECT_EQ(a, b);  // campaign outcomes, model metrics, path and replay: identical
+  EXPECT_EQ(a[0]["campaign"]["trials"], 40);
+  for (const char* f : {"report.md", "report.html", "paths.png", "summit_xl/scene.png", "summit_xl/maps.png",
+                        "summit_xl/maps.tif", "summit_xl/model_mlp.json", "summit_xl/campaign/trials.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "a" / f)) << f;
+  std::ifstream md(dir / "a" / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_NE(report.find("| summit_xl | mlp |"), std::string::npos);
+  EXPECT_NE(report.find("Stage timings"), std::string::npos);
+  r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());  // every stage is done
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(robotsOf(dir / "a"), a);
+}
+
+TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
+  const auto dir = scratchDir("pipeline_bad");
+  auto expect2 = [&](const std::string& text, const std::string& fragment) {
+    std::ofstream(dir / "c.json") << text;
+    const auto r = runTravsim("pipeline --config " + (dir / "c.json").string() + " -o " + (dir / "out").string());
+    EXPECT_EQ(r.exit_code, 2) << text << "\n" << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << text << "\n" << r.output;
+  };
+  expect2("{ \"robots\": [\"summit_xl\"], \"trails\": 5 }", "unknown field 'trails'");
+  expect2("{ \"trials\": \"many\" }", "field 'trials' has the wrong type");
+  expect2("{ \"trials\": 0 }", "field 'trials'");
+  expect2("{ \"robots\": [\"hovercraft\"] }", "unknown robot 'hovercraft'");
+  expect2("{ \"training_terrain\": {\"generator\": {\"kind\": \"mixed\", \"size\": 3}} }", "unknown field 'size'");
+  expect2("{ not json", "not valid JSON");
+  std::ofstream(dir / "ok.json") << kSmall;
+  std::filesystem::create_directories(dir / "used");
+  std::ofstream(dir / "used" / "pipeline_config.json") << "{\"robots\": [\"asguard\"]}";
+  const auto r = runTravsim("pipeline --config " + (dir / "ok.json").string() + " -o " + (dir / "used").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("another config"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace travsim
