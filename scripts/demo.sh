@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds travsim and runs the main job on the built-in default terrain
-# (the regression course). Outputs go to out/demo/ (override with the first argument).
+# Installs what is missing, builds travsim, analyses the built-in regression course, measures every
+# robot's envelope and runs the main job (travsim pipeline, default config). Outputs go to out/demo/
+# (override with the first argument); out/demo/pipeline/report.html is the thing to read.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,26 +27,6 @@ echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
 for robot in summit_xl asguard asguard_coop; do
   "$travsim" envelope --robot "$robot" -o "$out/envelope_$robot.json" 2>/dev/null
 done
-echo "== campaign: 2000 summit_xl trials on a seeded 20 x 20 m mixed terrain (resumes if interrupted)"
-"$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 1 -o "$out/mixed_terrain.tif"
-"$travsim" campaign --robot summit_xl --terrain "$out/mixed_terrain.tif" --trials 2000 --seed 1 \
-  --threads "$jobs" --resume -o "$out/campaign_summit_xl"
-echo "== models: MLP and decision tree, metrics over 100 random splits"
-"$travsim" train --data "$out/campaign_summit_xl" --model mlp --hidden 10 --repeats 100 --seed 1 -o "$out/model_summit_xl_mlp.json"
-"$travsim" train --data "$out/campaign_summit_xl" --model tree --max-depth 5 --repeats 100 --seed 1 -o "$out/model_summit_xl_tree.json"
-echo "== maps of a different terrain (mixed, seed 2)"
-"$travsim" terrain generate --kind mixed --size-m 20,20 --resolution-m 0.05 --seed 2 -o "$out/target_terrain.tif"
-"$travsim" map --model "$out/model_summit_xl_mlp.json" --terrain "$out/target_terrain.tif" \
-  -o "$out/maps_summit_xl.tif" --png "$out/maps_summit_xl.png"
-echo "== a path across the target terrain, planned on the map and replayed in MuJoCo"
-"$travsim" plan --maps "$out/maps_summit_xl.tif" --from 2,2 --to 10,18 --min-p 0.6 -o "$out/path_summit_xl.geojson"
-"$travsim" replay --robot summit_xl --terrain "$out/target_terrain.tif" --path "$out/path_summit_xl.geojson" \
-  | tee "$out/replay_summit_xl.txt"
-echo "== renders (off-screen, no display needed)"
-for robot in summit_xl asguard asguard_coop; do
-  "$travsim" render scene --robot "$robot" --terrain "$out/target_terrain.tif" --tile 15,15 --dir NE \
-    --width 640 --height 480 -o "$out/renders/scene_$robot.png"
-done
-"$travsim" render paths --terrain "$out/target_terrain.tif" "$out/path_summit_xl.geojson" --labels summit_xl \
-  -o "$out/renders/paths.png"
+echo "== the main job: travsim pipeline (default config: every robot, 2000 trials each; resumes if interrupted)"
+"$travsim" pipeline --threads "$jobs" -o "$out/pipeline"
 echo "== done: $(ls "$out" | tr '\n' ' ')"
