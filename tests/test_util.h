@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -18,6 +20,14 @@ inline std::filesystem::path scratchDir(const std::string& name) {
 }
 
 inline std::string dataFile(const std::string& name) { return std::string(TEST_DATA_DIR) + "/" + name; }
+
+/// The whole file as a string (empty if it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 struct CommandResult {
   int exit_code = -1;

@@ -38,6 +38,14 @@ void checkCommandWords(CLI::App& app, int argc, char** argv) {
   }
 }
 
+// The exceptions that mean "the input or the usage is wrong" (exit 2); anything else is exit 1.
+bool isBadInput(const std::exception& e) {
+  using namespace travsim;
+  return dynamic_cast<const cli::UsageError*>(&e) || dynamic_cast<const terrain::TerrainError*>(&e) ||
+         dynamic_cast<const sim::RobotError*>(&e) || dynamic_cast<const label::CampaignError*>(&e) ||
+         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const plan::PipelineError*>(&e);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -64,30 +72,12 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::cerr << "travsim: error: " << e.what() << "\n(run with --help for usage)\n";
     return kExitBadInput;
-  } catch (const UsageError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const travsim::terrain::TerrainError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const travsim::cli::NoPathError& e) {
+  } catch (const NoPathError& e) {
     std::cerr << "travsim: " << e.what() << "\n";
     return kExitNoPath;
-  } catch (const travsim::plan::PipelineError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const travsim::plan::PlanInputError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const travsim::label::CampaignError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const travsim::sim::RobotError& e) {
-    std::cerr << "travsim: error: " << e.what() << "\n";
-    return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "travsim: failed: " << e.what() << "\n";
-    return kExitFailure;
+    std::cerr << (isBadInput(e) ? "travsim: error: " : "travsim: failed: ") << e.what() << "\n";
+    return isBadInput(e) ? kExitBadInput : kExitFailure;
   }
   return kExitOk;
 }

@@ -54,6 +54,19 @@ cv::Mat hillshade(const terrain::Heightmap& t, int size) {
   return out;
 }
 
+void savePng(const std::string& path, const cv::Mat& canvas) {
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, canvas);
+  } catch (const cv::Exception& e) {
+    throw CampaignError(path + ": cannot write the PNG: " + e.what());
+  }
+  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+}
+
 }  // namespace
 
 TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m) {
@@ -189,16 +202,7 @@ void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const
   cv::putText(canvas, "1", {margin + 46 + bar_w, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::rectangle(canvas, {width - margin - 50, bar_y}, {width - margin - 34, bar_y + 16}, cv::Scalar(128, 128, 128), cv::FILLED);
   cv::putText(canvas, "?", {width - margin - 28, bar_y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::error_code ec;
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, canvas);
-  } catch (const cv::Exception& e) {
-    throw CampaignError(path + ": cannot write the PNG: " + e.what());
-  }
-  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+  savePng(path, canvas);
 }
 
 void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, const std::vector<FigurePath>& paths) {
@@ -246,16 +250,7 @@ void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, c
   label << bar_m << " m";
   cv::putText(canvas, label.str(), {bx + static_cast<int>(bar_m * px_per_m) + 8, by + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::error_code ec;
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, canvas);
-  } catch (const cv::Exception& e) {
-    throw CampaignError(path + ": cannot write the PNG: " + e.what());
-  }
-  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+  savePng(path, canvas);
 }
 
 }  // namespace travsim::label

@@ -14,12 +14,7 @@ namespace {
 using testing::runTravsim;
 using testing::scratchDir;
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::slurp;
 
 void expectBadInput(const std::string& args, const std::string& fragment) {
   const auto r = runTravsim(args);

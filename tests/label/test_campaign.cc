@@ -24,12 +24,7 @@ namespace {
 using testing::runTravsim;
 using testing::scratchDir;
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::slurp;
 
 // A small mixed terrain where successes and failures are both common.
 const std::string& mixedTerrain() {
