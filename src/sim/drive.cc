@@ -5,6 +5,18 @@
 #include <sstream>
 
 namespace travsim::sim {
+namespace {
+
+// Builds a message only when a drive ends: no stream on the per-step path.
+template <typename... Parts>
+std::string text(const Parts&... parts) {
+  std::ostringstream o;
+  o.precision(3);
+  (o << ... << parts);
+  return o.str();
+}
+
+}  // namespace
 
 const char* outcomeName(Outcome o) {
   switch (o) {
@@ -69,36 +81,29 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
     const double elapsed = d->time - t0;
     const double dist = std::hypot(spec.goal_x_m - s.x, spec.goal_y_m - s.y);
 
-    std::ostringstream why;
-    why.precision(3);
     if (std::abs(s.roll) > w.robot.tip_roll_rad || std::abs(s.pitch) > w.robot.tip_pitch_rad) {
-      why << "roll " << s.roll << " rad, pitch " << s.pitch << " rad beyond the limits "
-          << w.robot.tip_roll_rad << " / " << w.robot.tip_pitch_rad;
-      return finish(Outcome::Tipped, why.str());
+      return finish(Outcome::Tipped, text("roll ", s.roll, " rad, pitch ", s.pitch, " rad beyond the limits ",
+                                          w.robot.tip_roll_rad, " / ", w.robot.tip_pitch_rad));
     }
     // An hfield has no overhangs: a base well below the ground at its own position tunnelled through
     // it, which is a solver failure, not a place the robot drove to.
     if (const double ground = w.terrainHeight(s.x, s.y); !std::isnan(ground) && s.z < ground - 0.25) {
-      why << "base sank " << ground - s.z << " m through the terrain (solver failure)";
-      return finish(Outcome::SimError, why.str());
+      return finish(Outcome::SimError, text("base sank ", ground - s.z, " m through the terrain (solver failure)"));
     }
     if (!w.insideTerrain(s.x, s.y) || s.z < lo_z - 1.0) {
-      why << "base at (" << s.x << ", " << s.y << ", " << s.z << ") m left the terrain";
-      return finish(Outcome::OffMap, why.str());
+      return finish(Outcome::OffMap, text("base at (", s.x, ", ", s.y, ", ", s.z, ") m left the terrain"));
     }
     if (dist < spec.goal_tolerance_m) return finish(Outcome::Success, "");
     if (elapsed >= spec.time_limit_s) {
-      why << "time limit " << spec.time_limit_s << " s reached " << dist << " m from the goal";
-      return finish(Outcome::Stuck, why.str());
+      return finish(Outcome::Stuck, text("time limit ", spec.time_limit_s, " s reached ", dist, " m from the goal"));
     }
     if (history.empty() || elapsed - history.back().first >= 0.1) {
       history.emplace_back(elapsed, dist);
       while (history.size() > 1 && elapsed - history[1].first >= spec.progress_window_s) history.pop_front();
       if (elapsed - history.front().first >= spec.progress_window_s &&
           history.front().second - dist < spec.min_progress_m) {
-        why << "less than " << spec.min_progress_m << " m of progress in " << spec.progress_window_s
-            << " s, " << dist << " m from the goal";
-        return finish(Outcome::Stuck, why.str());
+        return finish(Outcome::Stuck, text("less than ", spec.min_progress_m, " m of progress in ",
+                                           spec.progress_window_s, " s, ", dist, " m from the goal"));
       }
     }
   }
@@ -110,7 +115,7 @@ TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v
   controller.setTwist(v, yaw_rate);
   TwistResult r;
   const double t0 = d->time;
-  double yaw_start = 0, x0 = 0, y0 = 0, t_start = 0, yaw_accum = 0, prev_yaw = 0;
+  double x0 = 0, y0 = 0, t_start = 0, yaw_accum = 0, prev_yaw = 0;
   bool measuring = false;
   while (d->time - t0 < duration_s) {
     controller.update(m, d);
@@ -121,7 +126,7 @@ TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v
     const BaseState s = baseState(w, d);
     if (!measuring && d->time - t0 >= 0.5 * duration_s) {
       measuring = true;
-      yaw_start = s.yaw, prev_yaw = s.yaw, x0 = s.x, y0 = s.y, t_start = d->time;
+      prev_yaw = s.yaw, x0 = s.x, y0 = s.y, t_start = d->time;
     } else if (measuring) {
       yaw_accum += std::remainder(s.yaw - prev_yaw, 2 * 3.14159265358979323846);
       prev_yaw = s.yaw;
@@ -129,7 +134,6 @@ TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v
   }
   const BaseState s = baseState(w, d);
   const double dt = d->time - t_start;
-  (void)yaw_start;
   if (dt > 0) {
     r.yaw_rate_radps = yaw_accum / dt;
     r.speed_mps = std::hypot(s.x - x0, s.y - y0) / dt;
