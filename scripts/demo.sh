@@ -14,7 +14,7 @@ out=${1:-out/demo}
 mkdir -p "$out"
 
 echo "== terrain: the regression course (seed 0)"
-"$travsim" terrain generate --kind course --resolution-m 0.05 --seed 0 -o "$out/terrain.tif"
+"$travsim" terrain generate --kind course --resolution-m 0.05 --seed 0 --preview "$out/terrain.png" -o "$out/terrain.tif"
 "$travsim" terrain info "$out/terrain.tif"
 "$travsim" terrain info --json "$out/terrain.tif" > "$out/terrain_info.json"
 echo "== features of every 0.65 m tile x 8 directions"

@@ -1,5 +1,6 @@
 // travsim terrain generate | info | features | labels | convert
 #include "cli/cli_common.h"
+#include "label/maps.h"
 #include "terrain/terrain.h"
 
 #include <nlohmann/json.hpp>
@@ -23,7 +24,7 @@ struct GenerateArgs {
   std::string size = "10,10";
   std::string axis = "x";
   std::string rock_height, rock_size;
-  std::string out;
+  std::string out, preview;
 };
 
 struct FileArgs {
@@ -34,6 +35,7 @@ struct FileArgs {
   std::string out;
   std::optional<double> resolution_m;
   terrain::GeometricLabelParams labels;
+  std::string preview;
 };
 
 // Which generator flags each kind reads, so that a flag the kind ignores is an error, not a surprise.
@@ -98,7 +100,8 @@ void runGenerate(CLI::App& cmd, GenerateArgs& a) {
   }
   const terrain::Heightmap map = terrain::generateTerrain(p);
   terrain::writeHeightmap(a.out, map);
-  std::cout << "wrote " << a.out << ": " << map.rows() << " x " << map.cols() << " cells at "
+  if (!a.preview.empty()) label::writeHillshadePng(a.preview, map);
+  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.rows() << " x " << map.cols() << " cells at "
             << map.resolution() << " m (" << map.geometry.widthM() << " x " << map.geometry.heightM()
             << " m); " << map.metadata.at("TRAVSIM_GENERATOR") << "\n";
 }
@@ -176,7 +179,8 @@ void runConvert(const FileArgs& a) {
   terrain::Heightmap map = terrain::loadRaster(a.file, a.load);
   if (a.resolution_m) map = terrain::resample(map, *a.resolution_m);
   terrain::writeHeightmap(a.out, map);
-  std::cout << "wrote " << a.out << ": " << map.rows() << " x " << map.cols() << " cells at "
+  if (!a.preview.empty()) label::writeHillshadePng(a.preview, map);
+  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.rows() << " x " << map.cols() << " cells at "
             << map.resolution() << " m\n";
 }
 
@@ -219,6 +223,7 @@ void registerTerrainCommands(CLI::App& app) {
   g->add_option("--rock-size-m", gen->rock_size, "rocks: size range MIN,MAX (default 0.10,0.50)");
   g->add_option("--rock-density", p.rock_density_per_m2, "rocks: count per m2")->capture_default_str();
   g->add_option("-o,--output", gen->out, "Output GeoTIFF")->required();
+  g->add_option("--preview", gen->preview, "Also write a PNG hillshade preview");
   g->callback([g, gen] { runGenerate(*g, *gen); });
 
   // info
@@ -263,6 +268,7 @@ void registerTerrainCommands(CLI::App& app) {
   c->add_option("output", conv->out, "Output GeoTIFF")->required();
   c->add_option("--resolution-m", conv->resolution_m,
                 "Resample to this cell edge (area average when coarsening, bilinear when refining)");
+  c->add_option("--preview", conv->preview, "Also write a PNG hillshade preview");
   addRasterLoadOptions(*c, conv->load);
   c->callback([conv] { runConvert(*conv); });
 }

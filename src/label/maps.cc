@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <iomanip>
 #include <sstream>
 
 namespace travsim::label {
@@ -52,6 +53,17 @@ cv::Mat hillshade(const terrain::Heightmap& t, int size) {
   const double s = static_cast<double>(size) / std::max(rows, cols);
   cv::resize(shade, out, cv::Size(), s, s, cv::INTER_AREA);
   return out;
+}
+
+struct HeightStatsText {
+  std::string line;
+};
+HeightStatsText heightText(const terrain::Heightmap& t) {
+  const terrain::HeightStats s = terrain::heightStats(t);
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2) << t.geometry.widthM() << " x " << t.geometry.heightM() << " m, heights "
+    << s.min_m << " to " << s.max_m << " m";
+  return {o.str()};
 }
 
 void savePng(const std::string& path, const cv::Mat& canvas) {
@@ -205,8 +217,12 @@ void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const
   savePng(path, canvas);
 }
 
+void writeHillshadePng(const std::string& path, const terrain::Heightmap& terrain) {
+  writePathsPng(path, terrain, {});
+}
+
 void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, const std::vector<FigurePath>& paths) {
-  const int map_px = 700, margin = 30, legend_w = 190;
+  const int map_px = 700, margin = 30, legend_w = paths.empty() ? 0 : 190;
   cv::Mat shade = hillshade(terrain, map_px);
   const double px_per_m = shade.cols / terrain.geometry.widthM();
   cv::Mat canvas(shade.rows + 2 * margin + 30, shade.cols + 2 * margin + legend_w, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -218,8 +234,9 @@ void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, c
   // Tableau-like colours (BGR), distinct on grey.
   const cv::Scalar colours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}, {189, 103, 148},
                                 {75, 86, 140},  {194, 119, 227}, {34, 189, 188}};
-  cv::putText(canvas, "paths (local frame, north up)", {margin, margin + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const HeightStatsText stats = heightText(terrain);
+  cv::putText(canvas, (paths.empty() ? "terrain, north up: " : "paths (local frame, north up): ") + stats.line,
+              {margin, margin + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (size_t i = 0; i < paths.size(); ++i) {
     const cv::Scalar c = colours[i % 8];
     std::vector<cv::Point> pts;
@@ -236,10 +253,12 @@ void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, c
     cv::putText(canvas, paths[i].label, {lx + 38, ly + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   const int ky = margin + 40 + static_cast<int>(paths.size()) * 26 + 10, kx = margin + shade.cols + 20;
+  if (!paths.empty()) {
   cv::circle(canvas, {kx + 7, ky}, 6, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
   cv::putText(canvas, "start", {kx + 38, ky + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::rectangle(canvas, {kx + 1, ky + 20}, {kx + 13, ky + 32}, cv::Scalar(90, 90, 90), cv::FILLED);
   cv::putText(canvas, "goal", {kx + 38, ky + 31}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
   // Scale bar: a round length near a fifth of the width.
   const double target = terrain.geometry.widthM() / 5;
   const double pow10 = std::pow(10.0, std::floor(std::log10(target)));

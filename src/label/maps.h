@@ -38,6 +38,10 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path);
 /// to green (1), grey = unknown, with a colour bar. Throws CampaignError if the PNG cannot be written.
 void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain);
 
+/// A hillshade of the terrain (light from the north-west, north up) with a scale bar: the PNG
+/// preview of a heightmap. Throws CampaignError if the PNG cannot be written.
+void writeHillshadePng(const std::string& path, const terrain::Heightmap& terrain);
+
 /// A path to draw: label and points in the terrain's local frame (m).
 struct FigurePath {
   std::string label;

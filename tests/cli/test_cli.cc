@@ -42,8 +42,9 @@ TEST(Cli, GenerateInfoFeaturesLabelsConvert) {
   const auto dir = scratchDir("cli_pipeline");
   const std::string tif = (dir / "ramp.tif").string();
   auto r = runTravsim("terrain generate --kind ramp --slope-deg 20 --size-m 4,3 --resolution-m 0.05 "
-                      "--seed 3 -o " + tif);
+                      "--seed 3 --preview " + (dir / "ramp.png").string() + " -o " + tif);
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(dir / "ramp.png"), 1000u);
 
   r = runTravsim("terrain info --json " + tif);
   ASSERT_EQ(r.exit_code, 0) << r.output;
