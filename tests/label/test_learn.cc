@@ -1,6 +1,7 @@
 // Learned models and maps on a real campaign: accuracy, the wall map, round trips, bad inputs.
 #include "label/label.h"
 #include "terrain/terrain.h"
+#include "campaign_cache.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -8,9 +9,6 @@
 #include <cmath>
 #include <fstream>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 namespace travsim::label {
 namespace {
@@ -18,39 +16,9 @@ namespace {
 using testing::runTravsim;
 using testing::scratchDir;
 
-// One 800-trial summit_xl campaign on a 14 x 14 m mixed terrain, shared by every test of this file
-// (ctest runs each test in its own process, possibly in parallel: a lock file serialises the first run,
-// later runs resume it, which finds nothing left to do).
+// One 800-trial summit_xl campaign on a 14 x 14 m mixed terrain, shared with the planning tests.
 const std::string& trainingCampaign() {
-  static const std::string dir = [] {
-    const std::filesystem::path base = std::filesystem::path(TEST_TMP_DIR) / "learn_shared";
-    std::filesystem::create_directories(base);
-    const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
-    flock(lock, LOCK_EX);
-    const std::string tif = (base / "mixed.tif").string();
-    if (!std::filesystem::exists(tif)) {
-      terrain::GeneratorParams p;
-      p.kind = terrain::TerrainKind::Mixed;
-      p.size_x_m = p.size_y_m = 14.0;
-      p.seed = 21;
-      terrain::writeHeightmap(tif, terrain::generateTerrain(p));
-    }
-    CampaignConfig c;
-    c.robot = "summit_xl";
-    c.terrain_path = tif;
-    c.trials = 800;
-    c.seed = 4;
-    c.threads = 2;
-    try {
-      runCampaign(c, (base / "campaign").string(), true);
-    } catch (const CampaignError&) {  // a cache left by an older build: start over
-      std::filesystem::remove_all(base / "campaign");
-      runCampaign(c, (base / "campaign").string(), true);
-    }
-    flock(lock, LOCK_UN);
-    ::close(lock);
-    return (base / "campaign").string();
-  }();
+  static const std::string dir = testing::sharedCampaign("summit_xl", 800);
   return dir;
 }
 

@@ -3,6 +3,7 @@
 #include "label/label.h"
 #include "plan/plan.h"
 #include "terrain/terrain.h"
+#include "campaign_cache.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -119,36 +120,17 @@ std::string wallTerrain(const std::filesystem::path& dir) {
 }
 
 // Models of two robots with different step envelopes (summit_xl ~0.22 m, asguard_coop ~0.38 m),
-// trained on shared campaigns; built once for all test processes (lock file).
+// trained on the shared test campaigns; built once for all test processes (lock file).
 std::string models() {
   const std::filesystem::path base = std::filesystem::path(TEST_TMP_DIR) / "plan_models";
   std::filesystem::create_directories(base);
   const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
   flock(lock, LOCK_EX);
-  const std::string tif = (base / "mixed.tif").string();
-  if (!std::filesystem::exists(tif)) {
-    terrain::GeneratorParams p;
-    p.kind = terrain::TerrainKind::Mixed;
-    p.size_x_m = p.size_y_m = 14.0;
-    p.seed = 21;
-    terrain::writeHeightmap(tif, terrain::generateTerrain(p));
-  }
   for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 500}}) {
+    const std::string campaign = testing::sharedCampaign(robot, trials);
     const std::string model = (base / (robot + ".json")).string();
     if (std::filesystem::exists(model)) continue;
-    label::CampaignConfig c;
-    c.robot = robot;
-    c.terrain_path = tif;
-    c.trials = trials;
-    c.seed = 4;
-    c.threads = 2;
-    try {
-      label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
-    } catch (const label::CampaignError&) {  // a cache left by an older build: start over
-      std::filesystem::remove_all(base / ("campaign_" + robot));
-      label::runCampaign(c, (base / ("campaign_" + robot)).string(), true);
-    }
-    const label::Dataset data = label::loadDataset((base / ("campaign_" + robot)).string());
+    const label::Dataset data = label::loadDataset(campaign);
     label::TrainParams tp;
     tp.seed = 3;
     label::saveModel(label::trainModel(data, tp, label::evaluateBySplits(data, tp, 3, 0.2)), model);
