@@ -4,6 +4,7 @@ add_library(travsim_sim
   robot.cc
   world.cc
   controller.cc
+  tracks.cc
   drive.cc
   envelope.cc
   trial.cc

@@ -1,7 +1,11 @@
 #include "sim/controller.h"
 
+#include "sim/tracks.h"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 namespace travsim::sim {
 namespace {
@@ -9,6 +13,33 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 double wrapAngle(double a) { return std::remainder(a, 2 * kPi); }
+
+struct Twist {
+  double v = 0, yaw_rate = 0;
+};
+
+// Heading control toward a goal: turn in place beyond 60 deg of error, slow down in the last
+// slowdown radius.
+Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, double goal_y) {
+  const double dx = goal_x - s.x, dy = goal_y - s.y;
+  const double dist = std::hypot(dx, dy);
+  const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
+  Twist t;
+  t.yaw_rate = std::clamp(spec.heading_kp * err, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps);
+  const double align = std::max(0.0, (std::cos(err) - 0.5) / 0.5);
+  const double near = spec.slowdown_radius_m > 0 ? std::min(1.0, dist / spec.slowdown_radius_m) : 1.0;
+  t.v = spec.nominal_speed_mps * align * std::max(near, 0.15);
+  return t;
+}
+
+// Left/right surface speeds of a skid-steer turn, scaled down together to the speed limit.
+std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limit) {
+  const double half_track = 0.5 * spec.track_width_m * spec.skid_factor;
+  double left = t.v - t.yaw_rate * half_track, right = t.v + t.yaw_rate * half_track;
+  const double peak = std::max(std::abs(left), std::abs(right));
+  if (peak > limit) left *= limit / peak, right *= limit / peak;  // keep the curvature, lose speed
+  return {left, right};
+}
 
 // Skid-steer over left/right actuator groups (wheels or star wheels). For star wheels, each wheel is
 // also pulled toward its phase relative to the first wheel of its side (spokes 72 deg apart), which
@@ -46,30 +77,12 @@ class SkidSteerController final : public Controller {
       brake(m, d);
       return;
     }
-    double v = 0, yaw_rate = 0;
-    if (mode_ == Mode::Goal) {
-      const BaseState s = baseState(w_, d);
-      const double dx = goal_x_ - s.x, dy = goal_y_ - s.y;
-      const double dist = std::hypot(dx, dy);
-      const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
-      yaw_rate = std::clamp(spec_.heading_kp * err, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps);
-      // Turn in place beyond 60 deg of error; slow down in the last slowdown radius.
-      const double align = std::max(0.0, (std::cos(err) - 0.5) / 0.5);
-      const double near = spec_.slowdown_radius_m > 0 ? std::min(1.0, dist / spec_.slowdown_radius_m) : 1.0;
-      v = spec_.nominal_speed_mps * align * std::max(near, 0.15);
-    } else if (mode_ == Mode::Twist) {
-      v = twist_v_, yaw_rate = twist_w_;
-    }
-    const double half_track = 0.5 * spec_.track_width_m * spec_.skid_factor;
-    double left = (v - yaw_rate * half_track) / spec_.wheel_radius_m;
-    double right = (v + yaw_rate * half_track) / spec_.wheel_radius_m;
-    const double peak = std::max(std::abs(left), std::abs(right));
-    if (peak > spec_.max_wheel_speed_radps) {  // keep the curvature, lose speed
-      left *= spec_.max_wheel_speed_radps / peak;
-      right *= spec_.max_wheel_speed_radps / peak;
-    }
-    setSide(m, d, w_.left_actuators, left);
-    setSide(m, d, w_.right_actuators, right);
+    const Twist t = mode_ == Mode::Goal ? twistToward(spec_, baseState(w_, d), goal_x_, goal_y_)
+                                        : Twist{twist_v_, twist_w_};
+    const double r = spec_.wheel_radius_m;
+    const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * r);
+    setSide(m, d, w_.left_actuators, left / r);
+    setSide(m, d, w_.right_actuators, right / r);
   }
 
  private:
@@ -112,12 +125,119 @@ class SkidSteerController final : public Controller {
   std::map<int, double> brake_;  ///< actuator -> joint angle held while stopped
 };
 
+// Tracks: belt speeds by skid-steer kinematics (sim/tracks.h) and flipper postures chosen from the
+// body pitch and the terrain ahead. Stopping sets the belts to zero, which holds the robot by friction.
+class TrackedController final : public Controller {
+ public:
+  explicit TrackedController(const World& w) : w_(w), spec_(w.robot) {
+    const mjModel* m = w.model.get();
+    for (const auto& [names, ids] : {std::pair{&spec_.front_flippers, &front_}, std::pair{&spec_.rear_flippers, &rear_}})
+      for (const std::string& n : *names) ids->push_back(mj_name2id(m, mjOBJ_ACTUATOR, n.c_str()));
+    posture_ = spec_.flipper_mode == "auto" ? "flat" : spec_.flipper_mode;
+  }
+
+  void setGoal(double x, double y) override {
+    mode_ = Mode::Goal;
+    goal_x_ = x, goal_y_ = y;
+  }
+  void setTwist(double v, double w) override {
+    mode_ = Mode::Twist;
+    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
+              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+  }
+  void stop() override { mode_ = Mode::Stop; }
+
+  void update(const mjModel* m, mjData* d) override {
+    const BaseState s = baseState(w_, d);
+    Twist t;
+    if (mode_ == Mode::Goal) t = twistToward(spec_, s, goal_x_, goal_y_);
+    else if (mode_ == Mode::Twist) t = twist_;
+    const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * spec_.wheel_radius_m);
+    setBeltSpeeds(m, d, left, right);
+    if (spec_.flipper_mode == "auto" && d->time >= next_posture_time_) {
+      posture_ = choosePosture(s, t.v);
+      next_posture_time_ = d->time + 0.1;
+    }
+    // Flipper motors are slow geared drives: the set point moves at most kFlipperRate toward the
+    // posture (a posture switch applied at once would slam the flippers and launch the robot).
+    constexpr double kFlipperRate = 1.0;  // rad/s
+    const auto& target = spec_.flipper_postures_rad.at(posture_);
+    const double max_step = kFlipperRate * m->opt.timestep;
+    if (!set_point_init_) set_point_ = target, set_point_init_ = true;
+    for (int k = 0; k < 2; ++k) set_point_[k] += std::clamp(target[k] - set_point_[k], -max_step, max_step);
+    for (int a : front_) d->ctrl[a] = set_point_[0];
+    for (int a : rear_) d->ctrl[a] = set_point_[1];
+  }
+
+ private:
+  enum class Mode { Stop, Goal, Twist };
+
+  // Postures come from the ground's upper envelope (the highest point within +-0.15 m, so stair
+  // nosings count and the treads between them do not) along the direction of travel. The plane the
+  // tracks ride on passes through the highest envelope points under the rear and the front half of
+  // the body. Ahead of a level body, the envelope rising above that plane is a step to approach
+  // (front flippers up, rear ones pushing); falling below it while pitched up is a crest to climb
+  // over (both pairs down); falling below it otherwise is a descent (front flippers reaching down
+  // ahead). A uniform ramp or a flight of stairs is neither: flat.
+  std::string choosePosture(const BaseState& s, double v) const {
+    const double dir = v < 0 ? -1.0 : 1.0;
+    const double c = std::cos(s.yaw) * dir, sn = std::sin(s.yaw) * dir;
+    auto envelope = [&](double u) {
+      double best = std::numeric_limits<double>::quiet_NaN();
+      for (double e = -0.15; e <= 0.15 + 1e-9; e += 0.05) {
+        const double h = w_.terrainHeight(s.x + c * (u + e), s.y + sn * (u + e));
+        if (!std::isnan(h) && !(h <= best)) best = h;
+      }
+      return best;
+    };
+    const double half = 0.5 * spec_.footprint_m[0];
+    double rear_u = 0, rear_h = -1e9, front_u = 0, front_h = -1e9;
+    for (double u = -half; u <= half + 1e-9; u += 0.05) {
+      const double h = w_.terrainHeight(s.x + c * u, s.y + sn * u);
+      if (std::isnan(h)) continue;
+      if (u < 0 && h > rear_h) rear_h = h, rear_u = u;
+      if (u >= 0 && h >= front_h) front_h = h, front_u = u;
+    }
+    if (rear_h < -1e8 || front_h < -1e8) return posture_;
+    const double grade = front_u - rear_u > 0.1 ? (front_h - rear_h) / (front_u - rear_u) : 0.0;
+    double rise = 0, drop = 0;
+    for (double u = half; u <= half + spec_.flipper_lookahead_m + 1e-9; u += 0.05) {
+      const double h = envelope(u);
+      if (std::isnan(h)) continue;
+      const double plane = front_h + (u - front_u) * grade;
+      rise = std::max(rise, h - plane);
+      drop = std::max(drop, plane - h);
+    }
+    // Once the nose is up the step has been mounted (or it is a ramp or stairs): ride flat, and push
+    // with both pairs only over the crest.
+    const double nose_up = -s.pitch * dir;
+    const double trigger = spec_.flipper_step_trigger_m;
+    if (nose_up > 0.15) return drop > trigger ? "climb" : "flat";
+    if (rise > trigger) return "approach";
+    if (drop > trigger) return "descend";
+    return "flat";
+  }
+
+  const World& w_;
+  const RobotSpec& spec_;
+  Mode mode_ = Mode::Stop;
+  double goal_x_ = 0, goal_y_ = 0;
+  Twist twist_;
+  std::vector<int> front_, rear_;
+  std::string posture_;
+  double next_posture_time_ = 0;
+  std::array<double, 2> set_point_{0, 0};
+  bool set_point_init_ = false;
+};
+
 }  // namespace
 
 std::unique_ptr<Controller> makeController(const World& world) {
   switch (world.robot.locomotion) {
     case Locomotion::SkidSteer:
     case Locomotion::StarWheels: return std::make_unique<SkidSteerController>(world);
+    case Locomotion::Tracks: return std::make_unique<TrackedController>(world);
+    case Locomotion::Trot: return nullptr;
   }
   return nullptr;
 }

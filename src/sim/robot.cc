@@ -97,6 +97,8 @@ const char* locomotionName(Locomotion l) {
   switch (l) {
     case Locomotion::SkidSteer: return "skid_steer";
     case Locomotion::StarWheels: return "star_wheels";
+    case Locomotion::Tracks: return "tracks";
+    case Locomotion::Trot: return "trot";
   }
   return "?";
 }
@@ -152,7 +154,9 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   const std::string loco = s.string("locomotion");
   if (loco == "skid_steer") r.locomotion = Locomotion::SkidSteer;
   else if (loco == "star_wheels") r.locomotion = Locomotion::StarWheels;
-  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels");
+  else if (loco == "tracks") r.locomotion = Locomotion::Tracks;
+  else if (loco == "trot") r.locomotion = Locomotion::Trot;
+  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks, trot");
   r.mass_kg = s.number("mass_kg", 0.01, 1e4);
   r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
@@ -164,8 +168,33 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   r.wheel_radius_m = s.number("drive.wheel_radius_m", 0.005, 5);
   r.track_width_m = s.number("drive.track_width_m", 0.01, 10);
   r.max_wheel_speed_radps = s.number("drive.max_wheel_speed_radps", 0.01, 1e4);
-  r.left_actuators = s.strings("drive.left_actuators");
-  r.right_actuators = s.strings("drive.right_actuators");
+  if (r.locomotion == Locomotion::SkidSteer || r.locomotion == Locomotion::StarWheels) {
+    r.left_actuators = s.strings("drive.left_actuators");
+    r.right_actuators = s.strings("drive.right_actuators");
+  }
+  if (r.locomotion == Locomotion::Tracks) {
+    r.belt_max_force_n = s.number("drive.max_belt_force_n", 0.1, 1e6);
+    r.belt_inertia_kg = s.numberOr("drive.belt_inertia_kg", r.belt_inertia_kg, 0.1, 1e4);
+    r.front_flippers = s.strings("flippers.front_actuators");
+    r.rear_flippers = s.strings("flippers.rear_actuators");
+    const json& postures = s.node("flippers.postures_deg");
+    if (!postures.is_object() || postures.empty())
+      throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg' must be an object of [front, rear] angles");
+    for (const auto& [name, v] : postures.items()) {
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+        throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg." + name + "' must be [front, rear] in degrees");
+      constexpr double kDeg = 3.14159265358979323846 / 180.0;
+      r.flipper_postures_rad[name] = {v[0].get<double>() * kDeg, v[1].get<double>() * kDeg};
+    }
+    for (const char* needed : {"flat", "approach", "climb", "descend"})
+      if (!r.flipper_postures_rad.count(needed))
+        throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg' lacks the posture '" + needed + "'");
+    r.flipper_mode = s.stringOr("flippers.mode", "auto");
+    if (r.flipper_mode != "auto" && !r.flipper_postures_rad.count(r.flipper_mode))
+      throw RobotError(sidecar_path.string() + ": field 'flippers.mode' = '" + r.flipper_mode + "' is neither auto nor a posture");
+    r.flipper_lookahead_m = s.numberOr("flippers.lookahead_m", r.flipper_lookahead_m, 0.05, 10);
+    r.flipper_step_trigger_m = s.numberOr("flippers.step_trigger_m", r.flipper_step_trigger_m, 0.005, 2);
+  }
   r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
   r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
   r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);

@@ -17,7 +17,7 @@ class RobotError : public std::runtime_error {
 };
 
 /// How the drive actuators map to motion; selects the controller.
-enum class Locomotion { SkidSteer, StarWheels };
+enum class Locomotion { SkidSteer, StarWheels, Tracks, Trot };
 
 /// Everything travsim needs to know about a robot beyond its MJCF. Units SI.
 struct RobotSpec {
@@ -44,6 +44,14 @@ struct RobotSpec {
   double slowdown_radius_m = 0.3; ///< speed ramps down linearly inside this distance to the goal
   double phase_kp = 0.0;          ///< star wheels: rad/s of correction per rad of phase error
   std::map<std::string, double> phase_offsets_rad;  ///< star wheels: target phase per actuator
+  // tracks: belts (see sim/tracks.h) and flippers; postures are {front, rear} angles, + = tip down
+  double belt_max_force_n = 1e9;      ///< per side: the track motors' force limit at the belt
+  double belt_inertia_kg = 30;        ///< belt + motor inertia reflected to the belt surface
+  std::vector<std::string> front_flippers, rear_flippers;
+  std::map<std::string, std::array<double, 2>> flipper_postures_rad;
+  std::string flipper_mode = "auto";  ///< "auto" (controller chooses) or a posture name held throughout
+  double flipper_lookahead_m = 0.7;   ///< terrain ahead of the base considered for a posture
+  double flipper_step_trigger_m = 0.06;  ///< a rise or drop ahead larger than this changes the posture
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
 };
 

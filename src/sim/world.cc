@@ -1,5 +1,7 @@
 #include "sim/world.h"
 
+#include "sim/tracks.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -51,6 +53,7 @@ void installMujocoHandlers() {
     mju_user_error = throwingError;
     mju_user_warning = recordingWarning;
   });
+  installBeltCallback();
 }
 
 std::vector<std::string> takeMujocoWarnings() {
@@ -169,6 +172,11 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   };
   w.left_actuators = actuators(robot.left_actuators);
   w.right_actuators = actuators(robot.right_actuators);
+  actuators(robot.front_flippers);
+  actuators(robot.rear_flippers);
+  if (robot.locomotion == Locomotion::Tracks && (!hasBelts(m) || m->opt.cone != mjCONE_ELLIPTIC))
+    throw RobotError(robot.mjcf_path + ": a tracked robot needs belt geoms (user=\"1 r\" left, \"2 r\" right), "
+                     "<size nuserdata=\"4\" nuser_geom=\"2\"/> and <option cone=\"elliptic\"/>");
   for (const auto& [name, _] : robot.phase_offsets_rad)
     if (mj_name2id(m, mjOBJ_ACTUATOR, name.c_str()) < 0)
       throw RobotError(robot.model_dir + "/robot.json: phase offset for unknown actuator '" + name + "'");
@@ -252,6 +260,8 @@ constexpr double kMaxBaseSpeedMps = 20.0;
 bool stepChecked(const World& w, mjData* d) {
   const mjModel* m = w.model.get();
   mj_step(m, d);
+  if (w.robot.locomotion == Locomotion::Tracks)
+    updateBelts(m, d, BeltDrive{w.robot.belt_max_force_n, w.robot.belt_inertia_kg});
   if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
       d->warning[mjWARN_BADQPOS].number > 0)
     return false;

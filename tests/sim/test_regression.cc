@@ -21,6 +21,7 @@ const Expectation kRobots[] = {
     {"summit_xl", 0.20, 0.30, 40, 60},
     {"asguard", 0.20, 0.30, 30, 40},
     {"asguard_coop", 0.30, 0.50, 30, 45},
+    {"tradr", 0.20, 0.45, 40, 50},
 };
 
 class RobotRegression : public ::testing::TestWithParam<Expectation> {};
@@ -102,6 +103,43 @@ TEST(AsguardCoop, ClimbsAStepASingleAsguardCannot) {
   const Expectation single = kRobots[1], coop = kRobots[2];
   EXPECT_FALSE(passes(single, ProbeFamily::Step, 0.30, &why)) << why;
   EXPECT_TRUE(passes(coop, ProbeFamily::Step, 0.30, &why)) << why;
+}
+
+TEST(Tradr, DrivesAtTrackSpeedAndTurnsOnTheSpotLikeTheRealRobot) {
+  double speed = 0, turn = 0;
+  measureFlat(loadRobot("tradr"), &speed, &turn);
+  EXPECT_NEAR(speed, 0.60, 0.03);
+  // Real robot: steering efficiency about 0.41 of the ideal 3.0 rad/s.
+  EXPECT_GE(turn, 1.0);
+  EXPECT_LE(turn, 1.4);
+}
+
+TEST(Tradr, ClimbsATwentyCentimetreStepWithItsFlippersAndNotWithThemHeldFlat) {
+  RobotSpec robot = loadRobot("tradr");
+  ASSERT_EQ(robot.flipper_mode, "auto");
+  const ProbeResult with_flippers = runProbe(robot, ProbeFamily::Step, 0.20);
+  EXPECT_EQ(with_flippers.drive.outcome, Outcome::Success) << with_flippers.drive.detail;
+  robot.flipper_mode = "flat";
+  const ProbeResult flat = runProbe(robot, ProbeFamily::Step, 0.20);
+  EXPECT_EQ(flat.drive.outcome, Outcome::Stuck) << outcomeName(flat.drive.outcome) << " " << flat.drive.detail;
+}
+
+TEST(Tradr, ClimbsAFlightOfStairs) {
+  // Five risers of 0.17 m on 0.29 m treads (a 30 deg flight), landing 0.85 m up.
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Stairs;
+  p.size_x_m = 6, p.size_y_m = 3, p.at_m = 2.0, p.rise_m = 0.17, p.run_m = 0.29, p.stair_count = 5;
+  const RobotSpec robot = loadRobot("tradr");
+  const World w = buildWorld(terrain::generateTerrain(p), robot);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobot(w, d.get(), 1.0, 1.5, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  DriveSpec spec;
+  spec.goal_x_m = 2.0 + 5 * 0.29 + 0.8, spec.goal_y_m = 1.5, spec.time_limit_s = 20;
+  const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+  EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
+  EXPECT_GT(r.end.z, 0.85);
 }
 
 }  // namespace
