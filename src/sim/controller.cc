@@ -237,7 +237,6 @@ std::unique_ptr<Controller> makeController(const World& world) {
     case Locomotion::SkidSteer:
     case Locomotion::StarWheels: return std::make_unique<SkidSteerController>(world);
     case Locomotion::Tracks: return std::make_unique<TrackedController>(world);
-    case Locomotion::Trot: return nullptr;
   }
   return nullptr;
 }

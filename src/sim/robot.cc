@@ -98,7 +98,6 @@ const char* locomotionName(Locomotion l) {
     case Locomotion::SkidSteer: return "skid_steer";
     case Locomotion::StarWheels: return "star_wheels";
     case Locomotion::Tracks: return "tracks";
-    case Locomotion::Trot: return "trot";
   }
   return "?";
 }
@@ -155,8 +154,7 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   if (loco == "skid_steer") r.locomotion = Locomotion::SkidSteer;
   else if (loco == "star_wheels") r.locomotion = Locomotion::StarWheels;
   else if (loco == "tracks") r.locomotion = Locomotion::Tracks;
-  else if (loco == "trot") r.locomotion = Locomotion::Trot;
-  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks, trot");
+  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks");
   r.mass_kg = s.number("mass_kg", 0.01, 1e4);
   r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);

@@ -17,7 +17,7 @@ class RobotError : public std::runtime_error {
 };
 
 /// How the drive actuators map to motion; selects the controller.
-enum class Locomotion { SkidSteer, StarWheels, Tracks, Trot };
+enum class Locomotion { SkidSteer, StarWheels, Tracks };
 
 /// Everything travsim needs to know about a robot beyond its MJCF. Units SI.
 struct RobotSpec {
