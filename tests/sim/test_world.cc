@@ -94,7 +94,7 @@ TEST(Instability, AnAbsurdTimeStepEndsAsSimErrorNotACrash) {
 
 TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   const auto names = listRobots();
-  for (const char* n : {"summit_xl", "asguard", "asguard_coop"})
+  for (const char* n : {"summit_xl", "asguard", "asguard_coop", "tradr"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   const RobotSpec s = loadRobot("summit_xl");
   EXPECT_DOUBLE_EQ(s.mass_kg, 51.0);
@@ -102,6 +102,7 @@ TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   const World w = buildWorld(ramp(0), s);
   EXPECT_NEAR(mj_getTotalmass(w.model.get()), 51.0, 0.5);  // the MJCF agrees with ROBOTS.md
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("asguard")).model.get()), 10.0, 0.5);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("tradr")).model.get()), 29.0, 0.5);
 }
 
 void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {
@@ -153,6 +154,33 @@ TEST(Robots, BadRobotsGetClearErrors) {
   bad_act.replace(bad_act.find("\"wheel_fl\""), 10, "\"wheel_xx\"");
   writeRobot(dir / "bad_act", bad_act, mjcf);
   EXPECT_NE(errorOf((dir / "bad_act").string()).find("'wheel_xx'"), std::string::npos);
+}
+
+TEST(Robots, BadTrackedRobotsGetClearErrors) {
+  const auto dir = testing::scratchDir("bad_tracked");
+  const std::string good = testing::slurp(modelsDir() + "/tradr/robot.json");
+  const std::string mjcf = testing::slurp(modelsDir() + "/tradr/tradr.xml");
+  std::string sidecar = good;
+  sidecar.replace(sidecar.find("tradr.xml"), 9, "r.xml");
+  writeRobot(dir / "ok", sidecar, mjcf);
+  EXPECT_EQ(errorOf((dir / "ok").string()), "");
+
+  std::string mode = sidecar;
+  mode.replace(mode.find("\"mode\": \"auto\""), 14, "\"mode\": \"fly\"");
+  writeRobot(dir / "mode", mode, mjcf);
+  EXPECT_NE(errorOf((dir / "mode").string()).find("'flippers.mode' = 'fly'"), std::string::npos);
+
+  std::string no_climb = sidecar;
+  no_climb.replace(no_climb.find("\"climb\""), 7, "\"clamb\"");
+  writeRobot(dir / "no_climb", no_climb, mjcf);
+  EXPECT_NE(errorOf((dir / "no_climb").string()).find("lacks the posture 'climb'"), std::string::npos);
+
+  // An MJCF without belt geoms cannot be a tracked robot.
+  std::string no_belts = mjcf;
+  for (std::size_t at; (at = no_belts.find(" user=\"")) != std::string::npos;)
+    no_belts.erase(at, no_belts.find('"', at + 7) - at + 1);
+  writeRobot(dir / "no_belts", sidecar, no_belts);
+  EXPECT_NE(errorOf((dir / "no_belts").string()).find("needs belt geoms"), std::string::npos);
 }
 
 }  // namespace
