@@ -19,6 +19,7 @@ struct EnvelopeArgs {
   std::string family;
   std::optional<double> value;
   std::string out;
+  std::string flippers;
 };
 
 nlohmann::json robotJson(const sim::RobotSpec& r) {
@@ -74,7 +75,17 @@ void printProbe(const sim::ProbeResult& p) {
 }
 
 void runEnvelopeCmd(const EnvelopeArgs& a) {
-  const sim::RobotSpec robot = sim::loadRobot(a.robot);
+  sim::RobotSpec robot = sim::loadRobot(a.robot);
+  if (!a.flippers.empty()) {
+    if (robot.locomotion != sim::Locomotion::Tracks)
+      throw UsageError("--flippers: robot '" + robot.name + "' has no flippers");
+    if (a.flippers != "auto" && !robot.flipper_postures_rad.count(a.flippers)) {
+      std::string valid = "auto";
+      for (const auto& [name, _] : robot.flipper_postures_rad) valid += ", " + name;
+      throw UsageError("--flippers must be one of " + valid + "; got '" + a.flippers + "'");
+    }
+    robot.flipper_mode = a.flippers;
+  }
   if (!a.family.empty()) {
     sim::ProbeFamily family;
     if (a.family == "ramp") family = sim::ProbeFamily::Ramp;
@@ -165,6 +176,8 @@ void registerSimCommands(CLI::App& app) {
   e->add_option("--family", env->family, "Run one probe only: ramp, step, ditch or flat");
   e->add_option("--value", env->value, "Value of the single probe (deg for ramps, m otherwise)");
   e->add_option("-o,--output", env->out, "Also write the envelope as JSON to this file");
+  e->add_option("--flippers", env->flippers,
+                "Tracked robots: hold one flipper posture (e.g. flat) instead of the controller's choice (auto)");
   e->callback([env] { runEnvelopeCmd(*env); });
 }
 

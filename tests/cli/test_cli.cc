@@ -151,6 +151,21 @@ TEST(CliSim, SingleEnvelopeProbeAsJson) {
   EXPECT_EQ(probe["family"], "step");
 }
 
+TEST(CliSim, TradrFlippersHeldFlatFailTheStepTheyClimbInAuto) {
+  auto r = testing::runTravsim("envelope --robot tradr --flippers flat --family step --value 0.2 --json 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["outcome"], "stuck");
+  r = testing::runTravsim("envelope --robot tradr --family step --value 0.2 --json 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["outcome"], "success");
+  r = testing::runTravsim("envelope --robot tradr --flippers fly --family step --value 0.2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("auto, approach, climb, descend, flat"), std::string::npos) << r.output;
+  r = testing::runTravsim("envelope --robot summit_xl --flippers flat");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("has no flippers"), std::string::npos) << r.output;
+}
+
 TEST(CliSim, BadRobotInputIsExitTwo) {
   auto r = testing::runTravsim("envelope --robot hovercraft");
   EXPECT_EQ(r.exit_code, 2);
