@@ -230,6 +230,146 @@ class TrackedController final : public Controller {
   bool set_point_init_ = false;
 };
 
+// Five-bar legs, open-loop trot. Each leg is set by its swing psi (toe direction from straight down,
+// + forward) and its mean motor angle theta, which sets the hip-to-toe distance
+//   r = sqrt(l2^2 - (l1 sin theta)^2) - l1 cos theta   (law of cosines: l2^2 = r^2 + l1^2 + 2 r l1 cos theta).
+// The front proximal link points at psi + (pi - theta), the rear one at psi - (pi - theta); the MJCF's
+// zero pose is psi = 0, theta = theta0 (r = stance extension), so the servo targets are
+//   a = psi - (theta - theta0),  b = psi + (theta - theta0).
+// The pattern generator runs one phase u = 2 pi f t + leg phase per leg: psi = A_side sin u, and in
+// swing (cos u > 0: the toe moves forward) the leg shortens by lift * sqrt(cos u), so stance feet stay
+// on the ground while they move back. Steering is stride asymmetry: each side's amplitude follows its
+// skid-steer surface speed (negative: that side walks backward). Heading feedback closes the loop in
+// twist mode too (an integrated reference heading), because an open-loop trot drifts.
+class LeggedController final : public Controller {
+ public:
+  explicit LeggedController(const World& w) : w_(w), spec_(w.robot) {
+    const mjModel* m = w.model.get();
+    for (const LegSpec& leg : spec_.legs) {
+      const int a = mj_name2id(m, mjOBJ_ACTUATOR, leg.actuator_a.c_str());
+      const double* hip = m->body_pos + 3 * m->jnt_bodyid[m->actuator_trnid[2 * a]];
+      legs_.push_back({a, mj_name2id(m, mjOBJ_ACTUATOR, leg.actuator_b.c_str()), leg.side, leg.phase_rad,
+                       hip[0], hip[1]});
+    }
+    theta0_ = meanAngleFor(spec_.stance_extension_m);
+    const double h = 1e-4;
+    extension_per_rad_ = (extensionAt(theta0_ + h) - extensionAt(theta0_ - h)) / (2 * h);
+  }
+
+  void setGoal(double x, double y) override {
+    mode_ = Mode::Goal;
+    goal_x_ = x, goal_y_ = y;
+  }
+  void setTwist(double v, double w) override {
+    mode_ = Mode::Twist;
+    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
+              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+    heading_ref_valid_ = false;
+  }
+  void stop() override { mode_ = Mode::Stop; }
+
+  void update(const mjModel* m, mjData* d) override {
+    if (mode_ == Mode::Stop) {
+      gait_ramp_ = 0;
+      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_);
+      return;
+    }
+    const BaseState s = baseState(w_, d);
+    Twist t;
+    if (mode_ == Mode::Goal) {
+      t = twistToward(spec_, s, goal_x_, goal_y_);
+    } else {
+      if (!heading_ref_valid_) heading_ref_ = s.yaw, heading_ref_valid_ = true;
+      // The reference never leads by more than 0.5 rad (anti-windup): a turn the legs cannot follow
+      // must not wind the wrapped error round to the opposite sign.
+      constexpr double kMaxLead = 0.5;
+      const double err = std::clamp(wrapAngle(heading_ref_ + twist_.yaw_rate * m->opt.timestep - s.yaw), -kMaxLead, kMaxLead);
+      heading_ref_ = s.yaw + err;
+      t = {twist_.v, std::clamp(twist_.yaw_rate + spec_.heading_kp * err, -spec_.max_yaw_rate_radps,
+                                spec_.max_yaw_rate_radps)};
+    }
+    const double v_max = spec_.nominal_speed_mps;
+    const auto [left, right] = sideSpeeds(spec_, t, v_max);
+    // Posture reflex: legs lengthen under the low side of the body, so the diagonal support of a trot
+    // does not let the body rock itself into a roll (roll > 0: left side up; pitch > 0: nose down).
+    const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
+    const auto [ground_roll, ground_pitch] = groundTilt(s);
+    const double roll_fb = spec_.posture_kp * (s.roll - ground_roll) + spec_.posture_kd * omega[0];
+    const double pitch_fb = spec_.posture_kp * (s.pitch - ground_pitch) + spec_.posture_kd * omega[1];
+    phase_ += 2 * kPi * spec_.gait_frequency_hz * m->opt.timestep;
+    // From a stand the gait fades in over one cycle: starting at full lift would kick the robot.
+    gait_ramp_ = std::min(1.0, gait_ramp_ + spec_.gait_frequency_hz * m->opt.timestep);
+    for (const Leg& leg : legs_) {
+      const double side_speed = leg.side > 0 ? left : right;
+      const double amp = gait_ramp_ * spec_.swing_amplitude_rad * std::clamp(side_speed / v_max, -1.0, 1.0);
+      const double u = phase_ + leg.phase;
+      // sqrt: the foot stays high until late in the swing, so it comes down onto a step, not into it.
+      const double lift = gait_ramp_ * std::sqrt(std::max(0.0, std::cos(u))) * spec_.lift_amplitude_rad;
+      const double level = (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_;
+      setLeg(d, leg, amp * std::sin(u), theta0_ - lift + level);
+    }
+  }
+
+ private:
+  enum class Mode { Stop, Goal, Twist };
+  struct Leg {
+    int a, b;
+    double side, phase;
+    double hip_x, hip_y;  ///< hip position on the base, m
+  };
+
+  // The ground's roll and pitch under the hips (same signs as the body's), each side's height the mean
+  // over the toe's fore-aft reach. The posture reflex levels the body to this plane, not to gravity:
+  // on a ramp the body follows the slope instead of folding its front legs.
+  std::pair<double, double> groundTilt(const BaseState& s) const {
+    const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
+    double front = 0, rear = 0, left = 0, right = 0, x_span = 0, y_span = 0;
+    int nf = 0, nr = 0, nl = 0, nrt = 0;
+    for (const Leg& leg : legs_) {
+      double h = 0;
+      int n = 0;
+      for (double du : {-0.06, 0.0, 0.06}) {
+        const double x = leg.hip_x + du;
+        const double g = w_.terrainHeight(s.x + c * x - sn * leg.hip_y, s.y + sn * x + c * leg.hip_y);
+        if (!std::isnan(g)) h += g, ++n;
+      }
+      if (n == 0) continue;
+      h /= n;
+      (leg.hip_x > 0 ? front : rear) += h, ++(leg.hip_x > 0 ? nf : nr);
+      (leg.hip_y > 0 ? left : right) += h, ++(leg.hip_y > 0 ? nl : nrt);
+      x_span = std::max(x_span, 2 * std::abs(leg.hip_x));
+      y_span = std::max(y_span, 2 * std::abs(leg.hip_y));
+    }
+    if (!nf || !nr || !nl || !nrt) return {0.0, 0.0};
+    constexpr double kMaxTilt = 0.35;
+    return {std::clamp(std::atan2(left / nl - right / nrt, y_span), -kMaxTilt, kMaxTilt),
+            std::clamp(std::atan2(rear / nr - front / nf, x_span), -kMaxTilt, kMaxTilt)};
+  }
+
+  double extensionAt(double theta) const {
+    const double l1 = spec_.proximal_m, l2 = spec_.distal_m, s = l1 * std::sin(theta);
+    return std::sqrt(l2 * l2 - s * s) - l1 * std::cos(theta);
+  }
+
+  double meanAngleFor(double r) const {
+    const double l1 = spec_.proximal_m, l2 = spec_.distal_m;
+    return std::acos(std::clamp((l2 * l2 - r * r - l1 * l1) / (2 * r * l1), -1.0, 1.0));
+  }
+  void setLeg(mjData* d, const Leg& leg, double psi, double theta) const {
+    d->ctrl[leg.a] = psi - (theta - theta0_);
+    d->ctrl[leg.b] = psi + (theta - theta0_);
+  }
+
+  const World& w_;
+  const RobotSpec& spec_;
+  Mode mode_ = Mode::Stop;
+  double goal_x_ = 0, goal_y_ = 0;
+  Twist twist_;
+  std::vector<Leg> legs_;
+  double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0;
+  bool heading_ref_valid_ = false;
+};
+
 }  // namespace
 
 std::unique_ptr<Controller> makeController(const World& world) {
@@ -237,6 +377,7 @@ std::unique_ptr<Controller> makeController(const World& world) {
     case Locomotion::SkidSteer:
     case Locomotion::StarWheels: return std::make_unique<SkidSteerController>(world);
     case Locomotion::Tracks: return std::make_unique<TrackedController>(world);
+    case Locomotion::Legs: return std::make_unique<LeggedController>(world);
   }
   return nullptr;
 }

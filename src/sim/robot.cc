@@ -98,6 +98,7 @@ const char* locomotionName(Locomotion l) {
     case Locomotion::SkidSteer: return "skid_steer";
     case Locomotion::StarWheels: return "star_wheels";
     case Locomotion::Tracks: return "tracks";
+    case Locomotion::Legs: return "legs";
   }
   return "?";
 }
@@ -154,7 +155,8 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   if (loco == "skid_steer") r.locomotion = Locomotion::SkidSteer;
   else if (loco == "star_wheels") r.locomotion = Locomotion::StarWheels;
   else if (loco == "tracks") r.locomotion = Locomotion::Tracks;
-  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks");
+  else if (loco == "legs") r.locomotion = Locomotion::Legs;
+  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks, legs");
   r.mass_kg = s.number("mass_kg", 0.01, 1e4);
   r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
@@ -163,9 +165,11 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   r.spawn_height_m = s.number("spawn_height_m", 0, 5);
   r.tip_roll_rad = s.number("limits.tip_roll_rad", 0.05, 3.2);
   r.tip_pitch_rad = s.number("limits.tip_pitch_rad", 0.05, 3.2);
-  r.wheel_radius_m = s.number("drive.wheel_radius_m", 0.005, 5);
+  if (r.locomotion != Locomotion::Legs) {
+    r.wheel_radius_m = s.number("drive.wheel_radius_m", 0.005, 5);
+    r.max_wheel_speed_radps = s.number("drive.max_wheel_speed_radps", 0.01, 1e4);
+  }
   r.track_width_m = s.number("drive.track_width_m", 0.01, 10);
-  r.max_wheel_speed_radps = s.number("drive.max_wheel_speed_radps", 0.01, 1e4);
   if (r.locomotion == Locomotion::SkidSteer || r.locomotion == Locomotion::StarWheels) {
     r.left_actuators = s.strings("drive.left_actuators");
     r.right_actuators = s.strings("drive.right_actuators");
@@ -192,6 +196,44 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
       throw RobotError(sidecar_path.string() + ": field 'flippers.mode' = '" + r.flipper_mode + "' is neither auto nor a posture");
     r.flipper_lookahead_m = s.numberOr("flippers.lookahead_m", r.flipper_lookahead_m, 0.05, 10);
     r.flipper_step_trigger_m = s.numberOr("flippers.step_trigger_m", r.flipper_step_trigger_m, 0.005, 2);
+  }
+  if (r.locomotion == Locomotion::Legs) {
+    r.proximal_m = s.number("gait.proximal_m", 0.005, 5);
+    r.distal_m = s.number("gait.distal_m", 0.005, 5);
+    r.stance_extension_m = s.number("gait.stance_extension_m", 0.005, 10);
+    if (!(r.distal_m > r.proximal_m) || r.stance_extension_m <= r.distal_m - r.proximal_m ||
+        r.stance_extension_m >= r.distal_m + r.proximal_m)
+      throw RobotError(sidecar_path.string() + ": field 'gait.stance_extension_m' must lie strictly between "
+                       "distal_m - proximal_m and distal_m + proximal_m (distal longer than proximal)");
+    r.gait_frequency_hz = s.number("gait.frequency_hz", 0.1, 20);
+    r.swing_amplitude_rad = s.number("gait.swing_amplitude_rad", 0, 1.5);
+    r.lift_amplitude_rad = s.number("gait.lift_amplitude_rad", 0, 1.5);
+    r.posture_kp = s.numberOr("gait.posture_kp", r.posture_kp, 0, 10);
+    r.posture_kd = s.numberOr("gait.posture_kd", r.posture_kd, 0, 10);
+    const json& legs = s.node("gait.legs");
+    if (!legs.is_array() || legs.empty())
+      throw RobotError(sidecar_path.string() + ": field 'gait.legs' must be a non-empty array of legs");
+    for (size_t i = 0; i < legs.size(); ++i) {
+      const std::string at = "gait.legs[" + std::to_string(i) + "]";
+      const json& leg = legs[i];
+      const bool ok = leg.is_object() && leg.value("name", json()).is_string() &&
+                      leg.value("actuators", json()).is_array() && leg["actuators"].size() == 2 &&
+                      leg["actuators"][0].is_string() && leg["actuators"][1].is_string() &&
+                      leg.value("side", json()).is_string() && leg.value("phase_deg", json()).is_number();
+      if (!ok)
+        throw RobotError(sidecar_path.string() + ": field '" + at +
+                         "' must be {\"name\", \"actuators\": [a, b], \"side\": \"left\"|\"right\", \"phase_deg\"}");
+      LegSpec l;
+      l.name = leg["name"].get<std::string>();
+      l.actuator_a = leg["actuators"][0].get<std::string>();
+      l.actuator_b = leg["actuators"][1].get<std::string>();
+      const std::string side = leg["side"].get<std::string>();
+      if (side != "left" && side != "right")
+        throw RobotError(sidecar_path.string() + ": field '" + at + ".side' = '" + side + "' is neither left nor right");
+      l.side = side == "left" ? 1.0 : -1.0;
+      l.phase_rad = leg["phase_deg"].get<double>() * 3.14159265358979323846 / 180.0;
+      r.legs.push_back(l);
+    }
   }
   r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
   r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);

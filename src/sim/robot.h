@@ -17,7 +17,16 @@ class RobotError : public std::runtime_error {
 };
 
 /// How the drive actuators map to motion; selects the controller.
-enum class Locomotion { SkidSteer, StarWheels, Tracks };
+enum class Locomotion { SkidSteer, StarWheels, Tracks, Legs };
+
+/// One five-bar leg: two coaxial hip motors (actuator a drives the front proximal link, b the rear one),
+/// its side and its phase in the trot (diagonal pairs half a cycle apart).
+struct LegSpec {
+  std::string name;
+  std::string actuator_a, actuator_b;
+  double side = 1;        ///< +1 left, -1 right
+  double phase_rad = 0;   ///< offset of this leg in the gait cycle
+};
 
 /// Everything travsim needs to know about a robot beyond its MJCF. Units SI.
 struct RobotSpec {
@@ -52,6 +61,15 @@ struct RobotSpec {
   std::string flipper_mode = "auto";  ///< "auto" (controller chooses) or a posture name held throughout
   double flipper_lookahead_m = 0.7;   ///< terrain ahead of the base considered for a posture
   double flipper_step_trigger_m = 0.06;  ///< a rise or drop ahead larger than this changes the posture
+  // legs (five-bar, see sim/controller.cc): link lengths, nominal stance and the open-loop trot
+  std::vector<LegSpec> legs;
+  double proximal_m = 0.10, distal_m = 0.20;  ///< l1, l2
+  double stance_extension_m = 0.20;  ///< hip-to-toe distance r at the MJCF's zero pose
+  double gait_frequency_hz = 2.0;
+  double swing_amplitude_rad = 0.3;  ///< fore-aft toe swing at full stride
+  double lift_amplitude_rad = 0.35;  ///< mean-motor-angle change that lifts a swinging foot
+  double posture_kp = 1.0;   ///< fraction of body roll/pitch the legs' extensions correct (m/m)
+  double posture_kd = 0.05;  ///< s: the same on the roll/pitch rates
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
 };
 

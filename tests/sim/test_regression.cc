@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace travsim::sim {
@@ -22,6 +23,7 @@ const Expectation kRobots[] = {
     {"asguard", 0.20, 0.30, 30, 40},
     {"asguard_coop", 0.30, 0.50, 30, 45},
     {"tradr", 0.20, 0.45, 40, 50},
+    {"bspl5", 0.05, 0.15, 5, 25},
 };
 
 class RobotRegression : public ::testing::TestWithParam<Expectation> {};
@@ -140,6 +142,63 @@ TEST(Tradr, ClimbsAFlightOfStairs) {
   const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
   EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
   EXPECT_GT(r.end.z, 0.85);
+}
+
+// Open-loop trot with heading feedback on flat ground: 5 m at the nominal command.
+TEST(Bspl5, TrotsAtLeastThirtyCentimetresPerSecondAndHoldsItsHeadingOverFiveMetres) {
+  const RobotSpec robot = loadRobot("bspl5");
+  const ProbeCourse course = makeProbeCourse(robot, ProbeFamily::Flat, 8.0);
+  const World w = buildWorld(course.terrain, robot);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobot(w, d.get(), 1.5, course.start_y_m, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  const BaseState start = baseState(w, d.get());
+  controller->setTwist(robot.nominal_speed_mps, 0.0);
+  double worst_heading = 0;
+  BaseState s = start;
+  const double t0 = d->time;
+  while (std::hypot(s.x - start.x, s.y - start.y) < 5.0 && d->time - t0 < 30.0) {
+    controller->update(w.model.get(), d.get());
+    ASSERT_TRUE(stepChecked(w, d.get()));
+    s = baseState(w, d.get());
+    worst_heading = std::max(worst_heading, std::abs(std::remainder(s.yaw - start.yaw, 2 * M_PI)));
+  }
+  const double speed = std::hypot(s.x - start.x, s.y - start.y) / (d->time - t0);
+  EXPECT_GE(speed, 0.30);
+  EXPECT_LT(worst_heading, 10.0 * M_PI / 180.0);
+  EXPECT_GT(s.x - start.x, 4.8);  // it went forward, not round
+}
+
+// The toe constraint closes every five-bar leg: while trotting the two distal links' toe points stay
+// within a few millimetres of each other (a loose chain would let the leg fold).
+TEST(Bspl5, ItsFiveBarLegsStayClosedWhileTrotting) {
+  const RobotSpec robot = loadRobot("bspl5");
+  const ProbeCourse course = makeProbeCourse(robot, ProbeFamily::Flat, 4.0);
+  const World w = buildWorld(course.terrain, robot);
+  const mjModel* m = w.model.get();
+  ASSERT_EQ(m->neq, 4);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobot(w, d.get(), 1.5, course.start_y_m, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  controller->setTwist(robot.nominal_speed_mps, 0.0);
+  double worst_gap = 0;
+  for (int i = 0; i < 3000; ++i) {
+    controller->update(m, d.get());
+    ASSERT_TRUE(stepChecked(w, d.get()));
+    for (int e = 0; e < m->neq; ++e) {
+      const int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
+      mjtNum p1[3], p2[3];
+      mju_rotVecMat(p1, m->eq_data + mjNEQDATA * e, d->xmat + 9 * b1);
+      mju_rotVecMat(p2, m->eq_data + mjNEQDATA * e + 3, d->xmat + 9 * b2);
+      worst_gap = std::max(worst_gap, std::hypot(d->xpos[3 * b1] + p1[0] - d->xpos[3 * b2] - p2[0],
+                                                 d->xpos[3 * b1 + 1] + p1[1] - d->xpos[3 * b2 + 1] - p2[1],
+                                                 d->xpos[3 * b1 + 2] + p1[2] - d->xpos[3 * b2 + 2] - p2[2]));
+    }
+  }
+  EXPECT_LT(worst_gap, 0.005);
+  EXPECT_GT(baseState(w, d.get()).x, 2.3);  // and it walked
 }
 
 }  // namespace

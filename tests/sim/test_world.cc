@@ -94,7 +94,7 @@ TEST(Instability, AnAbsurdTimeStepEndsAsSimErrorNotACrash) {
 
 TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   const auto names = listRobots();
-  for (const char* n : {"summit_xl", "asguard", "asguard_coop", "tradr"})
+  for (const char* n : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   const RobotSpec s = loadRobot("summit_xl");
   EXPECT_DOUBLE_EQ(s.mass_kg, 51.0);
@@ -103,6 +103,8 @@ TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   EXPECT_NEAR(mj_getTotalmass(w.model.get()), 51.0, 0.5);  // the MJCF agrees with ROBOTS.md
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("asguard")).model.get()), 10.0, 0.5);
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("tradr")).model.get()), 29.0, 0.5);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("bspl5")).model.get()), 6.0, 0.1);
+  EXPECT_EQ(loadRobot("bspl5").legs.size(), 4u);
 }
 
 void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {
@@ -181,6 +183,31 @@ TEST(Robots, BadTrackedRobotsGetClearErrors) {
     no_belts.erase(at, no_belts.find('"', at + 7) - at + 1);
   writeRobot(dir / "no_belts", sidecar, no_belts);
   EXPECT_NE(errorOf((dir / "no_belts").string()).find("needs belt geoms"), std::string::npos);
+}
+
+TEST(Robots, BadLeggedRobotsGetClearErrors) {
+  const auto dir = testing::scratchDir("bad_legged");
+  const std::string good = testing::slurp(modelsDir() + "/bspl5/robot.json");
+  const std::string mjcf = testing::slurp(modelsDir() + "/bspl5/bspl5.xml");
+  std::string sidecar = good;
+  sidecar.replace(sidecar.find("bspl5.xml"), 9, "r.xml");
+  writeRobot(dir / "ok", sidecar, mjcf);
+  EXPECT_EQ(errorOf((dir / "ok").string()), "");
+
+  std::string side = sidecar;
+  side.replace(side.find("\"side\": \"left\""), 14, "\"side\": \"up\"");
+  writeRobot(dir / "side", side, mjcf);
+  EXPECT_NE(errorOf((dir / "side").string()).find("gait.legs[0].side' = 'up'"), std::string::npos);
+
+  std::string reach = sidecar;
+  reach.replace(reach.find("\"stance_extension_m\": 0.20"), 26, "\"stance_extension_m\": 0.35");
+  writeRobot(dir / "reach", reach, mjcf);
+  EXPECT_NE(errorOf((dir / "reach").string()).find("gait.stance_extension_m"), std::string::npos);
+
+  std::string motor = sidecar;
+  motor.replace(motor.find("\"rr_b\""), 6, "\"rr_x\"");
+  writeRobot(dir / "motor", motor, mjcf);
+  EXPECT_NE(errorOf((dir / "motor").string()).find("'rr_x'"), std::string::npos);
 }
 
 }  // namespace
