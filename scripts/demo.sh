@@ -24,7 +24,7 @@ echo "== geometric labels (slope < 0.5 rad traversable, > 0.8 rad not)"
 echo "== robots"
 "$travsim" robots
 echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
-for robot in summit_xl asguard asguard_coop tradr; do
+for robot in summit_xl asguard asguard_coop tradr bspl5; do
   "$travsim" envelope --robot "$robot" -o "$out/envelope_$robot.json" 2>/dev/null
 done
 echo "== the main job: travsim pipeline (default config: every robot, 2000 trials each; resumes if interrupted)"

@@ -31,7 +31,7 @@ struct TerrainSource {
 };
 
 struct PipelineConfig {
-  std::vector<std::string> robots{"summit_xl", "asguard", "asguard_coop", "tradr"};
+  std::vector<std::string> robots{"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"};
   TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
   TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
   long long trials = 2000;

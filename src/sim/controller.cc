@@ -269,12 +269,20 @@ class LeggedController final : public Controller {
   void stop() override { mode_ = Mode::Stop; }
 
   void update(const mjModel* m, mjData* d) override {
+    const BaseState s = baseState(w_, d);
+    // Posture reflex: legs lengthen under the low side of the body, so the diagonal support of a trot
+    // does not let the body rock itself into a roll (roll > 0: left side up; pitch > 0: nose down).
+    // Standing uses it too: a robot dropped onto a cross-slope catches itself instead of rolling over.
+    const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
+    const auto [ground_roll, ground_pitch] = groundTilt(s);
+    const double roll_fb = spec_.posture_kp * (s.roll - ground_roll) + spec_.posture_kd * omega[0];
+    const double pitch_fb = spec_.posture_kp * (s.pitch - ground_pitch) + spec_.posture_kd * omega[1];
+    auto level = [&](const Leg& leg) { return (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_; };
     if (mode_ == Mode::Stop) {
       gait_ramp_ = 0;
-      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_);
+      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_ + level(leg));
       return;
     }
-    const BaseState s = baseState(w_, d);
     Twist t;
     if (mode_ == Mode::Goal) {
       t = twistToward(spec_, s, goal_x_, goal_y_);
@@ -290,12 +298,6 @@ class LeggedController final : public Controller {
     }
     const double v_max = spec_.nominal_speed_mps;
     const auto [left, right] = sideSpeeds(spec_, t, v_max);
-    // Posture reflex: legs lengthen under the low side of the body, so the diagonal support of a trot
-    // does not let the body rock itself into a roll (roll > 0: left side up; pitch > 0: nose down).
-    const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
-    const auto [ground_roll, ground_pitch] = groundTilt(s);
-    const double roll_fb = spec_.posture_kp * (s.roll - ground_roll) + spec_.posture_kd * omega[0];
-    const double pitch_fb = spec_.posture_kp * (s.pitch - ground_pitch) + spec_.posture_kd * omega[1];
     phase_ += 2 * kPi * spec_.gait_frequency_hz * m->opt.timestep;
     // From a stand the gait fades in over one cycle: starting at full lift would kick the robot.
     gait_ramp_ = std::min(1.0, gait_ramp_ + spec_.gait_frequency_hz * m->opt.timestep);
@@ -305,8 +307,7 @@ class LeggedController final : public Controller {
       const double u = phase_ + leg.phase;
       // sqrt: the foot stays high until late in the swing, so it comes down onto a step, not into it.
       const double lift = gait_ramp_ * std::sqrt(std::max(0.0, std::cos(u))) * spec_.lift_amplitude_rad;
-      const double level = (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_;
-      setLeg(d, leg, amp * std::sin(u), theta0_ - lift + level);
+      setLeg(d, leg, amp * std::sin(u), theta0_ - lift + level(leg));
     }
   }
 
