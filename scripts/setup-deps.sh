@@ -20,6 +20,10 @@ packages=(
   libosmesa6-dev
   # planning: OMPL 1.5 (links against Boost serialization/filesystem/system); BGL for the benchmark
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-graph-dev
+  # URDF import: parser, and mesh conversion (COLLADA, ASCII STL, OBJ -> binary STL)
+  liburdfdom-dev libassimp-dev
+  # the labelling service (travsim serve): HTTP server and client
+  libcpp-httplib-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -27,7 +27,8 @@ travsim_test(test_cli cli/test_cli.cc)
 add_dependencies(test_cli travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_sim travsim_terrain)
-travsim_test(test_sim sim/test_world.cc sim/test_regression.cc sim/test_render.cc)
+travsim_test(test_sim sim/test_world.cc sim/test_regression.cc sim/test_render.cc sim/test_urdf.cc)
+add_dependencies(test_sim travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
 travsim_test(test_label label/test_campaign.cc label/test_learn.cc)
@@ -36,3 +37,7 @@ add_dependencies(test_label travsim)
 set(TRAVSIM_TEST_LIBS travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
 travsim_test(test_plan plan/test_plan.cc plan/test_pipeline.cc)
 add_dependencies(test_plan travsim)
+
+set(TRAVSIM_TEST_LIBS travsim_service travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
+travsim_test(test_service service/test_service.cc)
+add_dependencies(test_service travsim)

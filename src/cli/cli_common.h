@@ -47,6 +47,10 @@ void registerPlanCommands(CLI::App& app);
 void registerRenderCommands(CLI::App& app);
 /// Registers `travsim pipeline`.
 void registerPipelineCommands(CLI::App& app);
+/// Registers `travsim import-urdf`.
+void registerImportCommands(CLI::App& app);
+/// Registers `travsim serve`.
+void registerServeCommands(CLI::App& app);
 /// Remembers the command line for manifests.
 void setCommandLine(int argc, char** argv);
 

@@ -5,6 +5,7 @@
 #include "label/store.h"
 #include "plan/pipeline.h"
 #include "plan/route.h"
+#include "service/service.h"
 #include "sim/robot.h"
 #include "sim/world.h"
 #include "terrain/heightmap.h"
@@ -43,7 +44,8 @@ bool isBadInput(const std::exception& e) {
   using namespace travsim;
   return dynamic_cast<const cli::UsageError*>(&e) || dynamic_cast<const terrain::TerrainError*>(&e) ||
          dynamic_cast<const sim::RobotError*>(&e) || dynamic_cast<const label::CampaignError*>(&e) ||
-         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const plan::PipelineError*>(&e);
+         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const plan::PipelineError*>(&e) ||
+         dynamic_cast<const service::ServiceError*>(&e);
 }
 
 }  // namespace
@@ -63,6 +65,8 @@ int main(int argc, char** argv) {
   registerPlanCommands(app);
   registerRenderCommands(app);
   registerPipelineCommands(app);
+  registerServeCommands(app);
+  registerImportCommands(app);
   setCommandLine(argc, argv);
 
   try {

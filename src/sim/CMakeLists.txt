@@ -1,5 +1,8 @@
 # OSMesa: the CPU GL that MuJoCo's renderer draws into (off-screen, no display).
 find_library(TRAVSIM_OSMESA OSMesa REQUIRED)
+# URDF import: urdfdom parses, assimp converts meshes MuJoCo 2.2.2 cannot read (COLLADA, ASCII STL).
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
 add_library(travsim_sim
   robot.cc
   world.cc
@@ -9,9 +12,11 @@ add_library(travsim_sim
   envelope.cc
   trial.cc
   renderer.cc
+  urdf_import.cc
 )
 target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(travsim_sim
   PUBLIC travsim_terrain mujoco::mujoco
-  PRIVATE nlohmann_json::nlohmann_json GDAL::GDAL ${TRAVSIM_OSMESA} travsim_warnings)
+  PRIVATE nlohmann_json::nlohmann_json GDAL::GDAL ${TRAVSIM_OSMESA} ${urdfdom_LIBRARIES} assimp::assimp travsim_warnings)
+target_include_directories(travsim_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})

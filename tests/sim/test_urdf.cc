@@ -1,0 +1,101 @@
+// URDF import: a skid-steer robot with COLLADA meshes behind package:// paths becomes a model
+// directory that drives and runs campaigns; bad URDFs get clear errors (exit 2).
+#include "sim/sim.h"
+#include "sim/urdf_import.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <set>
+
+namespace travsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kDemoBot = fs::path(__FILE__).parent_path().parent_path() / "data" / "demo_bot";
+const std::string kUrdf = (kDemoBot / "urdf" / "demo_bot.urdf").string();
+
+TEST(UrdfImport, TheDemoBotImportsWithUniqueMeshesDrivesAndHoldsItsMass) {
+  const fs::path out = testing::scratchDir("urdf_demo_bot") / "demo_bot";
+  UrdfImportOptions o;
+  o.package_roots["demo_bot"] = kDemoBot.string();
+  const UrdfImportReport r = importUrdf(kUrdf, out.string(), o);
+  EXPECT_EQ(r.name, "demo_bot");
+  EXPECT_EQ(r.links, 6);
+  ASSERT_EQ(r.wheels.size(), 4u);
+  int left = 0;
+  for (const auto& w : r.wheels) {
+    EXPECT_NEAR(w.radius_m, 0.08, 0.002) << w.joint;
+    EXPECT_TRUE(w.driven);
+    left += w.left;
+  }
+  EXPECT_EQ(left, 2);
+  // Two body meshes share the stem "body" and four wheels one file: every STL is its own file.
+  std::set<std::string> stems;
+  for (const auto& e : fs::directory_iterator(out / "meshes")) stems.insert(e.path().stem().string());
+  EXPECT_EQ(stems.size(), 10u);
+  EXPECT_EQ(r.meshes, 10);
+
+  const RobotSpec spec = loadRobot(out.string());
+  EXPECT_EQ(spec.left_actuators.size(), 2u);
+  EXPECT_NEAR(spec.mass_kg, 10.4, 0.01);  // 8 + 0.4 + 4 x 0.5 from the URDF's inertials
+  EXPECT_NEAR(spec.spawn_height_m, 0.11, 0.005);  // wheel centres 0.03 m below the base, r 0.08
+  EXPECT_NEAR(spec.track_width_m, 0.38, 1e-6);
+
+  const ImportCheck c = checkImportedRobot(out.string());
+  EXPECT_TRUE(c.settled);
+  EXPECT_TRUE(c.drove) << c.detail;
+  EXPECT_NEAR(c.base_height_m, 0.11, 0.02);
+}
+
+TEST(UrdfImport, TheImportedRobotRunsACampaignLikeABuiltInOne) {
+  const fs::path dir = testing::scratchDir("urdf_campaign");
+  // No --package-root: the URDF sits in demo_bot/urdf/, so the package folder is found above it.
+  auto r = testing::runTravsim("import-urdf '" + kUrdf + "' -o '" + (dir / "bot").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("check: settled yes"), std::string::npos) << r.output;
+  r = testing::runTravsim("terrain generate --kind rough --size-m 4,4 --seed 2 -o '" + (dir / "t.tif").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = testing::runTravsim("campaign --robot '" + (dir / "bot").string() + "' --terrain '" + (dir / "t.tif").string() +
+                          "' --trials 8 --threads 2 -o '" + (dir / "c").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = testing::slurp(dir / "c" / "trials.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  EXPECT_NE(csv.find(",demo_bot,"), std::string::npos);
+  EXPECT_NE(csv.find(",success,"), std::string::npos) << csv;
+}
+
+// A copy of the demo URDF with one substitution, next to the real meshes.
+std::string variant(const fs::path& dir, const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = testing::slurp(kUrdf);
+  text = std::regex_replace(text, std::regex(from), to);
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(UrdfImport, BadUrdfsGetClearErrors) {
+  const fs::path dir = testing::scratchDir("urdf_bad");
+  const std::string roots = " --package-root demo_bot='" + kDemoBot.string() + "' -o '" + (dir / "out").string() + "'";
+  auto expect = [&](const std::string& urdf, const std::string& text) {
+    const auto r = testing::runTravsim("import-urdf '" + urdf + "'" + roots);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
+  };
+  expect(variant(dir, "bot.urdf.xacro", "<robot name", "<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\" name"),
+         "xacro file; expand it first");
+  expect(variant(dir, "missing.urdf", "meshes/wheel.dae", "meshes/tyre.dae"), "mesh package://demo_bot/meshes/tyre.dae not found");
+  expect(variant(dir, "floating.urdf", "name=\"mast_joint\" type=\"fixed\"", "name=\"mast_joint\" type=\"floating\""),
+         "joint 'mast_joint' is floating");
+  expect(variant(dir, "nowheels.urdf", "type=\"continuous\"", "type=\"fixed\""), "no wheels");
+  expect(variant(dir, "nowheels2.urdf", "type=\"continuous\"", "type=\"fixed\""), "wheel_fl_joint (fixed)");
+  expect((dir / "absent.urdf").string(), "no such file");
+  std::ofstream(dir / "garbage.urdf") << "<robot name=\"x\"><link name=\"a\"><inertial>";
+  expect((dir / "garbage.urdf").string(), "not a valid URDF");
+  expect(variant(dir, "nopkg.urdf", "package://demo_bot/", "package://other_pkg/"), "--package-root other_pkg=DIR");
+}
+
+}  // namespace
+}  // namespace travsim::sim
