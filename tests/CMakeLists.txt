@@ -31,7 +31,7 @@ travsim_test(test_sim sim/test_world.cc sim/test_regression.cc sim/test_render.c
 add_dependencies(test_sim travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
-travsim_test(test_label label/test_campaign.cc label/test_learn.cc)
+travsim_test(test_label label/test_campaign.cc label/test_learn.cc label/test_poses.cc)
 add_dependencies(test_label travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)

@@ -49,6 +49,8 @@ void registerRenderCommands(CLI::App& app);
 void registerPipelineCommands(CLI::App& app);
 /// Registers `travsim import-urdf`.
 void registerImportCommands(CLI::App& app);
+/// Registers `travsim settle` and `patches`.
+void registerPoseCommands(CLI::App& app);
 /// Registers `travsim serve`.
 void registerServeCommands(CLI::App& app);
 /// Remembers the command line for manifests.

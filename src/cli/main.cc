@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   registerPipelineCommands(app);
   registerServeCommands(app);
   registerImportCommands(app);
+  registerPoseCommands(app);
   setCommandLine(argc, argv);
 
   try {

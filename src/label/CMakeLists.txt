@@ -14,6 +14,7 @@ add_library(travsim_label
   campaign.cc
   learn.cc
   maps.cc
+  poses.cc
 )
 target_include_directories(travsim_label PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_label PRIVATE TRAVSIM_VERSION="${PROJECT_VERSION}")

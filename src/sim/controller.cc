@@ -145,14 +145,25 @@ class TrackedController final : public Controller {
     twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
               std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
   }
-  void stop() override { mode_ = Mode::Stop; }
+  void stop() override {
+    if (mode_ != Mode::Stop) hold_valid_ = false;
+    mode_ = Mode::Stop;
+  }
 
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
     Twist t;
     if (mode_ == Mode::Goal) t = twistToward(spec_, s, goal_x_, goal_y_);
     else if (mode_ == Mode::Twist) t = twist_;
-    const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * spec_.wheel_radius_m);
+    auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * spec_.wheel_radius_m);
+    if (mode_ == Mode::Stop) {
+      // Braked tracks hold their place: a zero belt-speed servo alone lets a loaded robot creep
+      // down a slope (4 cm in 2 s on 5 deg), so the belts drive back against the drift.
+      constexpr double kBrakeGain = 10.0;  // m/s of belt speed per m of drift along the heading
+      if (!hold_valid_) hold_x_ = s.x, hold_y_ = s.y, hold_valid_ = true;
+      const double drift = (s.x - hold_x_) * std::cos(s.yaw) + (s.y - hold_y_) * std::sin(s.yaw);
+      left = right = -kBrakeGain * drift;
+    }
     setBeltSpeeds(m, d, left, right);
     if (spec_.flipper_mode == "auto" && d->time >= next_posture_time_) {
       posture_ = choosePosture(s, t.v);
@@ -228,6 +239,8 @@ class TrackedController final : public Controller {
   double next_posture_time_ = 0;
   std::array<double, 2> set_point_{0, 0};
   bool set_point_init_ = false;
+  double hold_x_ = 0, hold_y_ = 0;
+  bool hold_valid_ = false;
 };
 
 // Five-bar legs, open-loop trot. Each leg is set by its swing psi (toe direction from straight down,
@@ -371,6 +384,81 @@ class LeggedController final : public Controller {
   bool heading_ref_valid_ = false;
 };
 
+// Front-wheel steering (Ackermann geometry) with every wheel driven at one speed (locked diffs). A car
+// cannot turn on the spot: a yaw-rate command at standstill becomes a creep at 0.3 x nominal speed
+// on full lock, and heading errors are steered out while driving (never by stopping to turn).
+class AckermannController final : public Controller {
+ public:
+  explicit AckermannController(const World& w) : w_(w), spec_(w.robot) {
+    const mjModel* m = w.model.get();
+    steer_left_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[0].c_str());
+    steer_right_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[1].c_str());
+  }
+
+  void setGoal(double x, double y) override {
+    mode_ = Mode::Goal;
+    goal_x_ = x, goal_y_ = y;
+  }
+  void setTwist(double v, double w) override {
+    mode_ = Mode::Twist;
+    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
+              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+  }
+  void stop() override {
+    if (mode_ != Mode::Stop) brake_.clear();
+    mode_ = Mode::Stop;
+  }
+
+  void update(const mjModel* m, mjData* d) override {
+    if (mode_ == Mode::Stop) {
+      constexpr double kBrakeGain = 20.0;
+      for (const auto* side : {&w_.left_actuators, &w_.right_actuators})
+        for (int a : *side) {
+          const double q = d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]];
+          const auto it = brake_.emplace(a, q).first;
+          d->ctrl[a] = -kBrakeGain * (q - it->second);
+        }
+      d->ctrl[steer_left_] = d->ctrl[steer_right_] = 0;
+      return;
+    }
+    Twist t = twist_;
+    if (mode_ == Mode::Goal) {
+      const BaseState s = baseState(w_, d);
+      const double dx = goal_x_ - s.x, dy = goal_y_ - s.y, dist = std::hypot(dx, dy);
+      const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
+      t.yaw_rate = std::clamp(spec_.heading_kp * err, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps);
+      const double near = spec_.slowdown_radius_m > 0 ? std::min(1.0, dist / spec_.slowdown_radius_m) : 1.0;
+      t.v = spec_.nominal_speed_mps * std::max(0.3, near) * std::max(0.4, std::cos(err));
+    }
+    double v = t.v;
+    if (std::abs(v) < 0.3 * spec_.nominal_speed_mps && std::abs(t.yaw_rate) > 0.05) v = 0.3 * spec_.nominal_speed_mps;
+    double steer = 0;
+    if (std::abs(v) > 1e-6) steer = std::atan(spec_.wheelbase_m * t.yaw_rate / v);
+    steer = std::clamp(steer, -spec_.max_steer_rad, spec_.max_steer_rad);
+    // Inner wheel turns more than the outer one: both on circles about one point on the rear axle.
+    double left = steer, right = steer;
+    if (std::abs(steer) > 1e-4) {
+      const double radius = spec_.wheelbase_m / std::tan(steer), half = 0.5 * spec_.track_width_m;
+      left = std::atan(spec_.wheelbase_m / (radius - half));
+      right = std::atan(spec_.wheelbase_m / (radius + half));
+    }
+    d->ctrl[steer_left_] = left, d->ctrl[steer_right_] = right;
+    const double wheel = std::clamp(v / spec_.wheel_radius_m, -spec_.max_wheel_speed_radps, spec_.max_wheel_speed_radps);
+    for (const auto* side : {&w_.left_actuators, &w_.right_actuators})
+      for (int a : *side) d->ctrl[a] = wheel;
+  }
+
+ private:
+  enum class Mode { Stop, Goal, Twist };
+  const World& w_;
+  const RobotSpec& spec_;
+  Mode mode_ = Mode::Stop;
+  double goal_x_ = 0, goal_y_ = 0;
+  Twist twist_;
+  int steer_left_ = -1, steer_right_ = -1;
+  std::map<int, double> brake_;
+};
+
 }  // namespace
 
 std::unique_ptr<Controller> makeController(const World& world) {
@@ -379,6 +467,7 @@ std::unique_ptr<Controller> makeController(const World& world) {
     case Locomotion::StarWheels: return std::make_unique<SkidSteerController>(world);
     case Locomotion::Tracks: return std::make_unique<TrackedController>(world);
     case Locomotion::Legs: return std::make_unique<LeggedController>(world);
+    case Locomotion::Ackermann: return std::make_unique<AckermannController>(world);
   }
   return nullptr;
 }

@@ -99,6 +99,7 @@ const char* locomotionName(Locomotion l) {
     case Locomotion::StarWheels: return "star_wheels";
     case Locomotion::Tracks: return "tracks";
     case Locomotion::Legs: return "legs";
+    case Locomotion::Ackermann: return "ackermann";
   }
   return "?";
 }
@@ -156,7 +157,8 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   else if (loco == "star_wheels") r.locomotion = Locomotion::StarWheels;
   else if (loco == "tracks") r.locomotion = Locomotion::Tracks;
   else if (loco == "legs") r.locomotion = Locomotion::Legs;
-  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks, legs");
+  else if (loco == "ackermann") r.locomotion = Locomotion::Ackermann;
+  else throw RobotError(sidecar_path.string() + ": field 'locomotion' = '" + loco + "' is not one of skid_steer, star_wheels, tracks, legs, ackermann");
   r.mass_kg = s.number("mass_kg", 0.01, 1e4);
   r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
@@ -170,9 +172,16 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
     r.max_wheel_speed_radps = s.number("drive.max_wheel_speed_radps", 0.01, 1e4);
   }
   r.track_width_m = s.number("drive.track_width_m", 0.01, 10);
-  if (r.locomotion == Locomotion::SkidSteer || r.locomotion == Locomotion::StarWheels) {
+  if (r.locomotion == Locomotion::SkidSteer || r.locomotion == Locomotion::StarWheels || r.locomotion == Locomotion::Ackermann) {
     r.left_actuators = s.strings("drive.left_actuators");
     r.right_actuators = s.strings("drive.right_actuators");
+  }
+  if (r.locomotion == Locomotion::Ackermann) {
+    r.steer_actuators = s.strings("steering.actuators");
+    if (r.steer_actuators.size() != 2)
+      throw RobotError(sidecar_path.string() + ": field 'steering.actuators' must name the [left, right] steering servos");
+    r.wheelbase_m = s.number("steering.wheelbase_m", 0.01, 20);
+    r.max_steer_rad = s.number("steering.max_steer_deg", 1, 80) * 3.14159265358979323846 / 180.0;
   }
   if (r.locomotion == Locomotion::Tracks) {
     r.belt_max_force_n = s.number("drive.max_belt_force_n", 0.1, 1e6);

@@ -17,7 +17,7 @@ class RobotError : public std::runtime_error {
 };
 
 /// How the drive actuators map to motion; selects the controller.
-enum class Locomotion { SkidSteer, StarWheels, Tracks, Legs };
+enum class Locomotion { SkidSteer, StarWheels, Tracks, Legs, Ackermann };
 
 /// One five-bar leg: two coaxial hip motors (actuator a drives the front proximal link, b the rear one),
 /// its side and its phase in the trot (diagonal pairs half a cycle apart).
@@ -61,6 +61,10 @@ struct RobotSpec {
   std::string flipper_mode = "auto";  ///< "auto" (controller chooses) or a posture name held throughout
   double flipper_lookahead_m = 0.7;   ///< terrain ahead of the base considered for a posture
   double flipper_step_trigger_m = 0.06;  ///< a rise or drop ahead larger than this changes the posture
+  // ackermann: front-wheel steering servos (left, right), the wheels all driven at one speed
+  std::vector<std::string> steer_actuators;
+  double wheelbase_m = 0;
+  double max_steer_rad = 0.5;
   // legs (five-bar, see sim/controller.cc): link lengths, nominal stance and the open-loop trot
   std::vector<LegSpec> legs;
   double proximal_m = 0.10, distal_m = 0.20;  ///< l1, l2

@@ -175,6 +175,7 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   actuators(robot.front_flippers);
   actuators(robot.rear_flippers);
   for (const LegSpec& leg : robot.legs) actuators({leg.actuator_a, leg.actuator_b});
+  actuators(robot.steer_actuators);
   if (robot.locomotion == Locomotion::Tracks && (!hasBelts(m) || m->opt.cone != mjCONE_ELLIPTIC))
     throw RobotError(robot.mjcf_path + ": a tracked robot needs belt geoms (user=\"1 r\" left, \"2 r\" right), "
                      "<size nuserdata=\"4\" nuser_geom=\"2\"/> and <option cone=\"elliptic\"/>");

@@ -79,14 +79,14 @@ TEST(Campaign, SameResultsOnOneAndTwoThreads) {
   EXPECT_NE(manifest.find("terrain_hash"), std::string::npos);
 }
 
-pid_t spawnTravsim(const std::vector<std::string>& args) {
+pid_t spawnTravsim(const std::vector<std::string>& args, const std::string& log = "/dev/null") {
   const pid_t pid = fork();
   if (pid == 0) {
     std::vector<char*> argv;
     argv.push_back(const_cast<char*>(TRAVSIM_EXE));
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    const int null_fd = ::open("/dev/null", O_WRONLY);
+    const int null_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     dup2(null_fd, 1), dup2(null_fd, 2);
     execv(TRAVSIM_EXE, argv.data());
     _exit(127);
@@ -114,7 +114,8 @@ TEST(Campaign, SurvivesKillNineAtFiveMomentsAndResumesToTheSameResult) {
   const std::int64_t kill_at[] = {15, 45, 70, 100, 130};
   std::int64_t last_count = 0;
   for (int k = 0; k < 5; ++k) {
-    const pid_t pid = spawnTravsim(args(crashed, k > 0));
+    const std::string log = (dir / ("run" + std::to_string(k + 1) + ".log")).string();
+    const pid_t pid = spawnTravsim(args(crashed, k > 0), log);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     while (std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(15));
@@ -123,7 +124,8 @@ TEST(Campaign, SurvivesKillNineAtFiveMomentsAndResumesToTheSameResult) {
     }
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "run " << k + 1 << " ended before it was killed";
+    ASSERT_TRUE(WIFSIGNALED(status)) << "run " << k + 1 << " ended before it was killed (exit "
+                                     << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << "): " << slurp(log);
     const auto n = TrialStore::open(crashed + "/trials.sqlite").count();
     EXPECT_GE(n, last_count) << "a kill lost committed trials";
     std::cout << "killed run " << k + 1 << " with " << n << " trials committed\n";

@@ -24,6 +24,7 @@ const Expectation kRobots[] = {
     {"asguard_coop", 0.30, 0.50, 30, 45},
     {"tradr", 0.20, 0.45, 40, 50},
     {"bspl5", 0.05, 0.15, 5, 25},
+    {"trx4", 0.08, 0.20, 40, 60},
 };
 
 class RobotRegression : public ::testing::TestWithParam<Expectation> {};

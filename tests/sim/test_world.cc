@@ -94,7 +94,7 @@ TEST(Instability, AnAbsurdTimeStepEndsAsSimErrorNotACrash) {
 
 TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   const auto names = listRobots();
-  for (const char* n : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"})
+  for (const char* n : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5", "trx4"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   const RobotSpec s = loadRobot("summit_xl");
   EXPECT_DOUBLE_EQ(s.mass_kg, 51.0);
@@ -105,6 +105,7 @@ TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("tradr")).model.get()), 29.0, 0.5);
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("bspl5")).model.get()), 6.0, 0.1);
   EXPECT_EQ(loadRobot("bspl5").legs.size(), 4u);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("trx4")).model.get()), 2.8, 0.05);
 }
 
 void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {

@@ -1,0 +1,393 @@
+#include "label/poses.h"
+
+#include "label/campaign.h"
+
+#include "sim/controller.h"
+#include "terrain/raster_io.h"
+
+#include <sqlite3.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <set>
+#include <tuple>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace travsim::label {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The footprint at (x, y, yaw) lies inside the terrain over known cells.
+bool placeable(const sim::World& w, double x, double y, double yaw) {
+  const double hl = 0.5 * w.robot.footprint_m[0], hw = 0.5 * w.robot.footprint_m[1];
+  const double step = std::max(w.terrain.geometry.resolution_m, 0.02);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (double u = -hl; u <= hl + 1e-9; u += step)
+    for (double v = -hw; v <= hw + 1e-9; v += step)
+      if (std::isnan(w.terrainHeight(x + c * u - s * v, y + s * u + c * v))) return false;
+  return true;
+}
+
+class PoseStore {
+ public:
+  PoseStore(const std::string& path, const std::string& ident) : path_(path) {
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) throw CampaignError(path + ": cannot open: " + sqlite3_errmsg(db_));
+    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
+         "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);"
+         "CREATE TABLE IF NOT EXISTS poses (row INTEGER, col INTEGER, heading INTEGER, roll REAL, pitch REAL, height REAL,"
+         " contacts INTEGER, spread REAL, stable INTEGER, settle_s REAL, slide_m REAL, PRIMARY KEY (row, col, heading));");
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = 'ident'", -1, &st, nullptr);
+    if (sqlite3_step(st) == SQLITE_ROW) {
+      const std::string old = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+      sqlite3_finalize(st);
+      if (old != ident)
+        throw CampaignError(path + " holds poses of another run (" + old + "); remove it or choose another output");
+    } else {
+      sqlite3_finalize(st);
+      sqlite3_prepare_v2(db_, "INSERT INTO meta VALUES ('ident', ?1)", -1, &st, nullptr);
+      sqlite3_bind_text(st, 1, ident.c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_step(st);
+      sqlite3_finalize(st);
+    }
+  }
+  ~PoseStore() { sqlite3_close(db_); }
+
+  std::vector<PoseSample> all() const {
+    std::vector<PoseSample> out;
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db_, "SELECT row, col, heading, roll, pitch, height, contacts, spread, stable, settle_s, slide_m FROM poses", -1, &st, nullptr);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      PoseSample p;
+      p.row = sqlite3_column_int(st, 0), p.col = sqlite3_column_int(st, 1), p.heading_deg = sqlite3_column_int(st, 2);
+      p.pose.roll_rad = sqlite3_column_double(st, 3), p.pose.pitch_rad = sqlite3_column_double(st, 4);
+      p.pose.height_m = sqlite3_column_double(st, 5), p.pose.contacts = sqlite3_column_int(st, 6);
+      p.pose.spread_m = sqlite3_column_double(st, 7), p.pose.stable = sqlite3_column_int(st, 8) != 0;
+      p.pose.settle_s = sqlite3_column_double(st, 9), p.pose.slide_m = sqlite3_column_double(st, 10);
+      out.push_back(p);
+    }
+    sqlite3_finalize(st);
+    return out;
+  }
+  void insert(const std::vector<PoseSample>& batch) {
+    exec("BEGIN");
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db_, "INSERT OR REPLACE INTO poses VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)", -1, &st, nullptr);
+    for (const PoseSample& p : batch) {
+      sqlite3_reset(st);
+      sqlite3_bind_int(st, 1, p.row), sqlite3_bind_int(st, 2, p.col), sqlite3_bind_int(st, 3, static_cast<int>(std::lround(p.heading_deg)));
+      sqlite3_bind_double(st, 4, p.pose.roll_rad), sqlite3_bind_double(st, 5, p.pose.pitch_rad);
+      sqlite3_bind_double(st, 6, p.pose.height_m), sqlite3_bind_int(st, 7, p.pose.contacts);
+      sqlite3_bind_double(st, 8, p.pose.spread_m), sqlite3_bind_int(st, 9, p.pose.stable);
+      sqlite3_bind_double(st, 10, p.pose.settle_s), sqlite3_bind_double(st, 11, p.pose.slide_m);
+      if (sqlite3_step(st) != SQLITE_DONE) {
+        const std::string msg = sqlite3_errmsg(db_);
+        sqlite3_finalize(st);
+        throw CampaignError(path_ + ": " + msg);
+      }
+    }
+    sqlite3_finalize(st);
+    exec("COMMIT");
+  }
+
+ private:
+  void exec(const char* sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string msg = err ? err : "?";
+      sqlite3_free(err);
+      throw CampaignError(path_ + ": " + msg);
+    }
+  }
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+std::string methodName(PoseMethod m) { return m == PoseMethod::Physics ? "physics" : "quasi-static"; }
+
+// Bilinear height at a local point; NaN outside.
+double heightAt(const terrain::Heightmap& t, double x, double y) {
+  const auto& g = t.geometry;
+  if (x < 0 || y < 0 || x > g.widthM() || y > g.heightM()) return std::nan("");
+  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
+  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
+  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
+  const double tc = fc - c0, tr = fr - r0;
+  const auto& z = t.elevation_m;
+  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) + tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
+}
+
+std::vector<float> patchAt(const terrain::Heightmap& t, double x, double y, double yaw, const PatchConfig& c, int* rows, int* cols) {
+  *rows = std::max(1, static_cast<int>(std::lround(c.size_x_m / c.resolution_m)));
+  *cols = std::max(1, static_cast<int>(std::lround(c.size_y_m / c.resolution_m)));
+  const double centre = heightAt(t, x, y);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  std::vector<float> out(static_cast<size_t>(*rows) * *cols);
+  for (int i = 0; i < *rows; ++i)
+    for (int j = 0; j < *cols; ++j) {
+      const double fwd = 0.5 * c.size_x_m - (i + 0.5) * c.resolution_m;  // row 0: front
+      const double left = 0.5 * c.size_y_m - (j + 0.5) * c.resolution_m;  // column 0: left
+      const double h = heightAt(t, x + cy * fwd - sy * left, y + sy * fwd + cy * left);
+      out[static_cast<size_t>(i) * *cols + j] = static_cast<float>(h - centre);
+    }
+  return out;
+}
+
+}  // namespace
+
+PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
+                          const std::function<void(const PoseProgress&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (config.headings != 1 && config.headings != 4 && config.headings != 8)
+    throw CampaignError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
+  if (config.threads < 1 || config.threads > 256) throw CampaignError("--threads must be in [1, 256]");
+  if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw CampaignError("--max-time-s must be in (0, 60]");
+  const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
+  const double stride = config.stride_m > 0 ? config.stride_m : map.geometry.resolution_m;
+  if (stride < map.geometry.resolution_m * 0.999 || stride > std::min(map.geometry.widthM(), map.geometry.heightM()))
+    throw CampaignError("--stride-m " + std::to_string(stride) + " must be between the terrain's resolution and its size");
+  const sim::RobotSpec robot = sim::loadRobot(config.robot);
+  const sim::World world = sim::buildWorld(map, robot);
+  const int rows = static_cast<int>(map.geometry.heightM() / stride + 1e-9), cols = static_cast<int>(map.geometry.widthM() / stride + 1e-9);
+  if (static_cast<std::int64_t>(rows) * cols * config.headings > 50'000'000)
+    throw CampaignError("that is more than 50 million placements; use a larger --stride-m");
+
+  std::ostringstream ident;
+  ident << "robot=" << robot.name << "#" << robot.sidecar_hash << " terrain=" << terrainHash(map) << " stride_m=" << stride
+        << " headings=" << config.headings << " method=" << methodName(config.method) << " max_time_s=" << config.max_time_s;
+  PoseStore store(out_tif + ".sqlite", ident.str());
+  std::vector<PoseSample> done = store.all();
+  std::set<std::tuple<int, int, int>> have;
+  for (const PoseSample& p : done) have.insert({p.row, p.col, static_cast<int>(std::lround(p.heading_deg))});
+
+  PoseMapSummary summary;
+  summary.rows = rows, summary.cols = cols;
+  std::vector<PoseSample> todo;
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j)
+      for (int k = 0; k < config.headings; ++k) {
+        PoseSample s;
+        s.row = i, s.col = j;
+        s.x_m = (j + 0.5) * stride, s.y_m = map.geometry.heightM() - (i + 0.5) * stride;
+        s.heading_deg = 360.0 / config.headings * k;
+        if (!placeable(world, s.x_m, s.y_m, s.heading_deg * kPi / 180)) {
+          ++summary.skipped;
+          continue;
+        }
+        if (have.count({i, j, static_cast<int>(std::lround(s.heading_deg))})) {
+          ++summary.resumed;
+          continue;
+        }
+        todo.push_back(s);
+      }
+  const std::int64_t total = static_cast<std::int64_t>(todo.size()) + summary.resumed;
+
+  const sim::SupportGeometry support =
+      config.method == PoseMethod::QuasiStatic ? sim::supportGeometry(world) : sim::SupportGeometry{};
+  std::atomic<size_t> next{0};
+  std::mutex mutex;
+  std::vector<PoseSample> pending;
+  std::int64_t finished = summary.resumed;
+  std::exception_ptr failure;
+  auto flush = [&](bool force) {
+    if (pending.empty() || (!force && pending.size() < 256)) return;
+    store.insert(pending);
+    pending.clear();
+  };
+  auto worker = [&] {
+    try {
+      sim::DataPtr d = config.method == PoseMethod::Physics ? sim::makeData(world) : nullptr;
+      for (size_t i; (i = next++) < todo.size();) {
+        PoseSample s = todo[i];
+        const double yaw = s.heading_deg * kPi / 180;
+        if (config.method == PoseMethod::Physics) {
+          // A fresh controller per placement: no state carries from one sample to the next.
+          auto controller = sim::makeController(world);
+          s.pose = sim::settlePhysics(world, d.get(), *controller, s.x_m, s.y_m, yaw, config.max_time_s);
+        } else {
+          s.pose = sim::settleQuasiStatic(world, support, s.x_m, s.y_m, yaw);
+        }
+        std::lock_guard lock(mutex);
+        pending.push_back(s);
+        ++finished;
+        flush(false);
+        if (progress && (finished % 512 == 0 || finished == total)) {
+          const double el = since(t0), rate = (finished - summary.resumed) / std::max(el, 1e-9);
+          progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
+        }
+      }
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      if (!failure) failure = std::current_exception();
+      next = todo.size();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < config.threads; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  flush(true);
+  if (failure) std::rethrow_exception(failure);
+
+  // Outputs from the store: every sample, in row, col, heading order.
+  std::vector<PoseSample> all = store.all();
+  std::sort(all.begin(), all.end(), [](const PoseSample& a, const PoseSample& b) {
+    return std::tie(a.row, a.col, a.heading_deg) < std::tie(b.row, b.col, b.heading_deg);
+  });
+  terrain::GridGeometry g = map.geometry;
+  g.rows = rows, g.cols = cols, g.resolution_m = stride;
+  g.geotransform[1] = stride * (map.geometry.geotransform[1] / map.geometry.resolution_m);
+  g.geotransform[5] = stride * (map.geometry.geotransform[5] / map.geometry.resolution_m);
+  static const char* kBands[] = {"roll_rad", "pitch_rad", "height_m", "contacts", "spread_m", "stable", "settle_s"};
+  std::vector<terrain::Grid> grids(7 * config.headings, terrain::Grid::Constant(rows, cols, std::nanf("")));
+  if (csv_path.empty()) csv_path = fs::path(out_tif).replace_extension(".csv").string();
+  std::ofstream csv(csv_path);
+  csv << "row,col,x_m,y_m,heading_deg,roll_rad,pitch_rad,height_m,contacts,spread_m,stable,settle_s,slide_m\n";
+  csv << std::setprecision(9);
+  for (PoseSample& p : all) {
+    p.x_m = (p.col + 0.5) * stride, p.y_m = map.geometry.heightM() - (p.row + 0.5) * stride;
+    const int k = static_cast<int>(std::lround(p.heading_deg / (360.0 / config.headings))) % config.headings;
+    const double v[7] = {p.pose.roll_rad, p.pose.pitch_rad, p.pose.height_m, static_cast<double>(p.pose.contacts),
+                         p.pose.spread_m, p.pose.stable ? 1.0 : 0.0, p.pose.settle_s};
+    for (int b = 0; b < 7; ++b) grids[7 * k + b](p.row, p.col) = static_cast<float>(v[b]);
+    csv << p.row << "," << p.col << "," << p.x_m << "," << p.y_m << "," << p.heading_deg << "," << p.pose.roll_rad << ","
+        << p.pose.pitch_rad << "," << p.pose.height_m << "," << p.pose.contacts << "," << p.pose.spread_m << ","
+        << (p.pose.stable ? 1 : 0) << "," << p.pose.settle_s << "," << p.pose.slide_m << "\n";
+    summary.stable += p.pose.stable;
+  }
+  if (!csv) throw CampaignError(csv_path + ": cannot write");
+  std::vector<std::string> names;
+  std::vector<terrain::RasterBand> bands;
+  for (int k = 0; k < config.headings; ++k)
+    for (int b = 0; b < 7; ++b) {
+      std::ostringstream n;
+      n << kBands[b] << "@" << std::lround(360.0 / config.headings * k) << "deg";
+      names.push_back(n.str());
+    }
+  for (size_t i = 0; i < grids.size(); ++i) bands.push_back({names[i], &grids[i]});
+  terrain::writeGeoTiff(out_tif, g, bands,
+                        {{"TRAVSIM_POSES", ident.str()}, {"TRAVSIM_ROBOT", robot.name}, {"TRAVSIM_METHOD", methodName(config.method)}});
+  summary.samples = static_cast<std::int64_t>(all.size());
+  summary.wall_s = since(t0);
+  return summary;
+}
+
+std::vector<PoseSample> loadPoseCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CampaignError(path + ": cannot be read (settle writes it beside poses.tif)");
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("row,col,x_m,y_m,heading_deg,roll_rad,pitch_rad", 0) != 0) throw CampaignError(path + ": not a poses CSV (header)");
+  std::vector<PoseSample> out;
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    PoseSample p;
+    int stable = 0;
+    if (std::sscanf(line.c_str(), "%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%d,%lf,%d,%lf,%lf", &p.row, &p.col, &p.x_m, &p.y_m, &p.heading_deg,
+                    &p.pose.roll_rad, &p.pose.pitch_rad, &p.pose.height_m, &p.pose.contacts, &p.pose.spread_m, &stable,
+                    &p.pose.settle_s, &p.pose.slide_m) != 13)
+      throw CampaignError(path + ":" + std::to_string(n) + ": malformed row");
+    p.pose.stable = stable != 0;
+    out.push_back(p);
+  }
+  return out;
+}
+
+int poseClass(double angle_rad) {
+  const double deg = angle_rad * 180 / kPi;
+  return std::clamp(static_cast<int>(std::floor((deg + 25.0) / 5.0)), 0, 9);
+}
+
+void writeNpy(const std::string& path, const std::vector<float>& data, int rows, int cols) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " + std::to_string(cols) + "), }";
+  // Magic (6) + version (2) + length (2) + header, padded with spaces to a multiple of 64, ending in \n.
+  const size_t total = ((10 + header.size() + 1 + 63) / 64) * 64;
+  header.append(total - 10 - header.size() - 1, ' ');
+  header += '\n';
+  std::ofstream out(path, std::ios::binary);
+  out.write("\x93NUMPY\x01\x00", 8);
+  const std::uint16_t len = static_cast<std::uint16_t>(header.size());
+  const char le[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
+  out.write(le, 2);
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size() * sizeof(float)));
+  if (!out) throw CampaignError(path + ": cannot write");
+}
+
+std::vector<float> readNpy(const std::string& path, int* rows, int* cols) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[10];
+  if (!in.read(magic, 10) || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw CampaignError(path + ": not a .npy file");
+  const size_t len = static_cast<unsigned char>(magic[8]) | (static_cast<unsigned char>(magic[9]) << 8);
+  std::string header(len, '\0');
+  in.read(header.data(), static_cast<std::streamsize>(len));
+  if (header.find("'descr': '<f4'") == std::string::npos || header.find("'fortran_order': False") == std::string::npos)
+    throw CampaignError(path + ": only little-endian float32 C-order arrays are read");
+  const auto at = header.find("'shape': (");
+  if (at == std::string::npos || std::sscanf(header.c_str() + at + 10, "%d, %d", rows, cols) != 2 || *rows <= 0 || *cols <= 0)
+    throw CampaignError(path + ": not a 2-D array");
+  std::vector<float> data(static_cast<size_t>(*rows) * *cols);
+  if (!in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(data.size() * sizeof(float))))
+    throw CampaignError(path + ": truncated");
+  return data;
+}
+
+std::int64_t writePosePatches(const terrain::Heightmap& terrain, const std::vector<PoseSample>& samples,
+                              const PatchConfig& c, const std::string& out_dir) {
+  fs::create_directories(fs::path(out_dir) / "patches");
+  std::ofstream labels(fs::path(out_dir) / "labels.csv");
+  labels << "file,row,col,x_m,y_m,heading_deg,roll_deg,pitch_deg,roll_class,pitch_class,stable\n" << std::setprecision(7);
+  std::int64_t n = 0;
+  for (const PoseSample& s : samples) {
+    int rows = 0, cols = 0;
+    const auto patch = patchAt(terrain, s.x_m, s.y_m, s.heading_deg * kPi / 180, c, &rows, &cols);
+    char name[96];
+    std::snprintf(name, sizeof name, "patches/r%05d_c%05d_h%03d.npy", s.row, s.col, static_cast<int>(std::lround(s.heading_deg)));
+    writeNpy((fs::path(out_dir) / name).string(), patch, rows, cols);
+    labels << name << "," << s.row << "," << s.col << "," << s.x_m << "," << s.y_m << "," << s.heading_deg << ","
+           << s.pose.roll_rad * 180 / kPi << "," << s.pose.pitch_rad * 180 / kPi << "," << poseClass(s.pose.roll_rad) << ","
+           << poseClass(s.pose.pitch_rad) << "," << (s.pose.stable ? 1 : 0) << "\n";
+    ++n;
+  }
+  if (!labels) throw CampaignError(out_dir + "/labels.csv: cannot write");
+  return n;
+}
+
+std::int64_t writeTrialPatches(const terrain::Heightmap& terrain, const std::vector<TrialRecord>& trials, double tile_m,
+                               const PatchConfig& c, const std::string& out_dir) {
+  fs::create_directories(fs::path(out_dir) / "patches");
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, tile_m);
+  std::ofstream labels(fs::path(out_dir) / "labels.csv");
+  labels << "file,row,col,x_m,y_m,heading_deg,dir,outcome,success\n" << std::setprecision(7);
+  std::int64_t n = 0;
+  for (const TrialRecord& t : trials) {
+    const double x = grid.centerX(t.col), y = grid.centerY(t.row), yaw = terrain::directionYawRad(t.dir);
+    int rows = 0, cols = 0;
+    const auto patch = patchAt(terrain, x, y, yaw, c, &rows, &cols);
+    char name[64];
+    std::snprintf(name, sizeof name, "patches/trial_%06lld.npy", static_cast<long long>(t.id));
+    writeNpy((fs::path(out_dir) / name).string(), patch, rows, cols);
+    labels << name << "," << t.row << "," << t.col << "," << x << "," << y << "," << yaw * 180 / kPi << ","
+           << terrain::directionName(t.dir) << "," << sim::outcomeName(t.outcome) << "," << (t.outcome == sim::Outcome::Success) << "\n";
+    ++n;
+  }
+  if (!labels) throw CampaignError(out_dir + "/labels.csv: cannot write");
+  return n;
+}
+
+}  // namespace travsim::label
