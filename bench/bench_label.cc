@@ -46,6 +46,7 @@ void BM_MlpHundredRepeats(benchmark::State& state) {
   const label::Dataset& d = dataset();
   label::TrainParams p;
   p.kind = label::ModelKind::Mlp;
+  p.threads = 1;  // the figure is per core
   for (auto _ : state) benchmark::DoNotOptimize(label::evaluateBySplits(d, p, 100, 0.2));
   state.counters["samples"] = static_cast<double>(d.x.size());
 }

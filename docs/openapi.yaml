@@ -40,7 +40,7 @@ components:
       required: [kind]
       additionalProperties: false
       properties:
-        kind: {type: string, enum: [campaign, map, plan]}
+        kind: {type: string, enum: [campaign, map, plan, settle]}
         robot: {type: string, description: 'built-in robot (GET /v1/robots); campaign: required; map/plan: taken from the referenced job'}
         terrain: {type: string, description: 'terrain id; campaign and map: required; plan: the map job''s'}
         parameters:
@@ -53,6 +53,9 @@ components:
             plan: map_job (required; waits for it), start and goal ([x, y] m, required), planner
             (dijkstra | astar | rrtstar | prmstar | informedrrtstar | bitstar, default astar), lambda (2.0),
             min_probability (0.5), time_s (sampling planners, 1.0), seed (1).
+            settle (robot and terrain required): stride_m (default: the terrain's resolution), headings
+            (1 | 4 | 8, default 1), method (physics | quasi-static, default physics), threads (1),
+            max_time_s (physics settle limit, 2.0).
             Unknown parameters are refused. The job's stored parameters include every default.
     Job:
       type: object
@@ -136,7 +139,7 @@ paths:
   /v1/jobs/{id}/result:
     parameters: [{name: id, in: path, required: true, schema: {type: string}}]
     get:
-      summary: 'The job''s files: campaign trials.csv, manifest.json; map model.json, maps.tif (8 bands N..NW), maps.png; plan path.geojson, path.csv'
+      summary: 'The job''s files: campaign trials.csv, manifest.json; map model.json, maps.tif (8 bands N..NW), maps.png; plan path.geojson, path.csv; settle poses.tif (7 bands per heading), poses.csv'
       responses:
         '200': {description: listing, content: {application/json: {schema: {type: object, properties: {id: {type: string}, kind: {type: string}, files: {type: array, items: {type: object, properties: {name: {type: string}, bytes: {type: integer}, url: {type: string}}}}}}}}}
         '409': {description: not done, content: {application/json: {schema: {$ref: '#/components/schemas/Error'}}}}

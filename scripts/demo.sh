@@ -24,9 +24,10 @@ echo "== geometric labels (slope < 0.5 rad traversable, > 0.8 rad not)"
 echo "== robots"
 "$travsim" robots
 echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
-for robot in summit_xl asguard asguard_coop tradr bspl5; do
-  "$travsim" envelope --robot "$robot" -o "$out/envelope_$robot.json" 2>/dev/null
-done
+# One probe sweep per core at a time (each envelope is single-threaded).
+printf '%s\n' summit_xl asguard asguard_coop tradr bspl5 trx4 |
+  xargs -P "$jobs" -I{} sh -c '"$0" envelope --robot "$1" -o "$2/envelope_$1.json" 2>/dev/null' "$travsim" {} "$out"
+
 echo "== the main job: travsim pipeline (default config: every robot, 2000 trials each; resumes if interrupted)"
 "$travsim" pipeline --threads "$jobs" -o "$out/pipeline"
 echo "== done: $(ls "$out" | tr '\n' ' ')"

@@ -162,6 +162,8 @@ void registerLearnCommands(CLI::App& app) {
   t->add_option("--test-fraction", train->test_fraction, "Held-out share of each split")->capture_default_str();
   t->add_flag("--balance", train->params.balance, "Oversample the minority class when training");
   t->add_option("--seed", train->params.seed, "Seed of the splits and of OpenCV's initialisation")->capture_default_str();
+  t->add_option("--threads", train->params.threads, "Random splits trained at once (same numbers with any count)")
+      ->capture_default_str()->check(CLI::Range(1, 256));
   t->add_option("--sweep", train->sweep, "hidden=LO:HI[:STEP] or depth=LO:HI[:STEP]: print the curve, keep the best");
   t->add_option("--sweep-repeats", train->sweep_repeats, "Splits per sweep setting")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_flag("--json", train->json, "Print the metrics as JSON");

@@ -5,12 +5,16 @@
 #include <opencv2/ml.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <malloc.h>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -377,8 +381,10 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
   const size_t n = data.x.size();
   const size_t n_test = std::max<size_t>(1, static_cast<size_t>(std::llround(test_fraction * n)));
   if (n_test >= n) throw CampaignError("too few samples (" + std::to_string(n) + ") to hold out a test split");
-  std::vector<double> acc, sens, spec, auc;
-  for (int rep = 0; rep < repeats; ++rep) {
+  // Splits are independent (each seeds its own shuffle and OpenCV's thread-local RNG), so they train in
+  // parallel and land in their own slots: the same numbers with any thread count.
+  std::vector<double> acc(repeats), sens(repeats), spec(repeats), auc(repeats);
+  auto one = [&](int rep) {
     SplitRng rng{mix64(params.seed) ^ (0x5eedULL * (rep + 1))};
     std::vector<size_t> idx(n);
     std::iota(idx.begin(), idx.end(), 0);
@@ -408,8 +414,38 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
     p.seed = mix64(params.seed + rep);
     const auto model = fit(toMat(train_x, mean, scale), train_y, p);
     const Scores s = score(predictWith(model, params.kind, toMat(test_x, mean, scale)), test_y);
-    acc.push_back(s.accuracy), sens.push_back(s.sensitivity), spec.push_back(s.specificity), auc.push_back(s.auc);
-  }
+    acc[rep] = s.accuracy, sens[rep] = s.sensitivity, spec[rep] = s.specificity, auc[rep] = s.auc;
+  };
+  const int threads = std::clamp(params.threads, 1, 256);
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::vector<std::thread> pool;
+  // glibc trims freed memory eagerly outside the main thread; OpenCV's training then spends most of its
+  // time in page faults (measured 5x slower). Process-wide, once: keep freed memory for reuse.
+  static std::once_flag malloc_tuned;
+  std::call_once(malloc_tuned, [] {
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  });
+  // OpenCV's own worker pool on top of ours only adds contention.
+  const int cv_threads = cv::getNumThreads();
+  if (threads > 1) cv::setNumThreads(1);
+  for (int t = 0; t < std::min(threads, repeats); ++t)
+    pool.emplace_back([&] {
+      for (int rep; (rep = next++) < repeats;) {
+        try {
+          one(rep);
+        } catch (...) {
+          std::lock_guard lock(failure_mutex);
+          if (!failure) failure = std::current_exception();
+          next = repeats;
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  if (threads > 1) cv::setNumThreads(cv_threads);
+  if (failure) std::rethrow_exception(failure);
   Evaluation e;
   e.accuracy = summarise(acc), e.sensitivity = summarise(sens), e.specificity = summarise(spec);
   e.auc = summarise(auc);

@@ -50,6 +50,7 @@ struct TrainParams {
   int forest_trees = 50;
   int mlp_iterations = 300;
   bool balance = false;     ///< oversample the minority class in each training split
+  int threads = 1;          ///< evaluateBySplits: splits trained at once (same numbers with any count)
   std::uint64_t seed = 0;
 };
 

@@ -150,7 +150,7 @@ std::vector<float> patchAt(const terrain::Heightmap& t, double x, double y, doub
 }  // namespace
 
 PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
-                          const std::function<void(const PoseProgress&)>& progress) {
+                          const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   if (config.headings != 1 && config.headings != 4 && config.headings != 8)
     throw CampaignError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
@@ -212,6 +212,7 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
     try {
       sim::DataPtr d = config.method == PoseMethod::Physics ? sim::makeData(world) : nullptr;
       for (size_t i; (i = next++) < todo.size();) {
+        if (cancel && cancel->load()) break;
         PoseSample s = todo[i];
         const double yaw = s.heading_deg * kPi / 180;
         if (config.method == PoseMethod::Physics) {
@@ -241,6 +242,10 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
   for (auto& t : threads) t.join();
   flush(true);
   if (failure) std::rethrow_exception(failure);
+  if (cancel && cancel->load()) {
+    summary.wall_s = since(t0);
+    return summary;
+  }
 
   // Outputs from the store: every sample, in row, col, heading order.
   std::vector<PoseSample> all = store.all();

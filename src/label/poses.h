@@ -18,6 +18,7 @@
 #include "sim/pose.h"
 #include "terrain/raster_io.h"
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -55,8 +56,11 @@ struct PoseProgress {
 
 /// Runs (or resumes) the pose map into out_tif (+ csv_path, default out_tif with .csv). Throws
 /// CampaignError for bad config, terrain::TerrainError / sim::RobotError for bad inputs.
+/// `cancel` (may be null) stops the workers after their current placement; what is finished stays
+/// in the store and the outputs are not written.
 PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
-                          const std::function<void(const PoseProgress&)>& progress = {});
+                          const std::function<void(const PoseProgress&)>& progress = {},
+                          const std::atomic<bool>* cancel = nullptr);
 
 /// Reads poses.csv (as written by runPoseMap).
 std::vector<PoseSample> loadPoseCsv(const std::string& path);

@@ -221,6 +221,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
           p.hidden = c.hidden;
           p.max_depth = c.max_depth;
           p.seed = c.seed;
+          p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
           const label::Evaluation e = label::evaluateBySplits(data, p, c.repeats, 0.2);
           label::saveModel(label::trainModel(data, p, e), file.string());
         }

@@ -1,6 +1,7 @@
 #include "service/service.h"
 
 #include "label/label.h"
+#include "label/poses.h"
 #include "plan/route.h"
 #include "service/job_store.h"
 #include "sim/robot.h"
@@ -117,6 +118,7 @@ std::vector<std::pair<std::string, std::string>> resultFiles(const std::string& 
   if (kind == "campaign") return {{"trials.csv", "campaign/trials.csv"}, {"manifest.json", "campaign/manifest.json"}};
   if (kind == "map") return {{"model.json", "model.json"}, {"maps.tif", "maps.tif"}, {"maps.png", "maps.png"}};
   if (kind == "plan") return {{"path.geojson", "path.geojson"}, {"path.csv", "path.csv"}};
+  if (kind == "settle") return {{"poses.tif", "poses.tif"}, {"poses.csv", "poses.csv"}};
   return {};
 }
 
@@ -415,9 +417,23 @@ struct Service::Impl {
       out["time_s"] = p.number("time_s", 1.0, 0.01, 600);
       out["seed"] = p.integer("seed", 1, 0, std::numeric_limits<std::uint32_t>::max());
     } else if (j.kind == "settle") {
-      throw HttpError(400, "kind: 'settle' (pose labels) is not available in this version of travsim");
+      j.robot = checkRobot(f.text("robot"));
+      j.terrain = checkTerrain(f.text("terrain"));
+      p.only({"stride_m", "headings", "method", "threads", "max_time_s"});
+      const TerrainRecord t = *store.terrain(j.terrain);
+      const double stride = p.number("stride_m", t.resolution_m, t.resolution_m * 0.999, 1e4);
+      const std::int64_t headings = p.integer("headings", 1, 1, 8);
+      if (headings != 1 && headings != 4 && headings != 8) throw HttpError(400, "parameters.headings: must be 1, 4 or 8");
+      const std::string method = p.text("method", std::string("physics"));
+      if (method != "physics" && method != "quasi-static")
+        throw HttpError(400, "parameters.method: '" + method + "' is neither physics nor quasi-static");
+      const double placements = std::floor(t.rows * t.resolution_m / stride) * std::floor(t.cols * t.resolution_m / stride) * headings;
+      if (placements > 50e6) throw HttpError(400, "parameters.stride_m: more than 50 million placements; use a larger stride");
+      out["stride_m"] = stride, out["headings"] = headings, out["method"] = method;
+      out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
+      out["max_time_s"] = p.number("max_time_s", 2.0, 0.01, 60);
     } else {
-      throw HttpError(400, "kind: '" + j.kind + "' is not one of campaign, map, plan");
+      throw HttpError(400, "kind: '" + j.kind + "' is not one of campaign, map, plan, settle");
     }
     if (store.countIn(JobState::Queued) >= config.max_queued)
       throw HttpError(503, "the queue is full (" + std::to_string(config.max_queued) + " jobs waiting); retry later");
@@ -602,6 +618,19 @@ struct Service::Impl {
       if (!route.found) throw std::runtime_error("no path from the start to the goal on these maps");
       plan::writeRoute((out / "path.geojson").string(), maps, route);
       store.setProgress(j.id, 1, 1, 0);
+      return;
+    }
+    if (j.kind == "settle") {
+      label::PoseMapConfig c;
+      c.robot = j.robot;
+      c.terrain_path = terrainFile(j.terrain).string();
+      c.stride_m = p.at("stride_m").get<double>();
+      c.headings = p.at("headings").get<int>();
+      c.method = p.at("method").get<std::string>() == "physics" ? label::PoseMethod::Physics : label::PoseMethod::QuasiStatic;
+      c.threads = p.at("threads").get<int>();
+      c.max_time_s = p.at("max_time_s").get<double>();
+      label::runPoseMap(c, (out / "poses.tif").string(), (out / "poses.csv").string(),
+                        [&](const label::PoseProgress& prog) { store.setProgress(j.id, prog.done, prog.total, prog.eta_s); }, &cancel);
       return;
     }
     throw std::runtime_error("unknown job kind '" + j.kind + "'");

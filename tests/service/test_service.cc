@@ -123,6 +123,19 @@ TEST(Service, CampaignMapAndPlanJobsGiveWhatTheCliGives) {
     }
   const std::string geojson = fetch(c, path, "path.geojson");
   EXPECT_NE(geojson.find("LineString"), std::string::npos);
+
+  // Pose labels: the same CSV as `travsim settle`.
+  const std::string settle = postJson(c, "/v1/jobs",
+      {{"kind", "settle"}, {"robot", "summit_xl"}, {"terrain", terrain},
+       {"parameters", {{"stride_m", 1.0}, {"headings", 4}, {"method", "quasi-static"}}}}, 201, "settle");
+  ASSERT_EQ(waitFor(c, settle, 120).value("state", ""), "done");
+  ASSERT_EQ(testing::runTravsim("settle --robot summit_xl --terrain '" + tif + "' --stride-m 1 --headings 4 --method quasi-static -o '" +
+                                (dir / "poses.tif").string() + "'").exit_code, 0);
+  EXPECT_EQ(fetch(c, settle, "poses.csv"), testing::slurp(dir / "poses.csv"));
+  const auto bad = c.Post("/v1/jobs", json{{"kind", "settle"}, {"robot", "summit_xl"}, {"terrain", terrain},
+                                         {"parameters", {{"headings", 3}}}}.dump(), "application/json");
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(bad->body.find("parameters.headings"), std::string::npos);
 }
 
 TEST(Service, BadRequestsGetTheRight4xxAndTheServerStaysUp) {
