@@ -29,7 +29,9 @@ using testing::slurp;
 // A small mixed terrain where successes and failures are both common.
 const std::string& mixedTerrain() {
   static const std::string path = [] {
-    const auto dir = scratchDir("campaign_terrain");
+    // One per test process: ctest runs tests of this file in parallel processes, and a shared folder
+    // was wiped by one while another read it.
+    const auto dir = scratchDir("campaign_terrain_" + std::to_string(::getpid()));
     terrain::GeneratorParams p;
     p.kind = terrain::TerrainKind::Mixed;
     p.size_x_m = p.size_y_m = 7.0;
