@@ -60,7 +60,7 @@ void BM_Drive(benchmark::State& state, const std::string& robot) {
 }
 
 void saveWorlds(const std::string& dir) {
-  for (const char* robot : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"}) {
+  for (const char* robot : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5", "trx4"}) {
     const sim::World& w = world(robot);
     mjModel* m = w.model.get();
     // testspeed starts from qpos0: put the robot in the middle of the terrain, just above it.
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
       saveWorlds(argv[i + 1]);
       return 0;
     }
-  for (const char* robot : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"}) {
+  for (const char* robot : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5", "trx4"}) {
     benchmark::RegisterBenchmark((std::string("BM_Drive/") + robot).c_str(), BM_Drive, std::string(robot))
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime()

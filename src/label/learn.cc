@@ -176,8 +176,10 @@ void fitNormalisation(const std::vector<std::vector<double>>& rows, std::vector<
 
 cv::Ptr<cv::ml::StatModel> fit(const cv::Mat& x, const std::vector<int>& y, const TrainParams& p) {
   // OpenCV's thread pool costs more than it gains on 2,000 small samples (mostly system time), and
-  // one thread keeps training reproducible and off the cores a campaign may be using.
-  cv::setNumThreads(1);
+  // one thread keeps training reproducible and off the cores a campaign may be using. Once per
+  // process: setNumThreads from two training threads at a time crashes inside TBB.
+  static std::once_flag one_opencv_thread;
+  std::call_once(one_opencv_thread, [] { cv::setNumThreads(1); });
   cv::theRNG().state = p.seed ? p.seed : 0x1234567ULL;  // OpenCV's weight init and bagging draw from it
   const int n = x.rows, f = x.cols;
   if (p.kind == ModelKind::Mlp) {
@@ -428,9 +430,6 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
   });
-  // OpenCV's own worker pool on top of ours only adds contention.
-  const int cv_threads = cv::getNumThreads();
-  if (threads > 1) cv::setNumThreads(1);
   for (int t = 0; t < std::min(threads, repeats); ++t)
     pool.emplace_back([&] {
       for (int rep; (rep = next++) < repeats;) {
@@ -444,7 +443,6 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
       }
     });
   for (auto& t : pool) t.join();
-  if (threads > 1) cv::setNumThreads(cv_threads);
   if (failure) std::rethrow_exception(failure);
   Evaluation e;
   e.accuracy = summarise(acc), e.sensitivity = summarise(sens), e.specificity = summarise(spec);

@@ -101,6 +101,25 @@ TEST(Learn, ModelFileRoundTripsAndTrainingIsDeterministic) {
   EXPECT_EQ(back.feature_names, modelFeatureNames());
 }
 
+// Random splits train in parallel threads; each split seeds its own shuffle and OpenCV's RNG, so the
+// metrics are the same numbers with one thread or four (and nothing crashes while they run at once).
+TEST(Learn, SplitsTrainedInParallelGiveTheSameMetrics) {
+  const Dataset data = loadDataset(trainingCampaign());
+  for (ModelKind kind : {ModelKind::Mlp, ModelKind::Tree, ModelKind::Forest}) {
+    TrainParams p;
+    p.kind = kind;
+    p.seed = 5;
+    p.forest_trees = 10;
+    p.threads = 1;
+    const Evaluation one = evaluateBySplits(data, p, 8, 0.2);
+    p.threads = 4;
+    const Evaluation four = evaluateBySplits(data, p, 8, 0.2);
+    EXPECT_EQ(one.accuracy.mean, four.accuracy.mean) << modelKindName(kind);
+    EXPECT_EQ(one.accuracy.std, four.accuracy.std) << modelKindName(kind);
+    EXPECT_EQ(one.auc.mean, four.auc.mean) << modelKindName(kind);
+  }
+}
+
 TEST(Learn, MapsGeoTiffAndPngThroughTheCli) {
   const auto dir = scratchDir("learn_cli_maps");
   const std::string model = (dir / "m.json").string();
