@@ -119,29 +119,17 @@ class PoseStore {
 
 std::string methodName(PoseMethod m) { return m == PoseMethod::Physics ? "physics" : "quasi-static"; }
 
-// Bilinear height at a local point; NaN outside.
-double heightAt(const terrain::Heightmap& t, double x, double y) {
-  const auto& g = t.geometry;
-  if (x < 0 || y < 0 || x > g.widthM() || y > g.heightM()) return std::nan("");
-  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
-  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
-  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
-  const double tc = fc - c0, tr = fr - r0;
-  const auto& z = t.elevation_m;
-  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) + tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
-}
-
 std::vector<float> patchAt(const terrain::Heightmap& t, double x, double y, double yaw, const PatchConfig& c, int* rows, int* cols) {
   *rows = std::max(1, static_cast<int>(std::lround(c.size_x_m / c.resolution_m)));
   *cols = std::max(1, static_cast<int>(std::lround(c.size_y_m / c.resolution_m)));
-  const double centre = heightAt(t, x, y);
+  const double centre = terrain::heightAt(t, x, y);
   const double cy = std::cos(yaw), sy = std::sin(yaw);
   std::vector<float> out(static_cast<size_t>(*rows) * *cols);
   for (int i = 0; i < *rows; ++i)
     for (int j = 0; j < *cols; ++j) {
       const double fwd = 0.5 * c.size_x_m - (i + 0.5) * c.resolution_m;  // row 0: front
       const double left = 0.5 * c.size_y_m - (j + 0.5) * c.resolution_m;  // column 0: left
-      const double h = heightAt(t, x + cy * fwd - sy * left, y + sy * fwd + cy * left);
+      const double h = terrain::heightAt(t, x + cy * fwd - sy * left, y + sy * fwd + cy * left);
       out[static_cast<size_t>(i) * *cols + j] = static_cast<float>(h - centre);
     }
   return out;

@@ -41,6 +41,24 @@ std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limi
   return {left, right};
 }
 
+// An open-loop command clamped to the robot's limits.
+Twist clampedTwist(const RobotSpec& spec, double v, double w) {
+  return {std::clamp(v, -spec.nominal_speed_mps, spec.nominal_speed_mps),
+          std::clamp(w, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps)};
+}
+
+// Braking holds each drive joint at the angle it had when the stop began (`held` is cleared by the
+// caller when a stop begins): a zero-velocity servo alone lets a loaded wheel creep.
+void holdDriveJoints(const World& w, const mjModel* m, mjData* d, std::map<int, double>& held) {
+  constexpr double kBrakeGain = 20.0;  // rad/s of command per rad of drift
+  for (const auto* side : {&w.left_actuators, &w.right_actuators})
+    for (int a : *side) {
+      const double q = d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]];
+      const auto it = held.emplace(a, q).first;
+      d->ctrl[a] = -kBrakeGain * (q - it->second);
+    }
+}
+
 // Skid-steer over left/right actuator groups (wheels or star wheels). For star wheels, each wheel is
 // also pulled toward its phase relative to the first wheel of its side (spokes 72 deg apart), which
 // keeps the diagonal gait the real robot's pattern generator produces.
@@ -64,8 +82,7 @@ class SkidSteerController final : public Controller {
   }
   void setTwist(double v, double w) override {
     mode_ = Mode::Twist;
-    twist_v_ = std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps);
-    twist_w_ = std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps);
+    twist_ = clampedTwist(spec_, v, w);
   }
   void stop() override {
     if (mode_ != Mode::Stop) brake_.clear();
@@ -74,11 +91,11 @@ class SkidSteerController final : public Controller {
 
   void update(const mjModel* m, mjData* d) override {
     if (mode_ == Mode::Stop) {
-      brake(m, d);
+      holdDriveJoints(w_, m, d, brake_);
       return;
     }
     const Twist t = mode_ == Mode::Goal ? twistToward(spec_, baseState(w_, d), goal_x_, goal_y_)
-                                        : Twist{twist_v_, twist_w_};
+                                        : twist_;
     const double r = spec_.wheel_radius_m;
     const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * r);
     setSide(m, d, w_.left_actuators, left / r);
@@ -87,18 +104,6 @@ class SkidSteerController final : public Controller {
 
  private:
   enum class Mode { Stop, Goal, Twist };
-
-  // Braking holds each drive joint at the angle it had when the stop began: a zero-velocity servo
-  // alone lets a loaded wheel creep.
-  void brake(const mjModel* m, mjData* d) {
-    constexpr double kBrakeGain = 20.0;  // rad/s of command per rad of drift
-    for (const auto* side : {&w_.left_actuators, &w_.right_actuators})
-      for (int a : *side) {
-        const double q = d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]];
-        const auto it = brake_.emplace(a, q).first;
-        d->ctrl[a] = -kBrakeGain * (q - it->second);
-      }
-  }
 
   void setSide(const mjModel* m, mjData* d, const std::vector<int>& acts, double speed) {
     if (spec_.locomotion != Locomotion::StarWheels) {
@@ -120,7 +125,8 @@ class SkidSteerController final : public Controller {
   const World& w_;
   const RobotSpec& spec_;
   Mode mode_ = Mode::Stop;
-  double goal_x_ = 0, goal_y_ = 0, twist_v_ = 0, twist_w_ = 0;
+  double goal_x_ = 0, goal_y_ = 0;
+  Twist twist_;
   std::map<int, double> phase_offset_;
   std::map<int, double> brake_;  ///< actuator -> joint angle held while stopped
 };
@@ -142,8 +148,7 @@ class TrackedController final : public Controller {
   }
   void setTwist(double v, double w) override {
     mode_ = Mode::Twist;
-    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
-              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+    twist_ = clampedTwist(spec_, v, w);
   }
   void stop() override {
     if (mode_ != Mode::Stop) hold_valid_ = false;
@@ -275,8 +280,7 @@ class LeggedController final : public Controller {
   }
   void setTwist(double v, double w) override {
     mode_ = Mode::Twist;
-    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
-              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+    twist_ = clampedTwist(spec_, v, w);
     heading_ref_valid_ = false;
   }
   void stop() override { mode_ = Mode::Stop; }
@@ -401,8 +405,7 @@ class AckermannController final : public Controller {
   }
   void setTwist(double v, double w) override {
     mode_ = Mode::Twist;
-    twist_ = {std::clamp(v, -spec_.nominal_speed_mps, spec_.nominal_speed_mps),
-              std::clamp(w, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps)};
+    twist_ = clampedTwist(spec_, v, w);
   }
   void stop() override {
     if (mode_ != Mode::Stop) brake_.clear();
@@ -411,13 +414,7 @@ class AckermannController final : public Controller {
 
   void update(const mjModel* m, mjData* d) override {
     if (mode_ == Mode::Stop) {
-      constexpr double kBrakeGain = 20.0;
-      for (const auto* side : {&w_.left_actuators, &w_.right_actuators})
-        for (int a : *side) {
-          const double q = d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]];
-          const auto it = brake_.emplace(a, q).first;
-          d->ctrl[a] = -kBrakeGain * (q - it->second);
-        }
+      holdDriveJoints(w_, m, d, brake_);
       d->ctrl[steer_left_] = d->ctrl[steer_right_] = 0;
       return;
     }

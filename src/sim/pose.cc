@@ -274,25 +274,9 @@ SupportGeometry supportGeometry(const World& world, double spacing_m) {
 
 PoseResult settleQuasiStatic(const World& w, const SupportGeometry& sg, double x, double y, double yaw) {
   PoseResult r;
-  // Start from the ground plane under the footprint (least squares over the level support points).
-  const Matrix3d level = rotationZYX(yaw, 0, 0);
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
-  for (const Vector3d& b : sg.points) {
-    const Vector3d p = level * b;
-    const double h = w.terrainHeight(x + p.x(), y + p.y());
-    if (std::isnan(h)) continue;
-    const Eigen::Vector3d row(1, p.x(), p.y());
-    A += row * row.transpose();
-    bvec += row * h;
-  }
+  // Start from the ground plane under the footprint.
   double roll = 0, pitch = 0;
-  if (A(0, 0) >= 3 && std::abs(A.determinant()) > 1e-12) {
-    const Eigen::Vector3d plane = A.ldlt().solve(bvec);
-    const double forward = plane[1] * std::cos(yaw) + plane[2] * std::sin(yaw);
-    const double left = -plane[1] * std::sin(yaw) + plane[2] * std::cos(yaw);
-    pitch = -std::atan(forward), roll = std::atan(left);
-  }
+  if (const auto plane = groundPlane(w, x, y, yaw)) roll = (*plane)[1], pitch = (*plane)[2];
   // Pattern search, 2 deg steps halved down to 0.03 deg; the coarse support points guide the steps
   // above 0.15 deg (60 % of the time of a finer search with the fine points throughout; poses within
   // 0.08 deg RMS of it on rough ground).

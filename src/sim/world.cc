@@ -62,17 +62,7 @@ std::vector<std::string> takeMujocoWarnings() {
   return out;
 }
 
-double World::terrainHeight(double x, double y) const {
-  const auto& g = terrain.geometry;
-  if (!insideTerrain(x, y)) return std::numeric_limits<double>::quiet_NaN();
-  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
-  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
-  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
-  const double tc = fc - c0, tr = fr - r0;
-  const auto& z = terrain.elevation_m;
-  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) +
-         tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
-}
+double World::terrainHeight(double x, double y) const { return terrain::heightAt(terrain, x, y); }
 
 bool World::insideTerrain(double x, double y) const {
   return x >= 0 && y >= 0 && x <= terrain.geometry.widthM() && y <= terrain.geometry.heightM();

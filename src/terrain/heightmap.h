@@ -77,6 +77,10 @@ struct Heightmap {
   const Grid& layer(const std::string& name) const;
 };
 
+/// Height (m) at local (x, y), bilinear between cell centres (clamped to the outermost centres); NaN
+/// outside the grid's extent or where a neighbouring cell is unknown.
+double heightAt(const Heightmap& map, double x_m, double y_m);
+
 /// Summary statistics of the elevation, ignoring NaN cells.
 struct HeightStats {
   double min_m = 0, max_m = 0, mean_m = 0;
