@@ -321,17 +321,18 @@ Evaluation evaluationFrom(const json& j) {
 std::int64_t Dataset::positives() const { return std::count(y.begin(), y.end(), 1); }
 
 const std::vector<std::string>& modelFeatureNames() {
-  static const std::vector<std::string> names{"height_diff_m",   "slope_rad",       "roughness_m",
-                                              "max_height_m",    "max_step_m",      "corridor_step_m",
-                                              "corridor_rise_m", "corridor_dip_m",  "cross_slope_rad",
-                                              "diagonal"};
+  static const std::vector<std::string> names{"height_diff_m",   "slope_rad",      "roughness_m",     "max_height_m",
+                                              "corridor_step_m", "corridor_rise_m", "corridor_dip_m", "cross_slope_rad",
+                                              "start_tilt_rad",  "target_tilt_rad", "diagonal"};
   return names;
 }
 
 std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir) {
   // terrain::featureNames(): height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction,
-  // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad
-  return {f[0], f[1], f[2], f[3], f[4], f[6], f[7], f[8], f[9], isDiagonal(dir) ? 1.0 : 0.0};
+  // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad, start_tilt_rad, target_tilt_rad.
+  // max_step_m stays out: the largest cell-to-cell jump anywhere in A and B (a rock's flank off the
+  // robot's way counts) made the asguard MLP 0.4-0.9 points less accurate than corridor_step_m alone.
+  return {f[0], f[1], f[2], f[3], f[6], f[7], f[8], f[9], f[10], f[11], isDiagonal(dir) ? 1.0 : 0.0};
 }
 
 Dataset loadDataset(const std::string& dir_or_csv) {
@@ -352,7 +353,8 @@ Dataset loadDataset(const std::string& dir_or_csv) {
     for (const TrialRecord& r : s.all()) {
       if (r.features.size() != terrain::featureNames().size())
         throw CampaignError(d.source + ": trial " + std::to_string(r.id) + " has " + std::to_string(r.features.size()) +
-                            " features, expected " + std::to_string(terrain::featureNames().size()));
+                            " features, expected " + std::to_string(terrain::featureNames().size()) +
+                            " (a campaign from another travsim version: run it again)");
       addRow(d, r.features, r.dir, r.outcome);
     }
     checkUsable(d);

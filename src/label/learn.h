@@ -48,7 +48,9 @@ struct TrainParams {
   int min_samples = 10;     ///< tree / forest: smallest node that is split
   int cv_folds = 0;         ///< tree: cross-validated pruning folds (0 = none)
   int forest_trees = 50;
-  int mlp_iterations = 300;
+  /// RPROP iterations. 100, not more: on 2,000-trial campaigns the held-out accuracy peaks near 100
+  /// and longer training fits the trials' noise (asguard 0.879 at 100, 0.873 at 300; summit_xl 0.894, 0.886).
+  int mlp_iterations = 100;
   bool balance = false;     ///< oversample the minority class in each training split
   int threads = 1;          ///< evaluateBySplits: splits trained at once (same numbers with any count)
   std::uint64_t seed = 0;

@@ -1,5 +1,6 @@
 #include "sim/drive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <sstream>
@@ -29,21 +30,33 @@ const char* outcomeName(Outcome o) {
   return "?";
 }
 
+bool RestDetector::atRest(double time_s, const BaseState& b) {
+  constexpr double kWindowS = 0.15, kSampleS = 0.025;
+  if (next_sample_s_ < 0) next_sample_s_ = time_s;
+  if (time_s + 1e-9 < next_sample_s_) return false;
+  next_sample_s_ += kSampleS;
+  history_.push_back({b.x, b.y, b.z, b.roll, b.pitch, b.yaw});
+  const size_t n = static_cast<size_t>(std::lround(kWindowS / kSampleS));
+  if (history_.size() <= n) return false;
+  const auto& a = history_[history_.size() - 1 - n];
+  const auto& c = history_.back();
+  const double move = std::hypot(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+  const double turn = std::max({std::abs(c[3] - a[3]), std::abs(c[4] - a[4]),
+                                std::abs(std::remainder(c[5] - a[5], 2 * M_PI))});
+  return move < 0.002 && turn < 0.3 * M_PI / 180;
+}
+
 bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,
             const std::function<void(const mjData*)>& observer) {
   const mjModel* m = w.model.get();
   controller.stop();
   const double t0 = d->time;
-  double still_since = -1;
+  RestDetector rest;
   while (d->time - t0 < max_time_s) {
     controller.update(m, d);
     if (!stepChecked(w, d)) return false;
     if (observer) observer(d);
-    const mjtNum* v = d->qvel + w.root_dof;
-    const bool still = std::hypot(v[0], v[1], v[2]) < 0.02 && std::hypot(v[3], v[4], v[5]) < 0.05;
-    if (!still) still_since = -1;
-    else if (still_since < 0) still_since = d->time;
-    else if (d->time - still_since >= 0.2) break;
+    if (rest.atRest(d->time, baseState(w, d))) break;
   }
   if (settle_time_s) *settle_time_s = d->time - t0;
   return true;

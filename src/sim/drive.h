@@ -4,8 +4,10 @@
 #include "sim/controller.h"
 #include "sim/world.h"
 
+#include <array>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace travsim::sim {
 
@@ -36,8 +38,21 @@ struct DriveResult {
   int steps = 0;
 };
 
-/// Lets a freshly placed robot come to rest with its drives braked: at most max_time_s, done when the
-/// base is slower than 0.02 m/s and 0.05 rad/s for 0.2 s. Returns false on a simulation error.
+/// At rest = the base moved less than 2 mm and turned less than 0.3 deg over the last 0.15 s (sampled
+/// every 25 ms). Displacement, not velocity: braked track servos and stiff legs hum at a few cm/s
+/// without going anywhere, and a velocity test never fires on them.
+class RestDetector {
+ public:
+  /// Call after every step; true once the base has been at rest over the whole window.
+  bool atRest(double time_s, const BaseState& base);
+
+ private:
+  std::vector<std::array<double, 6>> history_;  // x, y, z, roll, pitch, yaw every sample
+  double next_sample_s_ = -1;
+};
+
+/// Lets a freshly placed robot come to rest with its drives braked: at most max_time_s, done when a
+/// RestDetector says so. Returns false on a simulation error.
 bool settle(const World& world, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,
             const std::function<void(const mjData*)>& observer = {});
 

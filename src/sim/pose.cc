@@ -1,6 +1,7 @@
 #include "sim/pose.h"
 
 #include "sim/controller.h"
+#include "sim/drive.h"
 #include "terrain/generators.h"
 
 #include <Eigen/Geometry>
@@ -120,30 +121,6 @@ Lowered lower(const World& w, const std::vector<Vector3d>& points, const Vector3
   return out;
 }
 
-// Least-squares plane of the ground under the footprint: height at (x, y), the roll and pitch a body
-// lying on it has, and how far the ground rises above the plane at most.
-std::optional<std::array<double, 4>> groundPlane(const World& w, double x, double y, double yaw) {
-  const double hl = 0.5 * w.robot.footprint_m[0], hw = 0.5 * w.robot.footprint_m[1];
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  std::vector<std::array<double, 3>> samples;
-  for (double u = -hl; u <= hl + 1e-9; u += 0.05)
-    for (double v = -hw; v <= hw + 1e-9; v += 0.05) {
-      const double h = w.terrainHeight(x + c * u - s * v, y + s * u + c * v);
-      if (std::isnan(h)) continue;
-      const Eigen::Vector3d row(1, u, v);  // heading frame: u forward, v left
-      A += row * row.transpose();
-      b += row * h;
-      samples.push_back({u, v, h});
-    }
-  if (samples.size() < 3 || std::abs(A.determinant()) < 1e-12) return std::nullopt;
-  const Eigen::Vector3d p = A.ldlt().solve(b);
-  double residual = -1e9;
-  for (const auto& [u, v, h] : samples) residual = std::max(residual, h - (p[0] + p[1] * u + p[2] * v));
-  return std::array<double, 4>{p[0], std::atan(p[2]), -std::atan(p[1]), residual};
-}
-
 // Largest distance between two of the points, from their extents along 16 directions: within 2 % of
 // the exact diameter, in linear time (a flat track can touch in hundreds of points).
 double spreadOf(const std::vector<std::array<double, 2>>& pts) {
@@ -165,39 +142,15 @@ double spreadOf(const std::vector<std::array<double, 2>>& pts) {
 PoseResult settlePhysics(const World& w, mjData* d, Controller& controller, double x, double y, double yaw,
                          double max_time_s) {
   const mjModel* m = w.model.get();
-  // Placed tilted like the ground under its footprint, 1 cm above its highest point: dropped level
-  // onto a 30 deg ramp the downhill end would fall 0.4 m and the robot tumble.
-  placeRobot(w, d, x, y, yaw, 0.01);
-  if (const auto plane = groundPlane(w, x, y, yaw)) {
-    const auto [ground, roll0, pitch0, residual] = *plane;
-    mjtNum* q = d->qpos + w.root_qpos;
-    q[2] = ground + w.robot.spawn_height_m / (std::cos(roll0) * std::cos(pitch0)) + std::max(0.0, residual) + 0.01;
-    const Eigen::Quaterniond quat(rotationZYX(yaw, pitch0, roll0));
-    q[3] = quat.w(), q[4] = quat.x(), q[5] = quat.y(), q[6] = quat.z();
-    mj_forward(m, d);
-  }
+  placeRobotOnGround(w, d, x, y, yaw, 0.01);
   controller.stop();
   PoseResult r;
-  // At rest = the base moved less than 2 mm and turned less than 0.3 deg over the last 0.15 s.
-  // Displacement, not velocity: a braked track servo or a stiff leg hums at rest without going anywhere.
-  constexpr double kWindowS = 0.15, kSampleS = 0.025;
-  std::vector<std::array<double, 6>> history;  // x, y, z, roll, pitch, yaw every kSampleS
-  double next_sample = 0;
+  RestDetector rest;
   bool still = false;
   while (d->time < max_time_s) {
     controller.update(m, d);
     if (!stepChecked(w, d)) return r;  // unstable: not stable, no pose
-    if (d->time + 1e-9 < next_sample) continue;
-    next_sample += kSampleS;
-    const BaseState b = baseState(w, d);
-    history.push_back({b.x, b.y, b.z, b.roll, b.pitch, b.yaw});
-    const size_t n = static_cast<size_t>(std::lround(kWindowS / kSampleS));
-    if (history.size() <= n) continue;
-    const auto& a = history[history.size() - 1 - n];
-    const auto& c = history.back();
-    const double move = std::hypot(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
-    const double turn = std::max({std::abs(c[3] - a[3]), std::abs(c[4] - a[4]), std::abs(std::remainder(c[5] - a[5], 2 * kPi))});
-    if (move < 0.002 && turn < 0.3 * kPi / 180) {
+    if (rest.atRest(d->time, baseState(w, d))) {
       still = true;
       break;
     }
@@ -276,7 +229,7 @@ PoseResult settleQuasiStatic(const World& w, const SupportGeometry& sg, double x
   PoseResult r;
   // Start from the ground plane under the footprint.
   double roll = 0, pitch = 0;
-  if (const auto plane = groundPlane(w, x, y, yaw)) roll = (*plane)[1], pitch = (*plane)[2];
+  if (const auto plane = groundPlaneUnder(w, x, y, yaw)) roll = plane->roll_rad, pitch = plane->pitch_rad;
   // Pattern search, 2 deg steps halved down to 0.03 deg; the coarse support points guide the steps
   // above 0.15 deg (60 % of the time of a finer search with the fine points throughout; poses within
   // 0.08 deg RMS of it on rough ground).

@@ -75,7 +75,7 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   r.goal_y_m = grid.centerY(spec.row + off[0]);
 
   auto controller = makeController(w);
-  placeRobot(w, d, r.start_x_m, r.start_y_m, r.start_yaw_rad, spec.clearance_m);
+  placeRobotOnGround(w, d, r.start_x_m, r.start_y_m, r.start_yaw_rad, spec.clearance_m);
   if (!settle(w, d, *controller, spec.settle_max_s, &r.settle_s, spec.observer)) {
     r.outcome = Outcome::SimError;
     r.detail = "MuJoCo instability while settling";

@@ -1,8 +1,9 @@
 // One traversal trial: tile A -> neighbour tile B in one of the 8 directions.
 //
-// The robot is placed at A's centre heading toward B (plus an optional seeded jitter), dropped from
-// `clearance_m` above the highest ground under its footprint, allowed to settle with its drives braked
-// (at most settle_max_s; done when still for 0.2 s), then driven toward B's centre. Success when the
+// The robot is placed at A's centre heading toward B (plus an optional seeded jitter), tilted like the
+// ground plane under its footprint and `clearance_m` above the ground's highest rise over that plane
+// (placeRobotOnGround), allowed to settle with its drives braked (at most settle_max_s; done when a
+// RestDetector says it is at rest), then driven toward B's centre. Success when the
 // base comes within goal_tolerance_m (default 0.25 x tile size, 0.16 m for 0.65 m tiles) of B's
 // centre before the time limit (default 3 x centre distance / nominal speed after settling).
 #pragma once
@@ -24,7 +25,7 @@ struct TrialSpec {
   std::uint64_t seed = 0;      ///< drives the jitter; recorded with the result
   double jitter_m = 0.0;       ///< uniform position jitter (each axis, ±) at spawn
   double jitter_rad = 0.0;     ///< uniform heading jitter (±) at spawn
-  double clearance_m = 0.05;
+  double clearance_m = 0.02;  ///< gap below the base at placement (m)
   double settle_max_s = 2.0;
   std::optional<double> time_limit_s;
   std::optional<double> goal_tolerance_m;

@@ -2,6 +2,8 @@
 
 #include "sim/tracks.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -243,6 +245,42 @@ void placeRobot(const World& w, mjData* d, double x, double y, double yaw, doubl
   q[0] = x, q[1] = y, q[2] = ground + w.robot.spawn_height_m + clearance_m;
   q[3] = std::cos(0.5 * yaw), q[4] = 0, q[5] = 0, q[6] = std::sin(0.5 * yaw);
   mj_forward(m, d);
+}
+
+std::optional<GroundPlane> groundPlaneUnder(const World& w, double x, double y, double yaw) {
+  const double hl = 0.5 * w.robot.footprint_m[0], hw = 0.5 * w.robot.footprint_m[1];
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  std::vector<std::array<double, 3>> samples;
+  for (double u = -hl; u <= hl + 1e-9; u += 0.05)
+    for (double v = -hw; v <= hw + 1e-9; v += 0.05) {
+      const double h = w.terrainHeight(x + c * u - s * v, y + s * u + c * v);
+      if (std::isnan(h)) continue;
+      const Eigen::Vector3d row(1, u, v);  // heading frame: u forward, v left
+      A += row * row.transpose();
+      b += row * h;
+      samples.push_back({u, v, h});
+    }
+  if (samples.size() < 3 || std::abs(A.determinant()) < 1e-12) return std::nullopt;
+  const Eigen::Vector3d p = A.ldlt().solve(b);
+  double rise = -1e9;
+  for (const auto& [u, v, h] : samples) rise = std::max(rise, h - (p[0] + p[1] * u + p[2] * v));
+  return GroundPlane{p[0], std::atan(p[2]), -std::atan(p[1]), rise};
+}
+
+void placeRobotOnGround(const World& w, mjData* d, double x, double y, double yaw, double clearance_m) {
+  placeRobot(w, d, x, y, yaw, clearance_m);
+  const auto plane = groundPlaneUnder(w, x, y, yaw);
+  if (!plane) return;
+  mjtNum* q = d->qpos + w.root_qpos;
+  q[2] = plane->height_m + w.robot.spawn_height_m / (std::cos(plane->roll_rad) * std::cos(plane->pitch_rad)) +
+         std::max(0.0, plane->max_rise_m) + clearance_m;
+  const Eigen::Quaterniond quat(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(plane->pitch_rad, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(plane->roll_rad, Eigen::Vector3d::UnitX()));
+  q[3] = quat.w(), q[4] = quat.x(), q[5] = quat.y(), q[6] = quat.z();
+  mj_forward(w.model.get(), d);
 }
 
 // No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver

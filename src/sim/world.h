@@ -83,6 +83,20 @@ BaseState baseState(const World& world, const mjData* d);
 /// ground under its footprint. Throws SimError if (x, y) is off the terrain or on unknown ground.
 void placeRobot(const World& world, mjData* d, double x_m, double y_m, double yaw_rad, double clearance_m = 0.02);
 
+/// Least-squares plane of the ground under a footprint centred at (x, y) with heading yaw (samples
+/// every 5 cm): its height at (x, y) (m), the roll and pitch of a body lying on it (rad, ZYX as in
+/// BaseState) and how far the ground rises above the plane at most (m).
+struct GroundPlane {
+  double height_m = 0, roll_rad = 0, pitch_rad = 0, max_rise_m = 0;
+};
+/// Empty where fewer than 3 heights under the footprint are known.
+std::optional<GroundPlane> groundPlaneUnder(const World& world, double x_m, double y_m, double yaw_rad);
+
+/// placeRobot, then tilted like the ground plane under the footprint and lifted to `clearance_m` above
+/// the ground's highest rise over that plane: dropped level onto a 30 deg slope the downhill end of a
+/// robot falls 0.4 m and it tumbles, which says nothing about the slope.
+void placeRobotOnGround(const World& world, mjData* d, double x_m, double y_m, double yaw_rad, double clearance_m = 0.01);
+
 /// mj_step plus instability detection: false (and d is not to be trusted) when MuJoCo reported bad
 /// qpos/qvel/qacc, a number became NaN/Inf, or the base moved faster than 20 m/s.
 bool stepChecked(const World& world, mjData* d);

@@ -151,13 +151,14 @@ const std::vector<std::string>& featureNames() {
   static const std::vector<std::string> names{"height_diff_m",   "slope_rad",       "roughness_m",
                                               "max_height_m",    "max_step_m",      "nan_fraction",
                                               "corridor_step_m", "corridor_rise_m", "corridor_dip_m",
-                                              "cross_slope_rad"};
+                                              "cross_slope_rad", "start_tilt_rad",  "target_tilt_rad"};
   return names;
 }
 
 std::vector<double> TransitionFeatures::values() const {
   return {height_diff_m, slope_rad,       roughness_m,     max_height_m,  max_step_m,
-          nan_fraction,  corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad};
+          nan_fraction,  corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad,
+          start_tilt_rad, target_tilt_rad};
 }
 
 namespace {
@@ -239,12 +240,15 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
   if (!f.valid) {
     f.height_diff_m = f.slope_rad = f.roughness_m = f.max_height_m = f.max_step_m = kNaN;
     f.corridor_step_m = f.corridor_rise_m = f.corridor_dip_m = f.cross_slope_rad = kNaN;
+    f.start_tilt_rad = f.target_tilt_rad = kNaN;
     return f;
   }
   const auto u = directionVector(dir);
   f.height_diff_m = b.mean_m - a.mean_m;
   f.slope_rad = std::atan(0.5 * ((a.grad_x + b.grad_x) * u[0] + (a.grad_y + b.grad_y) * u[1]));
   f.cross_slope_rad = std::abs(std::atan(0.5 * (-(a.grad_x + b.grad_x) * u[1] + (a.grad_y + b.grad_y) * u[0])));
+  f.start_tilt_rad = std::atan(std::hypot(a.grad_x, a.grad_y));
+  f.target_tilt_rad = std::atan(std::hypot(b.grad_x, b.grad_y));
   f.roughness_m = 0.5 * (a.roughness_m + b.roughness_m);
   f.max_height_m = std::max(a.max_m, b.max_m) - a.mean_m;
   f.max_step_m = maxStep(map, grid, row_tile, col_tile, row, col, nrow, ncol, off[0], off[1]);

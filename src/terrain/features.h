@@ -89,6 +89,9 @@ struct TransitionFeatures {
   double height_diff_m = 0, slope_rad = 0, roughness_m = 0, max_height_m = 0;
   double max_step_m = 0, nan_fraction = 0;
   double corridor_step_m = 0, corridor_rise_m = 0, corridor_dip_m = 0, cross_slope_rad = 0;
+  /// Steepest slope of tile A's and tile B's fitted planes in any direction: a robot placed across a
+  /// steep tile can roll over before it moves, whatever the direction of travel.
+  double start_tilt_rad = 0, target_tilt_rad = 0;
   /// The numeric features in featureNames() order.
   std::vector<double> values() const;
 };

@@ -154,16 +154,16 @@ TEST(LearnBadInputs, DatasetsAndModelFiles) {
   };
   const std::string header =
       "id,robot,row,col,dir,seed,height_diff_m,slope_rad,roughness_m,max_height_m,max_step_m,nan_fraction,"
-      "corridor_step_m,corridor_rise_m,corridor_dip_m,cross_slope_rad,outcome\n";
+      "corridor_step_m,corridor_rise_m,corridor_dip_m,cross_slope_rad,start_tilt_rad,target_tilt_rad,outcome\n";
   std::ofstream(dir / "empty.csv") << header;
   expect2("train --data " + (dir / "empty.csv").string() + " -o " + (dir / "m.json").string(), "no usable trials");
-  std::ofstream(dir / "one_class.csv") << header << "0,summit_xl,1,1,N,0,0,0,0,0,0,0,0,0,0,0,success\n"
-                                       << "1,summit_xl,1,1,E,0,0.1,0,0,0,0,0,0,0,0,0,success\n";
+  std::ofstream(dir / "one_class.csv") << header << "0,summit_xl,1,1,N,0,0,0,0,0,0,0,0,0,0,0,0,0,success\n"
+                                       << "1,summit_xl,1,1,E,0,0.1,0,0,0,0,0,0,0,0,0,0,0,success\n";
   expect2("train --data " + (dir / "one_class.csv").string() + " -o " + (dir / "m.json").string(), "both classes");
   std::ofstream(dir / "columns.csv") << "id,robot,dir,outcome\n0,summit_xl,N,success\n";
   expect2("train --data " + (dir / "columns.csv").string() + " -o " + (dir / "m.json").string(),
           "missing columns: height_diff_m");
-  std::ofstream(dir / "text.csv") << header << "0,summit_xl,1,1,N,0,abc,0,0,0,0,0,0,0,0,0,success\n";
+  std::ofstream(dir / "text.csv") << header << "0,summit_xl,1,1,N,0,abc,0,0,0,0,0,0,0,0,0,0,0,success\n";
   expect2("train --data " + (dir / "text.csv").string() + " -o " + (dir / "m.json").string(),
           "text.csv:2: column 'height_diff_m' is not a number: 'abc'");
   expect2("train --data " + (dir / "nothing").string() + " -o " + (dir / "m.json").string(), "no such file");

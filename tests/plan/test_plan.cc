@@ -94,25 +94,30 @@ TEST(SamplingPlanners, FindPathsNoCheaperThanTheDijkstraOptimum) {
   EXPECT_NEAR(scorePolyline(g, f, model, centres).cost, optimum.cost, 1e-4 * optimum.cost);
 }
 
-// Flat ground split by a 1 m wall along x = 9.75 m, with two openings: a 0.30 m step straight ahead
-// (short way) and, near the south edge, a 6 deg ramp up to the same 0.30 m plateau (long way).
-// summit_xl's envelope stops at 0.22 m steps, asguard_coop's at 0.38 m. A cautious planner
-// (--min-p 0.6) is used: the 800-trial summit model rates the 0.30 m step at p ~ 0.56.
+// Rough ground (the mixed terrain's 0.03 m base, so the models see ground like the ground they learned
+// on: on perfectly flat ground with zero roughness, far from any trial, the 800-trial summit model
+// guessed anything between 0.3 and 1 for a 0.30 m step) split by a 1 m wall along x = 9.75 m, with
+// two openings: a 0.30 m step straight ahead (short way) and, near the south edge, a 6 deg ramp up to
+// the same 0.30 m plateau (long way). summit_xl's envelope stops at 0.22 m steps, asguard_coop's at
+// 0.38 m. A cautious planner (--min-p 0.6) is used.
+constexpr double kStepX = 10.075;  // mid-tile
 std::string wallTerrain(const std::filesystem::path& dir) {
   terrain::GeneratorParams p;
-  p.kind = terrain::TerrainKind::Flat;
+  p.kind = terrain::TerrainKind::Rough;
+  p.amplitude_m = 0.03;
+  p.seed = 5;
   p.size_x_m = 19.5, p.size_y_m = 13.0;
   terrain::Heightmap m = terrain::generateTerrain(p);
   const auto& g = m.geometry;
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) {
       const double x = g.cellCenterX(c), y = g.cellCenterY(r);
-      float z = x >= 9.75 ? 0.30f : 0.0f;
+      float z = x >= kStepX ? 0.30f : 0.0f;
       const bool step_gap = y >= 5.2 && y <= 7.8;
       const bool ramp_lane = y <= 2.6;
       if (ramp_lane) z = static_cast<float>(std::clamp((x - 7.0) * std::tan(6 * M_PI / 180), 0.0, 0.30));
-      if (!step_gap && !ramp_lane && std::abs(x - 9.75) < 0.65) z = 1.0f;  // the wall
-      m.elevation_m(r, c) = z;
+      if (!step_gap && !ramp_lane && std::abs(x - kStepX) < 0.65) z = 1.0f;  // the wall
+      m.elevation_m(r, c) += z;
     }
   const std::string path = (dir / "wall.tif").string();
   terrain::writeHeightmap(path, m);
