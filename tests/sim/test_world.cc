@@ -68,6 +68,43 @@ TEST(World, PlacingOffTheTerrainIsAnError) {
   EXPECT_NEAR(s.z, 12.5 + w.robot.spawn_height_m + 0.02, 1e-6);
 }
 
+// Trials start on slopes: the robot is placed lying on the ground plane, so settling moves it by
+// millimetres instead of dropping its downhill end (level, TRADR's fell 0.4 m on 30 deg and tumbled).
+TEST(World, PlacedOnASlopeTheRobotLiesOnItAndStaysPut) {
+  for (const std::string robot : {"summit_xl", "tradr"}) {
+    const World w = buildWorld(ramp(25, 8, 4), loadRobot(robot));
+    DataPtr d = makeData(w);
+    for (const double yaw : {0.0, M_PI / 2}) {
+      placeRobotOnGround(w, d.get(), 4.0, 2.0, yaw);
+      const BaseState start = baseState(w, d.get());
+      const double along = yaw == 0.0 ? std::abs(start.pitch) : std::abs(start.roll);
+      EXPECT_NEAR(along * 180 / M_PI, 25.0, 0.5) << robot << " yaw " << yaw;
+      auto controller = makeController(w);
+      double settle_s = 0;
+      ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, &settle_s));
+      const BaseState end = baseState(w, d.get());
+      EXPECT_LT(std::hypot(end.x - start.x, end.y - start.y), 0.05) << robot << " yaw " << yaw;
+      EXPECT_LT(std::abs(end.roll - start.roll), 3 * M_PI / 180) << robot << " yaw " << yaw;
+      EXPECT_LT(std::abs(end.pitch - start.pitch), 3 * M_PI / 180) << robot << " yaw " << yaw;
+      EXPECT_LT(settle_s, 1.9) << robot << " yaw " << yaw << ": never came to rest";
+    }
+  }
+}
+
+// Braked belts and stiff legs hum at a few cm/s without going anywhere; settling must still end.
+TEST(Settle, TrackedAndLeggedRobotsComeToRestBeforeTheLimit) {
+  for (const std::string robot : {"tradr", "bspl5"}) {
+    const World w = buildWorld(ramp(0), loadRobot(robot));
+    DataPtr d = makeData(w);
+    placeRobotOnGround(w, d.get(), 3.0, 1.5, 0.0);
+    auto controller = makeController(w);
+    double settle_s = 0;
+    ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, &settle_s));
+    EXPECT_LT(settle_s, 1.0) << robot;
+    EXPECT_GT(settle_s, 0.15) << robot;  // the rest window is 0.15 s
+  }
+}
+
 TEST(MujocoHandlers, ErrorsThrowInsteadOfExiting) {
   installMujocoHandlers();
   EXPECT_THROW(mju_error("provoked"), SimError);

@@ -68,6 +68,9 @@ TEST(Features, TwentyDegreeRamp) {
       EXPECT_NEAR(f.slope_rad, std::atan(std::tan(slope) * std::sqrt(0.5)), 1e-4);
     }
     EXPECT_LT(f.roughness_m, 1e-6);  // a plane
+    // Every tile of the ramp tilts by the full slope, whatever the direction of travel.
+    EXPECT_NEAR(f.start_tilt_rad, slope, 1e-4) << directionName(f.dir);
+    EXPECT_NEAR(f.target_tilt_rad, slope, 1e-4) << directionName(f.dir);
   }
   EXPECT_EQ(east, 15 * 14);
 }
@@ -86,6 +89,8 @@ TEST(Features, StepOnATileBoundary) {
       EXPECT_NEAR(f.height_diff_m, 0.15, 0.005) << directionName(f.dir);
       EXPECT_NEAR(f.max_height_m, 0.15, 0.005);
       EXPECT_NEAR(f.max_step_m, 0.15, 1e-6);
+      EXPECT_NEAR(f.start_tilt_rad, 0.0, 1e-6);  // both tiles are flat: the step is between them
+      EXPECT_NEAR(f.target_tilt_rad, 0.0, 1e-6);
     } else if (f.col == 7 && to_col == 6) {
       EXPECT_NEAR(f.height_diff_m, -0.15, 0.005);
     } else if (f.col != 6 || to_col != 6) {
