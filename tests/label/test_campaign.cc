@@ -112,8 +112,9 @@ TEST(Campaign, SurvivesKillNineAtFiveMomentsAndResumesToTheSameResult) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 
   // Kill moments chosen by progress, not by clock (machines and parallel ctest differ in speed): each
-  // run is killed once the store holds at least the next threshold, mid-batch, wherever it is.
-  const std::int64_t kill_at[] = {15, 45, 70, 100, 130};
+  // run is killed once the store holds at least the next threshold, mid-batch, wherever it is. The
+  // last threshold leaves more than one commit batch (32 trials) to go, so the run cannot finish first.
+  const std::int64_t kill_at[] = {15, 40, 60, 80, 100};
   std::int64_t last_count = 0;
   for (int k = 0; k < 5; ++k) {
     const std::string log = (dir / ("run" + std::to_string(k + 1) + ".log")).string();
