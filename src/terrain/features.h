@@ -24,6 +24,8 @@
 //   corridor_rise_m = max z(corridor) - mean(z_A)            (highest point on the way)
 //   corridor_dip_m  = min(mean z_A, mean z_B) - min z(corridor)   (depth of a dip or ditch on the way)
 //   cross_slope_rad = |atan( 0.5 * (grad_A + grad_B) · v )|, v = u turned 90° left (side slope: roll)
+//   start_tilt_rad  = atan |grad_A|, target_tilt_rad = atan |grad_B|  (steepest slope of each tile's
+//                     plane, whatever the direction: where a placed robot can roll over before it moves)
 // A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
 #pragma once
 
