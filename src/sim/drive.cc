@@ -30,16 +30,18 @@ const char* outcomeName(Outcome o) {
   return "?";
 }
 
-bool RestDetector::atRest(double time_s, const BaseState& b) {
+bool RestDetector::atRest(const World& w, const mjData* d) {
   constexpr double kWindowS = 0.15, kSampleS = 0.025;
-  if (next_sample_s_ < 0) next_sample_s_ = time_s;
-  if (time_s + 1e-9 < next_sample_s_) return false;
+  if (next_sample_s_ < 0) next_sample_s_ = d->time;
+  if (d->time + 1e-9 < next_sample_s_) return false;
   next_sample_s_ += kSampleS;
-  history_.push_back({b.x, b.y, b.z, b.roll, b.pitch, b.yaw});
+  const BaseState b = baseState(w, d);
+  window_.push_back({b.x, b.y, b.z, b.roll, b.pitch, b.yaw});
   const size_t n = static_cast<size_t>(std::lround(kWindowS / kSampleS));
-  if (history_.size() <= n) return false;
-  const auto& a = history_[history_.size() - 1 - n];
-  const auto& c = history_.back();
+  if (window_.size() > n + 1) window_.pop_front();
+  if (window_.size() <= n) return false;
+  const auto& a = window_.front();
+  const auto& c = window_.back();
   const double move = std::hypot(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
   const double turn = std::max({std::abs(c[3] - a[3]), std::abs(c[4] - a[4]),
                                 std::abs(std::remainder(c[5] - a[5], 2 * M_PI))});
@@ -56,7 +58,7 @@ bool settle(const World& w, mjData* d, Controller& controller, double max_time_s
     controller.update(m, d);
     if (!stepChecked(w, d)) return false;
     if (observer) observer(d);
-    if (rest.atRest(d->time, baseState(w, d))) break;
+    if (rest.atRest(w, d)) break;
   }
   if (settle_time_s) *settle_time_s = d->time - t0;
   return true;

@@ -5,9 +5,9 @@
 #include "sim/world.h"
 
 #include <array>
+#include <deque>
 #include <functional>
 #include <string>
-#include <vector>
 
 namespace travsim::sim {
 
@@ -44,10 +44,10 @@ struct DriveResult {
 class RestDetector {
  public:
   /// Call after every step; true once the base has been at rest over the whole window.
-  bool atRest(double time_s, const BaseState& base);
+  bool atRest(const World& world, const mjData* d);
 
  private:
-  std::vector<std::array<double, 6>> history_;  // x, y, z, roll, pitch, yaw every sample
+  std::deque<std::array<double, 6>> window_;  // x, y, z, roll, pitch, yaw of the last samples
   double next_sample_s_ = -1;
 };
 

@@ -21,12 +21,6 @@ constexpr double kPi = 3.14159265358979323846;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d rotationZYX(double yaw, double pitch, double roll) {
-  return (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // Points on the surface of one geom, in its own frame, with their outward normals.
 void sampleGeom(const mjModel* m, int g, double spacing, std::vector<std::pair<Vector3d, Vector3d>>& out) {
   const mjtNum* s = m->geom_size + 3 * g;
@@ -150,7 +144,7 @@ PoseResult settlePhysics(const World& w, mjData* d, Controller& controller, doub
   while (d->time < max_time_s) {
     controller.update(m, d);
     if (!stepChecked(w, d)) return r;  // unstable: not stable, no pose
-    if (rest.atRest(d->time, baseState(w, d))) {
+    if (rest.atRest(w, d)) {
       still = true;
       break;
     }
@@ -234,7 +228,7 @@ PoseResult settleQuasiStatic(const World& w, const SupportGeometry& sg, double x
   // above 0.15 deg (60 % of the time of a finer search with the fine points throughout; poses within
   // 0.08 deg RMS of it on rough ground).
   const std::vector<Vector3d>* points = sg.coarse.empty() ? &sg.points : &sg.coarse;
-  auto f = [&](double rl, double pt) { return lower(w, *points, sg.com, x, y, rotationZYX(yaw, pt, rl)).com_z; };
+  auto f = [&](double rl, double pt) { return lower(w, *points, sg.com, x, y, orientationZYX(yaw, pt, rl).toRotationMatrix()).com_z; };
   double best = f(roll, pitch);
   if (!std::isfinite(best)) return r;
   for (double step = 2 * kPi / 180; step > 0.03 * kPi / 180; step *= 0.5) {
@@ -252,7 +246,7 @@ PoseResult settleQuasiStatic(const World& w, const SupportGeometry& sg, double x
       roll = best_r, pitch = best_p, best = best_v;
     }
   }
-  const Matrix3d R = rotationZYX(yaw, pitch, roll);
+  const Matrix3d R = orientationZYX(yaw, pitch, roll).toRotationMatrix();
   const Lowered low = lower(w, sg.points, sg.com, x, y, R);
   r.roll_rad = roll, r.pitch_rad = pitch;
   r.height_m = low.z - w.terrainHeight(x, y);

@@ -247,6 +247,11 @@ void placeRobot(const World& w, mjData* d, double x, double y, double yaw, doubl
   mj_forward(m, d);
 }
 
+Eigen::Quaterniond orientationZYX(double yaw, double pitch, double roll) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+}
+
 std::optional<GroundPlane> groundPlaneUnder(const World& w, double x, double y, double yaw) {
   const double hl = 0.5 * w.robot.footprint_m[0], hw = 0.5 * w.robot.footprint_m[1];
   const double c = std::cos(yaw), s = std::sin(yaw);
@@ -276,9 +281,7 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
   mjtNum* q = d->qpos + w.root_qpos;
   q[2] = plane->height_m + w.robot.spawn_height_m / (std::cos(plane->roll_rad) * std::cos(plane->pitch_rad)) +
          std::max(0.0, plane->max_rise_m) + clearance_m;
-  const Eigen::Quaterniond quat(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                Eigen::AngleAxisd(plane->pitch_rad, Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(plane->roll_rad, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond quat = orientationZYX(yaw, plane->pitch_rad, plane->roll_rad);
   q[3] = quat.w(), q[4] = quat.x(), q[5] = quat.y(), q[6] = quat.z();
   mj_forward(w.model.get(), d);
 }

@@ -10,6 +10,7 @@
 #include "sim/robot.h"
 #include "terrain/heightmap.h"
 
+#include <Eigen/Geometry>
 #include <mujoco/mujoco.h>
 
 #include <memory>
@@ -78,6 +79,8 @@ struct BaseState {
   double yaw_rate = 0;            ///< rad/s about world z
 };
 BaseState baseState(const World& world, const mjData* d);
+/// Orientation of a body with BaseState's ZYX angles (rad): yaw about z, then pitch, then roll.
+Eigen::Quaterniond orientationZYX(double yaw_rad, double pitch_rad, double roll_rad);
 
 /// Resets d and places the robot's base at (x, y) with heading yaw, `clearance_m` above the highest
 /// ground under its footprint. Throws SimError if (x, y) is off the terrain or on unknown ground.
