@@ -21,7 +21,7 @@ const Heightmap& roughMegacell() {
 
 void BM_TransitionFeatures1024(benchmark::State& state) {
   const Heightmap& map = roughMegacell();
-  for (auto _ : state) benchmark::DoNotOptimize(computeAllTransitionFeatures(map, 0.65));
+  for (auto _ : state) benchmark::DoNotOptimize(computeAllTransitionFeatures(map, 0.65, Footprint{0.90, 0.43}));
   state.SetItemsProcessed(state.iterations() * map.elevation_m.size());
 }
 BENCHMARK(BM_TransitionFeatures1024)->Unit(benchmark::kMillisecond);

@@ -80,7 +80,8 @@ void runTrialCmd(const TrialArgs& a) {
     }
     std::cerr << "\n";
   }
-  const auto features = terrain::transitionFeatures(map, grid, terrain::computeTileStats(map, grid), tile[0], tile[1], dir);
+  const auto features = terrain::transitionFeatures(map, grid, terrain::computeTileStats(map, grid), tile[0], tile[1], dir,
+                                                    sim::footprintOf(robot));
   nlohmann::json feats;
   const auto values = features.values();
   for (size_t i = 0; i < values.size(); ++i) feats[terrain::featureNames()[i]] = values[i];

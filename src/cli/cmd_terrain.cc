@@ -1,6 +1,7 @@
 // travsim terrain generate | info | features | labels | convert
 #include "cli/cli_common.h"
 #include "label/maps.h"
+#include "sim/robot.h"
 #include "terrain/terrain.h"
 
 #include <nlohmann/json.hpp>
@@ -36,6 +37,7 @@ struct FileArgs {
   std::optional<double> resolution_m;
   terrain::GeometricLabelParams labels;
   std::string preview;
+  std::string robot, footprint;  // features: whose footprint
 };
 
 // Which generator flags each kind reads, so that a flag the kind ignores is an error, not a surprise.
@@ -142,15 +144,25 @@ void runFeatures(const FileArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const terrain::Heightmap map = terrain::loadRaster(a.file, a.load);
   const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, a.tile_m);
-  const auto features = terrain::computeAllTransitionFeatures(map, a.tile_m);
+  terrain::Footprint fp{a.tile_m, a.tile_m};
+  std::string whose = "one tile";
+  if (!a.robot.empty()) {
+    fp = sim::footprintOf(sim::loadRobot(a.robot));
+    whose = a.robot + "'s";
+  } else if (!a.footprint.empty()) {
+    const auto lw = parsePair("--footprint-m", a.footprint);
+    fp = {lw[0], lw[1]};
+    whose = "the given";
+  }
+  const auto features = terrain::computeAllTransitionFeatures(map, a.tile_m, fp);
   terrain::writeFeaturesCsv(a.out, grid, features);
   size_t invalid = 0;
   for (const auto& f : features) invalid += !f.valid;
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "wrote " << a.out << ": " << grid.rows << " x " << grid.cols << " tiles of "
             << a.tile_m << " m, " << features.size() << " transitions (" << invalid
-            << " touch unknown cells and are marked invalid) in " << std::setprecision(3) << secs
-            << " s\n";
+            << " touch unknown cells and are marked invalid), footprint features for " << whose << " "
+            << fp.length_m << " x " << fp.width_m << " m footprint, in " << std::setprecision(3) << secs << " s\n";
 }
 
 void runLabels(const FileArgs& a) {
@@ -238,11 +250,16 @@ void registerTerrainCommands(CLI::App& app) {
   auto feat = std::make_shared<FileArgs>();
   CLI::App* f = terrain_cmd->add_subcommand(
       "features", "Per tile x 8 directions: height difference, slope, roughness, max height (CSV)");
-  f->footer("Columns: row,col,dir,height_diff_m,slope_rad,roughness_m,max_height_m,max_step_m,"
-            "nan_fraction,valid,x_m,y_m. Formulas in src/terrain/features.h.");
+  f->footer("Columns: row,col,dir, the features (height_diff_m, slope_rad, roughness_m, max_height_m, "
+            "max_step_m, nan_fraction, corridor_*, cross_slope_rad, start/target_tilt_rad, footprint_*), "
+            "valid,x_m,y_m. Formulas in src/terrain/features.h. The footprint_* columns depend on the robot: "
+            "give --robot or --footprint-m (default: one tile square).");
   f->add_option("file", feat->file, "Raster")->required();
   f->add_option("--tile-m", feat->tile_m, "Tile edge in m")->capture_default_str();
   f->add_option("-o,--output", feat->out, "Output CSV")->required();
+  auto* frobot = f->add_option("--robot", feat->robot, "Robot (name or model directory) whose footprint to use");
+  f->add_option("--footprint-m", feat->footprint, "Footprint LENGTH,WIDTH in m (instead of --robot)")
+      ->excludes(frobot);
   addRasterLoadOptions(*f, feat->load);
   f->callback([feat] { runFeatures(*feat); });
 

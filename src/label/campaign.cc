@@ -57,6 +57,7 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
   json j{{"robot", robot.name},
          {"robot_hash", robot.sidecar_hash},
          {"terrain_hash", terrain_hash},
+         {"footprint_m", robot.footprint_m},
          {"tile_m", c.tile_m},
          {"seed", c.seed},
          {"jitter_m", c.jitter_m},
@@ -188,6 +189,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   } else {
     store.setMeta("identity", ident.dump());
     store.setMeta("robot", robot.name);
+    store.setFootprint(sim::footprintOf(robot));
     store.setMeta("planned", std::to_string(planned));
   }
   const std::set<std::int64_t> finished = store.finishedIds();
@@ -237,6 +239,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   std::atomic<int> running{config.threads};
   double sim_s_total = 0;
   const double jitter_rad = config.jitter_deg * M_PI / 180.0;
+  const terrain::Footprint footprint = sim::footprintOf(robot);
   auto worker = [&] {
     try {
       sim::DataPtr data = sim::makeData(world);
@@ -250,7 +253,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
         spec.jitter_m = config.jitter_m, spec.jitter_rad = jitter_rad;
         TrialRecord rec;
         rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
-        rec.features = terrain::transitionFeatures(map, grid, stats, t.row, t.col, t.dir).values();
+        rec.features = terrain::transitionFeatures(map, grid, stats, t.row, t.col, t.dir, footprint).values();
         try {
           const sim::TrialResult r = sim::runTrial(world, data.get(), grid, spec);
           rec.outcome = r.outcome, rec.detail = r.detail, rec.settle_s = r.settle_s;
@@ -324,7 +327,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   summary.sim_s = sim_s_total;
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const auto records = store.all();
-  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, records);
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, store.footprint(), records);
   json counts;
   for (const auto& [o, n] : prog.outcomes) counts[sim::outcomeName(o)] = n;
   manifest["summary"] = {{"trials_in_store", records.size()},
@@ -342,7 +345,8 @@ std::int64_t exportCampaign(const std::string& dir) {
   if (!fs::exists(store_path)) throw CampaignError(dir + ": no campaign here (no " + std::string(kStoreName) + ")");
   const TrialStore store = TrialStore::open(store_path);
   const auto records = store.all();
-  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), store.meta("robot").value_or("unknown"), records);
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), store.meta("robot").value_or("unknown"), store.footprint(),
+                 records);
   return static_cast<std::int64_t>(records.size());
 }
 
@@ -350,6 +354,7 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
   if (dirs.empty()) throw CampaignError("merge: no shard directories given");
   json common;
   std::string robot;
+  terrain::Footprint footprint;
   std::set<std::string> shards;
   std::map<std::int64_t, std::string> owner;
   std::vector<TrialRecord> all;
@@ -365,6 +370,7 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
     if (common.is_null()) {
       common = ident;
       robot = store.meta("robot").value_or("unknown");
+      footprint = store.footprint();
     } else if (ident != common) {
       throw CampaignError(d + " is a shard of a different campaign (" + describeMismatch(common, ident) + ")");
     }
@@ -383,10 +389,11 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
   common["shard"] = "1/1";  // the merged store resumes as the whole plan
   out.setMeta("identity", common.dump());
   out.setMeta("robot", robot);
+  out.setFootprint(footprint);
   std::sort(all.begin(), all.end(), [](const TrialRecord& a, const TrialRecord& b) { return a.id < b.id; });
   for (size_t i = 0; i < all.size(); i += 1000)
     out.insert(std::vector<TrialRecord>(all.begin() + i, all.begin() + std::min(all.size(), i + 1000)));
-  writeTrialsCsv((fs::path(out_dir) / "trials.csv").string(), robot, all);
+  writeTrialsCsv((fs::path(out_dir) / "trials.csv").string(), robot, footprint, all);
   json manifest{{"travsim_version", TRAVSIM_VERSION}, {"merged_from", dirs}, {"config", common},
                 {"trials", all.size()}, {"merged_utc", utcNow()}};
   terrain::writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");

@@ -100,7 +100,7 @@ Dataset loadCsv(const std::string& path) {
   const auto header = splitCsvLine(line);
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
-  std::vector<std::string> needed = {"robot", "dir", "outcome"};
+  std::vector<std::string> needed = {"robot", "footprint_length_m", "footprint_width_m", "dir", "outcome"};
   for (const std::string& f : terrain::featureNames()) needed.push_back(f);
   std::string missing;
   for (const std::string& n : needed)
@@ -118,16 +118,23 @@ Dataset loadCsv(const std::string& path) {
     else if (cells[col["robot"]] != d.robot)
       throw CampaignError(path + ":" + std::to_string(line_no) + ": robot '" + cells[col["robot"]] +
                           "' in a dataset of '" + d.robot + "'");
-    std::vector<double> feats;
-    for (const std::string& f : terrain::featureNames()) {
+    auto number = [&](const std::string& f) {
       const std::string& cell = cells[col[f]];
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (cell.empty() || end != cell.c_str() + cell.size())
         throw CampaignError(path + ":" + std::to_string(line_no) + ": column '" + f + "' is not a number: '" +
                             cell + "'");
-      feats.push_back(v);
-    }
+      return v;
+    };
+    const terrain::Footprint fp{number("footprint_length_m"), number("footprint_width_m")};
+    if (!(fp.length_m > 0 && fp.width_m > 0))
+      throw CampaignError(path + ":" + std::to_string(line_no) + ": the robot footprint must be positive");
+    if (line_no == 2) d.footprint = fp;
+    else if (fp.length_m != d.footprint.length_m || fp.width_m != d.footprint.width_m)
+      throw CampaignError(path + ":" + std::to_string(line_no) + ": footprint differs from the first row's");
+    std::vector<double> feats;
+    for (const std::string& f : terrain::featureNames()) feats.push_back(number(f));
     terrain::Direction dir;
     try {
       dir = terrain::parseDirection(cells[col["dir"]]);
@@ -323,16 +330,25 @@ std::int64_t Dataset::positives() const { return std::count(y.begin(), y.end(), 
 const std::vector<std::string>& modelFeatureNames() {
   static const std::vector<std::string> names{"height_diff_m",   "slope_rad",      "roughness_m",     "max_height_m",
                                               "corridor_step_m", "corridor_rise_m", "corridor_dip_m", "cross_slope_rad",
-                                              "start_tilt_rad",  "target_tilt_rad", "diagonal"};
+                                              "start_tilt_rad",  "target_tilt_rad",
+                                              "footprint_start_pitch_rad",  "footprint_start_roll_rad",
+                                              "footprint_start_rise_m",     "footprint_target_pitch_rad",
+                                              "footprint_target_roll_rad",  "footprint_target_rise_m",
+                                              "footprint_path_pitch_rad",   "footprint_path_roll_rad",
+                                              "footprint_path_rise_m",      "diagonal"};
   return names;
 }
 
 std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir) {
   // terrain::featureNames(): height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction,
-  // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad, start_tilt_rad, target_tilt_rad.
-  // max_step_m stays out: the largest cell-to-cell jump anywhere in A and B (a rock's flank off the
-  // robot's way counts) made the asguard MLP 0.4-0.9 points less accurate than corridor_step_m alone.
-  return {f[0], f[1], f[2], f[3], f[6], f[7], f[8], f[9], f[10], f[11], isDiagonal(dir) ? 1.0 : 0.0};
+  // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad, start_tilt_rad, target_tilt_rad,
+  // then the nine footprint features. max_step_m stays out: the largest cell-to-cell jump anywhere in A
+  // and B (a rock's flank off the robot's way counts) made the asguard MLP 0.4-0.9 points less accurate
+  // than corridor_step_m alone.
+  std::vector<double> in{f[0], f[1], f[2], f[3], f[6], f[7], f[8], f[9], f[10], f[11]};
+  in.insert(in.end(), f.begin() + 12, f.begin() + 21);
+  in.push_back(isDiagonal(dir) ? 1.0 : 0.0);
+  return in;
 }
 
 Dataset loadDataset(const std::string& dir_or_csv) {
@@ -349,6 +365,7 @@ Dataset loadDataset(const std::string& dir_or_csv) {
     Dataset d;
     d.source = store.string();
     d.robot = s.meta("robot").value_or("unknown");
+    d.footprint = s.footprint();
     d.feature_names = modelFeatureNames();
     for (const TrialRecord& r : s.all()) {
       if (r.features.size() != terrain::featureNames().size())
@@ -458,6 +475,7 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
 Model trainModel(const Dataset& data, const TrainParams& params, const Evaluation& evaluation) {
   Model m;
   m.robot = data.robot;
+  m.footprint = data.footprint;
   m.kind = params.kind;
   m.feature_names = data.feature_names;
   m.params = params;
@@ -485,6 +503,11 @@ Evaluation evaluateModel(const Model& model, const Dataset& data) {
     throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
   if (model.feature_names != data.feature_names)
     throw CampaignError("the model's features differ from the data's");
+  if (model.footprint.length_m != data.footprint.length_m || model.footprint.width_m != data.footprint.width_m)
+    throw CampaignError("the model was trained for a " + std::to_string(model.footprint.length_m) + " x " +
+                        std::to_string(model.footprint.width_m) + " m footprint, the data is from a " +
+                        std::to_string(data.footprint.length_m) + " x " + std::to_string(data.footprint.width_m) +
+                        " m one (the robot changed)");
   const Scores s = score(model.predict(data.x), data.y);
   Evaluation e;
   e.accuracy = {s.accuracy, 0}, e.sensitivity = {s.sensitivity, 0}, e.specificity = {s.specificity, 0};
@@ -499,6 +522,7 @@ void saveModel(const Model& m, const std::string& path) {
   for (const auto& [setting, e] : m.sweep) sweep.push_back({{"setting", setting}, {"evaluation", evaluationJson(e)}});
   const json j{{"format", "travsim-model-1"},
                {"robot", m.robot},
+               {"footprint_m", {m.footprint.length_m, m.footprint.width_m}},
                {"kind", modelKindName(m.kind)},
                {"features", m.feature_names},
                {"normalisation", {{"mean", m.mean}, {"scale", m.scale}}},
@@ -528,6 +552,13 @@ Model loadModel(const std::string& path) {
   try {
     if (j.value("format", "") != "travsim-model-1") throw CampaignError(path + ": not a travsim model file");
     m.robot = j.at("robot").get<std::string>();
+    if (!j.contains("footprint_m"))
+      throw CampaignError(path + ": incomplete model file: no footprint_m (a model from another travsim version: "
+                          "train it again)");
+    const auto fp = j.at("footprint_m").get<std::vector<double>>();
+    if (fp.size() != 2 || !(fp[0] > 0 && fp[1] > 0))
+      throw CampaignError(path + ": footprint_m must be [length, width], both positive");
+    m.footprint = {fp[0], fp[1]};
     m.kind = parseModelKind(j.at("kind").get<std::string>());
     m.feature_names = j.at("features").get<std::vector<std::string>>();
     m.mean = j.at("normalisation").at("mean").get<std::vector<double>>();

@@ -19,6 +19,7 @@ namespace travsim::label {
 /// Rows ready for learning.
 struct Dataset {
   std::string robot, source;
+  terrain::Footprint footprint;            ///< the robot's, which the footprint features were computed with
   std::vector<std::string> feature_names;  ///< model inputs, in column order
   std::vector<std::vector<double>> x;      ///< one row per usable trial
   std::vector<int> y;                      ///< 1 success, 0 failure
@@ -27,7 +28,8 @@ struct Dataset {
   std::int64_t positives() const;
 };
 
-/// The model inputs travsim uses (transition features without nan_fraction, plus `diagonal`).
+/// The model inputs travsim uses (transition features without max_step_m and nan_fraction, plus
+/// `diagonal`).
 const std::vector<std::string>& modelFeatureNames();
 /// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values.
 std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir);
@@ -69,6 +71,7 @@ struct Evaluation {
 /// A trained model with everything needed to use and to trust it.
 struct Model {
   std::string robot;
+  terrain::Footprint footprint;     ///< the robot's: maps compute the footprint features with it
   ModelKind kind = ModelKind::Mlp;
   std::vector<std::string> feature_names;
   std::vector<double> mean, scale;  ///< z-score: (x - mean) / scale

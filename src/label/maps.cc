@@ -85,7 +85,7 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
   if (model.feature_names != modelFeatureNames())
     throw CampaignError("the model expects features this version of travsim does not compute");
   const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, tile_m);
-  const auto features = terrain::computeAllTransitionFeatures(terrain, tile_m);
+  const auto features = terrain::computeAllTransitionFeatures(terrain, tile_m, model.footprint);
   TraversabilityMaps maps;
   maps.robot = model.robot;
   maps.tile_m = tile_m;

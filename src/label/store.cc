@@ -186,8 +186,25 @@ std::vector<TrialRecord> TrialStore::all() const {
   return out;
 }
 
-void writeTrialsCsv(const std::string& path, const std::string& robot, const std::vector<TrialRecord>& trials) {
-  std::string out = "id,robot,row,col,dir,seed";
+terrain::Footprint TrialStore::footprint() const {
+  const auto text = meta("footprint_m");
+  terrain::Footprint fp;
+  char tail = 0;
+  if (!text || std::sscanf(text->c_str(), "%lf,%lf%c", &fp.length_m, &fp.width_m, &tail) != 2 ||
+      !(fp.length_m > 0 && fp.width_m > 0))
+    throw CampaignError(path_ + ": no robot footprint recorded (a campaign from another travsim version: run it again)");
+  return fp;
+}
+
+void TrialStore::setFootprint(const terrain::Footprint& fp) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g,%.17g", fp.length_m, fp.width_m);
+  setMeta("footprint_m", buf);
+}
+
+void writeTrialsCsv(const std::string& path, const std::string& robot, const terrain::Footprint& footprint,
+                    const std::vector<TrialRecord>& trials) {
+  std::string out = "id,robot,footprint_length_m,footprint_width_m,row,col,dir,seed";
   for (const std::string& f : terrain::featureNames()) out += "," + f;
   out += ",outcome,settle_s,time_s,distance_m,max_abs_roll_rad,max_abs_pitch_rad,mean_power_w,end_x_m,end_y_m,"
          "end_z_m,end_yaw_rad,steps,detail\n";
@@ -199,8 +216,10 @@ void writeTrialsCsv(const std::string& path, const std::string& robot, const std
       out += buf;
     }
   };
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g", footprint.length_m, footprint.width_m);
+  const std::string footprint_cells = buf;
   for (const TrialRecord& r : trials) {
-    out += std::to_string(r.id) + "," + robot + "," + std::to_string(r.row) + "," + std::to_string(r.col) + "," +
+    out += std::to_string(r.id) + "," + robot + "," + footprint_cells + "," + std::to_string(r.row) + "," + std::to_string(r.col) + "," +
            terrain::directionName(r.dir) + "," + std::to_string(r.seed);
     for (double f : r.features) num(f);
     out += std::string(",") + sim::outcomeName(r.outcome);

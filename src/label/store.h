@@ -54,6 +54,10 @@ class TrialStore {
 
   std::optional<std::string> meta(const std::string& key) const;
   void setMeta(const std::string& key, const std::string& value);
+  /// The footprint of the campaign's robot (meta "footprint_m", "LENGTH,WIDTH" in m): the footprint
+  /// features were computed with it. Throws CampaignError when absent (an older store).
+  terrain::Footprint footprint() const;
+  void setFootprint(const terrain::Footprint& footprint);
   std::set<std::int64_t> finishedIds() const;
   std::int64_t count() const;
   /// Inserts all records in one transaction; throws CampaignError (disk full, duplicate id).
@@ -69,9 +73,10 @@ class TrialStore {
   std::string path_;
 };
 
-/// Writes trials.csv (one row per trial, by id) atomically. Columns: id,robot,row,col,dir,seed,
-/// the feature columns, outcome,settle_s,time_s,distance_m,max_abs_roll_rad,max_abs_pitch_rad,
-/// mean_power_w,end_x_m,end_y_m,end_z_m,end_yaw_rad,steps,detail.
-void writeTrialsCsv(const std::string& path, const std::string& robot, const std::vector<TrialRecord>& trials);
+/// Writes trials.csv (one row per trial, by id) atomically. Columns: id,robot,footprint_length_m,
+/// footprint_width_m,row,col,dir,seed, the feature columns, outcome,settle_s,time_s,distance_m,
+/// max_abs_roll_rad,max_abs_pitch_rad,mean_power_w,end_x_m,end_y_m,end_z_m,end_yaw_rad,steps,detail.
+void writeTrialsCsv(const std::string& path, const std::string& robot, const terrain::Footprint& footprint,
+                    const std::vector<TrialRecord>& trials);
 
 }  // namespace travsim::label

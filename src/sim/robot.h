@@ -1,6 +1,8 @@
 // Robot descriptions: an MJCF model plus a JSON sidecar (models/<name>/robot.json).
 #pragma once
 
+#include "terrain/features.h"
+
 #include <array>
 #include <map>
 #include <stdexcept>
@@ -88,5 +90,10 @@ std::vector<std::string> listRobots();
 RobotSpec loadRobot(const std::string& name_or_dir);
 
 const char* locomotionName(Locomotion l);
+
+/// The robot's footprint_m as the terrain features take it.
+inline terrain::Footprint footprintOf(const RobotSpec& robot) {
+  return {robot.footprint_m[0], robot.footprint_m[1]};
+}
 
 }  // namespace travsim::sim

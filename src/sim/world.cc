@@ -253,25 +253,9 @@ Eigen::Quaterniond orientationZYX(double yaw, double pitch, double roll) {
 }
 
 std::optional<GroundPlane> groundPlaneUnder(const World& w, double x, double y, double yaw) {
-  const double hl = 0.5 * w.robot.footprint_m[0], hw = 0.5 * w.robot.footprint_m[1];
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  std::vector<std::array<double, 3>> samples;
-  for (double u = -hl; u <= hl + 1e-9; u += 0.05)
-    for (double v = -hw; v <= hw + 1e-9; v += 0.05) {
-      const double h = w.terrainHeight(x + c * u - s * v, y + s * u + c * v);
-      if (std::isnan(h)) continue;
-      const Eigen::Vector3d row(1, u, v);  // heading frame: u forward, v left
-      A += row * row.transpose();
-      b += row * h;
-      samples.push_back({u, v, h});
-    }
-  if (samples.size() < 3 || std::abs(A.determinant()) < 1e-12) return std::nullopt;
-  const Eigen::Vector3d p = A.ldlt().solve(b);
-  double rise = -1e9;
-  for (const auto& [u, v, h] : samples) rise = std::max(rise, h - (p[0] + p[1] * u + p[2] * v));
-  return GroundPlane{p[0], std::atan(p[2]), -std::atan(p[1]), rise};
+  const auto p = terrain::footprintPlane(w.terrain, x, y, yaw, footprintOf(w.robot));
+  if (!p) return std::nullopt;
+  return GroundPlane{p->height_m, p->across_rad, -p->along_rad, p->max_rise_m};  // nose up is negative pitch
 }
 
 void placeRobotOnGround(const World& w, mjData* d, double x, double y, double yaw, double clearance_m) {

@@ -25,7 +25,41 @@ std::vector<int> tileIndexOfCells(const std::vector<int>& begin, int tiles, int 
   return index;
 }
 
+void checkFootprint(const Footprint& fp) {
+  if (!(fp.length_m > 0 && fp.width_m > 0 && std::isfinite(fp.length_m) && std::isfinite(fp.width_m))) {
+    std::ostringstream msg;
+    msg << "robot footprint must be positive and finite, got " << fp.length_m << " x " << fp.width_m << " m";
+    throw TerrainError(msg.str());
+  }
+}
+
 }  // namespace
+
+std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x, double y, double yaw,
+                                             const Footprint& footprint) {
+  checkFootprint(footprint);
+  const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  // Enough for every footprint a robot could have on a 5 cm lattice without reallocating in hot loops.
+  thread_local std::vector<std::array<double, 3>> samples;
+  samples.clear();
+  for (double u = -hl; u <= hl + 1e-9; u += 0.05)
+    for (double v = -hw; v <= hw + 1e-9; v += 0.05) {
+      const double h = heightAt(map, x + c * u - s * v, y + s * u + c * v);
+      if (std::isnan(h)) continue;
+      const Eigen::Vector3d row(1, u, v);  // heading frame: u forward, v left
+      A += row * row.transpose();
+      b += row * h;
+      samples.push_back({u, v, h});
+    }
+  if (samples.size() < 3 || std::abs(A.determinant()) < 1e-12) return std::nullopt;
+  const Eigen::Vector3d p = A.ldlt().solve(b);
+  double rise = -1e9;
+  for (const auto& [u, v, h] : samples) rise = std::max(rise, h - (p[0] + p[1] * u + p[2] * v));
+  return FootprintPlane{p[0], std::atan(p[1]), std::atan(p[2]), rise};
+}
 
 const char* directionName(Direction d) {
   static const char* const names[] = {"N", "NE", "E", "SE", "S", "SW", "W", "NW"};
@@ -151,14 +185,22 @@ const std::vector<std::string>& featureNames() {
   static const std::vector<std::string> names{"height_diff_m",   "slope_rad",       "roughness_m",
                                               "max_height_m",    "max_step_m",      "nan_fraction",
                                               "corridor_step_m", "corridor_rise_m", "corridor_dip_m",
-                                              "cross_slope_rad", "start_tilt_rad",  "target_tilt_rad"};
+                                              "cross_slope_rad", "start_tilt_rad",  "target_tilt_rad",
+                                              "footprint_start_pitch_rad",  "footprint_start_roll_rad",
+                                              "footprint_start_rise_m",     "footprint_target_pitch_rad",
+                                              "footprint_target_roll_rad",  "footprint_target_rise_m",
+                                              "footprint_path_pitch_rad",   "footprint_path_roll_rad",
+                                              "footprint_path_rise_m"};
   return names;
 }
 
 std::vector<double> TransitionFeatures::values() const {
   return {height_diff_m, slope_rad,       roughness_m,     max_height_m,  max_step_m,
           nan_fraction,  corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad,
-          start_tilt_rad, target_tilt_rad};
+          start_tilt_rad, target_tilt_rad,
+          footprint_start_pitch_rad,  footprint_start_roll_rad,  footprint_start_rise_m,
+          footprint_target_pitch_rad, footprint_target_roll_rad, footprint_target_rise_m,
+          footprint_path_pitch_rad,   footprint_path_roll_rad,   footprint_path_rise_m};
 }
 
 namespace {
@@ -218,9 +260,67 @@ void corridor(const Heightmap& map, const TileGrid& grid, const TileStats& a, co
   f.corridor_dip_m = std::min(a.mean_m, b.mean_m) - lo;
 }
 
+// Footprint planes at tile centres, each (tile, heading) fitted once when a whole map is computed: the
+// target plane of (A, dir) is the start plane of (B, dir).
+class CentrePlanes {
+ public:
+  CentrePlanes(const Heightmap& map, const TileGrid& grid, const Footprint& fp, bool cache)
+      : map_(map), grid_(grid), fp_(fp) {
+    if (cache) planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+  }
+  std::optional<FootprintPlane> at(int row, int col, Direction d) {
+    if (planes_.empty()) return fit(row, col, d);
+    auto& slot = planes_[(static_cast<size_t>(row) * grid_.cols + col) * kDirectionCount + static_cast<int>(d)];
+    if (!slot.computed) slot = {true, fit(row, col, d)};
+    return slot.plane;
+  }
+  const Heightmap& map() const { return map_; }
+  const Footprint& footprint() const { return fp_; }
+
+ private:
+  std::optional<FootprintPlane> fit(int row, int col, Direction d) const {
+    return footprintPlane(map_, grid_.centerX(col), grid_.centerY(row), directionYawRad(d), fp_);
+  }
+  struct Slot {
+    bool computed = false;
+    std::optional<FootprintPlane> plane;
+  };
+  const Heightmap& map_;
+  const TileGrid& grid_;
+  Footprint fp_;
+  std::vector<Slot> planes_;
+};
+
+void footprintFeatures(const TileGrid& grid, CentrePlanes& planes, int row, int col, int nrow, int ncol,
+                       Direction dir, TransitionFeatures& f) {
+  auto put = [](const std::optional<FootprintPlane>& p, double& pitch, double& roll, double& rise) {
+    pitch = p ? p->along_rad : kNaN;
+    roll = p ? std::abs(p->across_rad) : kNaN;
+    rise = p ? p->max_rise_m : kNaN;
+  };
+  put(planes.at(row, col, dir), f.footprint_start_pitch_rad, f.footprint_start_roll_rad, f.footprint_start_rise_m);
+  put(planes.at(nrow, ncol, dir), f.footprint_target_pitch_rad, f.footprint_target_roll_rad,
+      f.footprint_target_rise_m);
+  const double ax = grid.centerX(col), ay = grid.centerY(row), bx = grid.centerX(ncol), by = grid.centerY(nrow);
+  double pitch = 0, roll = 0, rise = -std::numeric_limits<double>::infinity();
+  for (double t : {0.25, 0.5, 0.75}) {
+    const auto p = footprintPlane(planes.map(), ax + t * (bx - ax), ay + t * (by - ay), directionYawRad(dir),
+                                  planes.footprint());
+    if (!p) {
+      pitch = roll = rise = kNaN;
+      break;
+    }
+    pitch = std::max(pitch, std::abs(p->along_rad));
+    roll = std::max(roll, std::abs(p->across_rad));
+    rise = std::max(rise, p->max_rise_m);
+  }
+  f.footprint_path_pitch_rad = pitch, f.footprint_path_roll_rad = roll, f.footprint_path_rise_m = rise;
+}
+
 TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
                            const std::vector<TileStats>& stats, const std::vector<int>& row_tile,
-                           const std::vector<int>& col_tile, int row, int col, Direction dir) {
+                           const std::vector<int>& col_tile, CentrePlanes& planes, int row, int col,
+                           Direction dir) {
   const auto off = directionOffset(dir);
   const int nrow = row + off[0], ncol = col + off[1];
   if (!grid.contains(row, col) || !grid.contains(nrow, ncol)) {
@@ -241,6 +341,9 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
     f.height_diff_m = f.slope_rad = f.roughness_m = f.max_height_m = f.max_step_m = kNaN;
     f.corridor_step_m = f.corridor_rise_m = f.corridor_dip_m = f.cross_slope_rad = kNaN;
     f.start_tilt_rad = f.target_tilt_rad = kNaN;
+    f.footprint_start_pitch_rad = f.footprint_start_roll_rad = f.footprint_start_rise_m = kNaN;
+    f.footprint_target_pitch_rad = f.footprint_target_roll_rad = f.footprint_target_rise_m = kNaN;
+    f.footprint_path_pitch_rad = f.footprint_path_roll_rad = f.footprint_path_rise_m = kNaN;
     return f;
   }
   const auto u = directionVector(dir);
@@ -253,6 +356,7 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
   f.max_height_m = std::max(a.max_m, b.max_m) - a.mean_m;
   f.max_step_m = maxStep(map, grid, row_tile, col_tile, row, col, nrow, ncol, off[0], off[1]);
   corridor(map, grid, a, b, row, col, nrow, ncol, dir, f);
+  footprintFeatures(grid, planes, row, col, nrow, ncol, dir, f);
   return f;
 }
 
@@ -260,14 +364,19 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
 
 TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid,
                                       const std::vector<TileStats>& stats, int row, int col,
-                                      Direction dir) {
+                                      Direction dir, const Footprint& footprint) {
+  checkFootprint(footprint);
   const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
-  return combine(map, grid, stats, row_tile, col_tile, row, col, dir);
+  CentrePlanes planes(map, grid, footprint, false);
+  return combine(map, grid, stats, row_tile, col_tile, planes, row, col, dir);
 }
 
-std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m) {
+std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m,
+                                                             const Footprint& footprint) {
+  checkFootprint(footprint);
   const TileGrid grid = makeTileGrid(map.geometry, tile_m);
+  CentrePlanes planes(map, grid, footprint, true);
   const std::vector<TileStats> stats = computeTileStats(map, grid);
   const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
@@ -278,7 +387,7 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
       for (Direction d : kDirections) {
         const auto off = directionOffset(d);
         if (!grid.contains(r + off[0], c + off[1])) continue;
-        out.push_back(combine(map, grid, stats, row_tile, col_tile, r, c, d));
+        out.push_back(combine(map, grid, stats, row_tile, col_tile, planes, r, c, d));
       }
   return out;
 }

@@ -26,6 +26,17 @@
 //   cross_slope_rad = |atan( 0.5 * (grad_A + grad_B) · v )|, v = u turned 90° left (side slope: roll)
 //   start_tilt_rad  = atan |grad_A|, target_tilt_rad = atan |grad_B|  (steepest slope of each tile's
 //                     plane, whatever the direction: where a placed robot can roll over before it moves)
+// Footprint extras — the ground under the robot itself, which is larger than a tile (asguard 0.90 m on
+// 0.65 m tiles) and rests partly on tiles the per-tile features do not see. footprintPlane() fits a
+// least-squares plane to the heights under the robot's footprint rectangle (samples every 5 cm,
+// length along the heading u) at a centre, heading u:
+//   footprint_start_{pitch,roll}_rad, footprint_start_rise_m     at A's centre
+//   footprint_target_{pitch,roll}_rad, footprint_target_rise_m   at B's centre
+//   footprint_path_{pitch,roll}_rad, footprint_path_rise_m       the largest |pitch|, |roll|, rise of the
+//                                                                footprints at 1/4, 1/2, 3/4 of the way
+// pitch = atan(plane's rise per m along u) (uphill positive; |pitch| on the path), roll = |atan(rise per m
+// across u)|, rise = how far the ground rises above the plane at most (a rock or edge under the robot).
+// They depend on the robot's footprint (a Footprint argument), the other features do not.
 // A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
 #pragma once
 
@@ -69,6 +80,24 @@ struct TileGrid {
 /// Throws TerrainError when tile_m <= 0, spans fewer than 2 cells, or exceeds the terrain.
 TileGrid makeTileGrid(const GridGeometry& geometry, double tile_m);
 
+/// The rectangle a robot covers on the ground: length along its heading, width across (m).
+struct Footprint {
+  double length_m = 0, width_m = 0;
+};
+
+/// Least-squares plane of the ground under a footprint centred at (x, y) with heading yaw (rad, from
+/// +x counter-clockwise), from heights sampled every 5 cm over the rectangle (unknown or outside
+/// samples skipped).
+struct FootprintPlane {
+  double height_m = 0;      ///< the plane's height at (x, y)
+  double along_rad = 0;     ///< atan(rise per m along the heading): uphill ahead is positive
+  double across_rad = 0;    ///< atan(rise per m to the left of the heading)
+  double max_rise_m = 0;    ///< highest ground above the plane (negative when none is above it)
+};
+/// Empty where fewer than 3 samples are known. Throws TerrainError on a non-positive footprint.
+std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x_m, double y_m, double yaw_rad,
+                                             const Footprint& footprint);
+
 /// Fitted plane and statistics of one tile.
 struct TileStats {
   bool valid = false;       ///< no unknown cell
@@ -94,17 +123,23 @@ struct TransitionFeatures {
   /// Steepest slope of tile A's and tile B's fitted planes in any direction: a robot placed across a
   /// steep tile can roll over before it moves, whatever the direction of travel.
   double start_tilt_rad = 0, target_tilt_rad = 0;
+  /// Ground under the robot's footprint at A, at B and on the way (see the header comment).
+  double footprint_start_pitch_rad = 0, footprint_start_roll_rad = 0, footprint_start_rise_m = 0;
+  double footprint_target_pitch_rad = 0, footprint_target_roll_rad = 0, footprint_target_rise_m = 0;
+  double footprint_path_pitch_rad = 0, footprint_path_roll_rad = 0, footprint_path_rise_m = 0;
   /// The numeric features in featureNames() order.
   std::vector<double> values() const;
 };
 
-/// Features of one transition; the neighbour must exist (throws TerrainError otherwise).
+/// Features of one transition for a robot of `footprint`; the neighbour must exist (throws
+/// TerrainError otherwise, and on a non-positive footprint).
 TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid,
                                       const std::vector<TileStats>& stats, int row, int col,
-                                      Direction dir);
+                                      Direction dir, const Footprint& footprint);
 
 /// Every tile x every direction whose neighbour lies on the grid, in (row, col, dir) order.
-std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m);
+std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& map, double tile_m,
+                                                             const Footprint& footprint);
 
 /// Writes features as CSV: row,col,dir, the featureNames() columns, valid,x_m,y_m (tile centre, local
 /// frame). Invalid features are "nan".

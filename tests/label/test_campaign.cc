@@ -75,6 +75,9 @@ TEST(Campaign, SameResultsOnOneAndTwoThreads) {
   EXPECT_NE(a.find(",success,"), std::string::npos);
   EXPECT_TRUE(a.find(",tipped,") != std::string::npos || a.find(",stuck,") != std::string::npos);
   EXPECT_EQ(ra[0].features.size(), terrain::featureNames().size());
+  // The footprint features are summit_xl's: the footprint is recorded with them.
+  EXPECT_EQ(TrialStore::open((dir / "t1" / "trials.sqlite").string()).footprint().length_m, 0.73);
+  EXPECT_NE(a.find("\n0,summit_xl,0.73,0.61,"), std::string::npos) << a.substr(0, 400);
   const std::string manifest = slurp(dir / "t1" / "manifest.json");
   EXPECT_NE(manifest.find("\"seed\": 11"), std::string::npos);
   EXPECT_NE(manifest.find("robot_hash"), std::string::npos);

@@ -99,6 +99,8 @@ TEST(Learn, ModelFileRoundTripsAndTrainingIsDeterministic) {
   EXPECT_EQ(a.predict(some), back.predict(some));
   EXPECT_EQ(back.robot, "summit_xl");
   EXPECT_EQ(back.feature_names, modelFeatureNames());
+  EXPECT_DOUBLE_EQ(back.footprint.length_m, 0.73);  // summit_xl's, from the campaign: maps need it
+  EXPECT_DOUBLE_EQ(back.footprint.width_m, 0.61);
 }
 
 // Random splits train in parallel threads; each split seeds its own shuffle and OpenCV's RNG, so the
@@ -152,20 +154,32 @@ TEST(LearnBadInputs, DatasetsAndModelFiles) {
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
   };
-  const std::string header =
-      "id,robot,row,col,dir,seed,height_diff_m,slope_rad,roughness_m,max_height_m,max_step_m,nan_fraction,"
-      "corridor_step_m,corridor_rise_m,corridor_dip_m,cross_slope_rad,start_tilt_rad,target_tilt_rad,outcome\n";
+  std::string header = "id,robot,footprint_length_m,footprint_width_m,row,col,dir,seed";
+  for (const std::string& f : terrain::featureNames()) header += "," + f;
+  header += ",outcome\n";
+  // A trial row: every feature 0 but the first (height_diff_m), given as text.
+  auto row = [](int id, const std::string& dir, const std::string& height_diff, const std::string& outcome) {
+    std::string r = std::to_string(id) + ",summit_xl,0.72,0.61,1,1," + dir + ",0," + height_diff;
+    for (size_t i = 1; i < terrain::featureNames().size(); ++i) r += ",0";
+    return r + "," + outcome + "\n";
+  };
   std::ofstream(dir / "empty.csv") << header;
   expect2("train --data " + (dir / "empty.csv").string() + " -o " + (dir / "m.json").string(), "no usable trials");
-  std::ofstream(dir / "one_class.csv") << header << "0,summit_xl,1,1,N,0,0,0,0,0,0,0,0,0,0,0,0,0,success\n"
-                                       << "1,summit_xl,1,1,E,0,0.1,0,0,0,0,0,0,0,0,0,0,0,success\n";
+  std::ofstream(dir / "one_class.csv") << header << row(0, "N", "0", "success") << row(1, "E", "0.1", "success");
   expect2("train --data " + (dir / "one_class.csv").string() + " -o " + (dir / "m.json").string(), "both classes");
   std::ofstream(dir / "columns.csv") << "id,robot,dir,outcome\n0,summit_xl,N,success\n";
   expect2("train --data " + (dir / "columns.csv").string() + " -o " + (dir / "m.json").string(),
-          "missing columns: height_diff_m");
-  std::ofstream(dir / "text.csv") << header << "0,summit_xl,1,1,N,0,abc,0,0,0,0,0,0,0,0,0,0,0,success\n";
+          "missing columns: footprint_length_m, footprint_width_m, height_diff_m");
+  std::ofstream(dir / "text.csv") << header << row(0, "N", "abc", "success");
   expect2("train --data " + (dir / "text.csv").string() + " -o " + (dir / "m.json").string(),
           "text.csv:2: column 'height_diff_m' is not a number: 'abc'");
+  std::ofstream(dir / "footprints.csv") << header << row(0, "N", "0", "success")
+                                        << [&] {
+                                             std::string r = row(1, "E", "0.1", "stuck");
+                                             return r.replace(r.find("0.72"), 4, "0.90");
+                                           }();
+  expect2("train --data " + (dir / "footprints.csv").string() + " -o " + (dir / "m.json").string(),
+          "footprints.csv:3: footprint differs from the first row's");
   expect2("train --data " + (dir / "nothing").string() + " -o " + (dir / "m.json").string(), "no such file");
   expect2("train --data " + trainingCampaign() + " --model svm -o " + (dir / "m.json").string(), "unknown model kind");
   EXPECT_FALSE(std::filesystem::exists(dir / "m.json"));
@@ -180,6 +194,10 @@ TEST(LearnBadInputs, DatasetsAndModelFiles) {
   saveModel(other, (dir / "asguard.json").string());
   expect2("evaluate --model " + (dir / "asguard.json").string() + " --data " + trainingCampaign(),
           "trained for robot 'asguard'");
+  Model resized = quickModel(ModelKind::Tree);
+  resized.footprint.length_m += 0.1;  // the robot's model changed since
+  saveModel(resized, (dir / "resized.json").string());
+  expect2("evaluate --model " + (dir / "resized.json").string() + " --data " + trainingCampaign(), "footprint");
   Model features = quickModel(ModelKind::Tree);
   features.feature_names[0] = "colour";
   saveModel(features, (dir / "features.json").string());

@@ -134,7 +134,12 @@ std::string models() {
   for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 500}}) {
     const std::string campaign = testing::sharedCampaign(robot, trials);
     const std::string model = (base / (robot + ".json")).string();
-    if (std::filesystem::exists(model)) continue;
+    if (std::filesystem::exists(model)) {
+      try {  // a model left by an older build is trained again
+        if (label::loadModel(model).feature_names == label::modelFeatureNames()) continue;
+      } catch (const label::CampaignError&) {
+      }
+    }
     const label::Dataset data = label::loadDataset(campaign);
     label::TrainParams tp;
     tp.seed = 3;

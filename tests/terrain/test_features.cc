@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -10,6 +11,7 @@ namespace travsim::terrain {
 namespace {
 
 constexpr double kTile = 0.65;
+const Footprint kFootprint{0.90, 0.43};  // asguard's: longer than a tile
 
 Heightmap make(TerrainKind kind, void (*tweak)(GeneratorParams&) = nullptr) {
   GeneratorParams p;
@@ -48,7 +50,7 @@ TEST(Tiles, GridAndErrors) {
 
 TEST(Features, TwentyDegreeRamp) {
   const Heightmap m = make(TerrainKind::Ramp, [](GeneratorParams& p) { p.slope_deg = 20; });
-  const auto features = computeAllTransitionFeatures(m, kTile);
+  const auto features = computeAllTransitionFeatures(m, kTile, kFootprint);
   ASSERT_FALSE(features.empty());
   const double slope = 20 * M_PI / 180;
   int east = 0;
@@ -71,8 +73,38 @@ TEST(Features, TwentyDegreeRamp) {
     // Every tile of the ramp tilts by the full slope, whatever the direction of travel.
     EXPECT_NEAR(f.start_tilt_rad, slope, 1e-4) << directionName(f.dir);
     EXPECT_NEAR(f.target_tilt_rad, slope, 1e-4) << directionName(f.dir);
+    // The footprint lies on the same plane: pitch is the slope along the motion, roll the slope across
+    // (away from the edges, where heights beyond the outermost cell centres are held flat).
+    const int to_row = f.row + directionOffset(f.dir)[0], to_col = f.col + directionOffset(f.dir)[1];
+    if (std::min({f.row, f.col, to_row, to_col}) < 1 || std::max({f.row, f.col, to_row, to_col}) > 13) continue;
+    const auto u = directionVector(f.dir);
+    const double along = std::atan(std::tan(slope) * u[0]), across = std::atan(std::tan(slope) * u[1]);
+    EXPECT_NEAR(f.footprint_start_pitch_rad, along, 1e-4) << directionName(f.dir);
+    EXPECT_NEAR(f.footprint_target_pitch_rad, along, 1e-4);
+    EXPECT_NEAR(f.footprint_path_pitch_rad, std::abs(along), 1e-4);
+    EXPECT_NEAR(f.footprint_start_roll_rad, std::abs(across), 1e-4);
+    EXPECT_NEAR(f.footprint_path_roll_rad, std::abs(across), 1e-4);
+    EXPECT_NEAR(f.footprint_start_rise_m, 0.0, 1e-5);
+    EXPECT_NEAR(f.footprint_path_rise_m, 0.0, 1e-5);
   }
   EXPECT_EQ(east, 15 * 14);
+}
+
+TEST(Features, FootprintPlaneFollowsTheHeading) {
+  const Heightmap m = make(TerrainKind::Ramp, [](GeneratorParams& p) { p.slope_deg = 20; });
+  const double slope = 20 * M_PI / 180;
+  const auto east = footprintPlane(m, 5, 5, 0.0, kFootprint);  // uphill ahead
+  ASSERT_TRUE(east);
+  EXPECT_NEAR(east->along_rad, slope, 1e-4);
+  EXPECT_NEAR(east->across_rad, 0.0, 1e-6);
+  EXPECT_NEAR(east->height_m, heightAt(m, 5, 5), 1e-4);
+  const auto north = footprintPlane(m, 5, 5, M_PI / 2, kFootprint);  // uphill to the right
+  ASSERT_TRUE(north);
+  EXPECT_NEAR(north->along_rad, 0.0, 1e-6);
+  EXPECT_NEAR(north->across_rad, -slope, 1e-4);
+  EXPECT_FALSE(footprintPlane(m, -5, -5, 0.0, kFootprint));  // nothing known under it
+  EXPECT_THROW(footprintPlane(m, 5, 5, 0.0, Footprint{0, 0.4}), TerrainError);
+  EXPECT_THROW(computeAllTransitionFeatures(m, kTile, Footprint{0.9, -1}), TerrainError);
 }
 
 TEST(Features, StepOnATileBoundary) {
@@ -82,7 +114,7 @@ TEST(Features, StepOnATileBoundary) {
     p.at_m = 4.55;
   });
   int crossing = 0;
-  for (const TransitionFeatures& f : computeAllTransitionFeatures(m, kTile)) {
+  for (const TransitionFeatures& f : computeAllTransitionFeatures(m, kTile, kFootprint)) {
     const int to_col = f.col + directionOffset(f.dir)[1];
     if (f.col == 6 && to_col == 7) {
       ++crossing;
@@ -91,6 +123,18 @@ TEST(Features, StepOnATileBoundary) {
       EXPECT_NEAR(f.max_step_m, 0.15, 1e-6);
       EXPECT_NEAR(f.start_tilt_rad, 0.0, 1e-6);  // both tiles are flat: the step is between them
       EXPECT_NEAR(f.target_tilt_rad, 0.0, 1e-6);
+      if (f.dir == Direction::E) {
+        // The 0.9 m robot centred on tile 6 already has its front on the step (x 4.55..4.675 of
+        // 3.775..4.675): its ground plane pitches up (least squares of a step: 0.119 rad) and the step
+        // rises above that plane; half way it straddles the edge.
+        EXPECT_NEAR(f.footprint_start_pitch_rad, 0.119, 0.01);
+        EXPECT_GT(f.footprint_start_rise_m, 0.05);
+        EXPECT_GT(f.footprint_path_pitch_rad, 0.15);
+        EXPECT_NEAR(f.footprint_path_roll_rad, 0.0, 1e-6);
+      }
+    } else if (f.col == 2 && to_col == 3 && f.dir == Direction::E) {
+      EXPECT_NEAR(f.footprint_path_pitch_rad, 0.0, 1e-6);  // far from the step
+      EXPECT_NEAR(f.footprint_path_rise_m, 0.0, 1e-6);
     } else if (f.col == 7 && to_col == 6) {
       EXPECT_NEAR(f.height_diff_m, -0.15, 0.005);
     } else if (f.col != 6 || to_col != 6) {
@@ -106,7 +150,7 @@ TEST(Features, StepOnATileBoundary) {
 TEST(Features, RoughTerrainIsRough) {
   const Heightmap m = make(TerrainKind::Rough, [](GeneratorParams& p) { p.wavelength_m = 0.5; });
   double mean_rough = 0;
-  const auto features = computeAllTransitionFeatures(m, kTile);
+  const auto features = computeAllTransitionFeatures(m, kTile, kFootprint);
   for (const TransitionFeatures& f : features) {
     EXPECT_GT(f.roughness_m, 0.0);
     mean_rough += f.roughness_m;
@@ -121,13 +165,15 @@ TEST(Features, TilesWithUnknownCellsAreMarkedNotAveraged) {
   const auto stats = computeTileStats(m, grid);
   EXPECT_FALSE(stats[1 * grid.cols + 1].valid);
   EXPECT_TRUE(stats[0].valid);
-  const TransitionFeatures into = transitionFeatures(m, grid, stats, 1, 0, Direction::E);
+  const TransitionFeatures into = transitionFeatures(m, grid, stats, 1, 0, Direction::E, kFootprint);
   EXPECT_FALSE(into.valid);
   EXPECT_TRUE(std::isnan(into.height_diff_m));
+  EXPECT_TRUE(std::isnan(into.footprint_start_pitch_rad));
+  EXPECT_TRUE(std::isnan(into.footprint_path_rise_m));
   EXPECT_GT(into.nan_fraction, 0.0);
-  const TransitionFeatures away = transitionFeatures(m, grid, stats, 3, 3, Direction::E);
+  const TransitionFeatures away = transitionFeatures(m, grid, stats, 3, 3, Direction::E, kFootprint);
   EXPECT_TRUE(away.valid);
-  EXPECT_THROW(transitionFeatures(m, grid, stats, 0, 0, Direction::N), TerrainError);  // off the grid
+  EXPECT_THROW(transitionFeatures(m, grid, stats, 0, 0, Direction::N, kFootprint), TerrainError);  // off the grid
 }
 
 }  // namespace
