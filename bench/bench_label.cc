@@ -31,7 +31,12 @@ const label::Dataset& dataset() {
       c.trials = 2000;
       c.seed = 1;
       c.threads = 2;
-      label::runCampaign(c, dir + "/campaign", true);
+      try {
+        label::runCampaign(c, dir + "/campaign", true);
+      } catch (const label::CampaignError&) {  // left by an older travsim: start over
+        std::filesystem::remove_all(dir + "/campaign");
+        label::runCampaign(c, dir + "/campaign", true);
+      }
       g_data = dir + "/campaign";
     }
     label::Dataset d = label::loadDataset(g_data);

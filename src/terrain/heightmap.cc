@@ -178,15 +178,4 @@ Heightmap resample(const Heightmap& map, double resolution_m) {
   return out;
 }
 
-double heightAt(const Heightmap& map, double x, double y) {
-  const auto& g = map.geometry;
-  if (!(x >= 0 && y >= 0 && x <= g.widthM() && y <= g.heightM())) return std::numeric_limits<double>::quiet_NaN();
-  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
-  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
-  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
-  const double tc = fc - c0, tr = fr - r0;
-  const auto& z = map.elevation_m;
-  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) + tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
-}
-
 }  // namespace travsim::terrain

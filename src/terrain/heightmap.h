@@ -15,8 +15,10 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -79,7 +81,17 @@ struct Heightmap {
 
 /// Height (m) at local (x, y), bilinear between cell centres (clamped to the outermost centres); NaN
 /// outside the grid's extent or where a neighbouring cell is unknown.
-double heightAt(const Heightmap& map, double x_m, double y_m);
+/// Inline: footprint planes call it ~200 times each, a whole map's features tens of millions of times.
+inline double heightAt(const Heightmap& map, double x, double y) {
+  const auto& g = map.geometry;
+  if (!(x >= 0 && y >= 0 && x <= g.widthM() && y <= g.heightM())) return std::numeric_limits<double>::quiet_NaN();
+  const double fc = std::clamp(x / g.resolution_m - 0.5, 0.0, g.cols - 1.0);
+  const double fr = std::clamp(g.rows - y / g.resolution_m - 0.5, 0.0, g.rows - 1.0);
+  const int c0 = std::min(static_cast<int>(fc), g.cols - 2), r0 = std::min(static_cast<int>(fr), g.rows - 2);
+  const double tc = fc - c0, tr = fr - r0;
+  const auto& z = map.elevation_m;
+  return (1 - tr) * ((1 - tc) * z(r0, c0) + tc * z(r0, c0 + 1)) + tr * ((1 - tc) * z(r0 + 1, c0) + tc * z(r0 + 1, c0 + 1));
+}
 
 /// Summary statistics of the elevation, ignoring NaN cells.
 struct HeightStats {

@@ -70,6 +70,11 @@ TEST(Cli, GenerateInfoFeaturesLabelsConvert) {
   while (std::getline(lines, line)) ++rows;
   // 4 x 6 tiles; interior transitions: E/W 4*5*2, N/S 3*6*2, diagonals 3*5*4
   EXPECT_EQ(rows, 40 + 36 + 60);
+  EXPECT_NE(r.output.find("one tile 0.65 x 0.65 m footprint"), std::string::npos) << r.output;
+  r = runTravsim("terrain features " + tif + " --robot asguard -o " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("asguard's 0.9 x 0.43 m footprint"), std::string::npos) << r.output;
+  EXPECT_NE(slurp(csv).find(",footprint_start_pitch_rad,"), std::string::npos);
 
   r = runTravsim("terrain labels " + tif + " -o " + (dir / "labels.tif").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -118,6 +123,10 @@ TEST(Cli, BadTerrainFilesAreExitTwo) {
   ASSERT_EQ(runTravsim("terrain generate --kind flat --size-m 2,2 -o " + tif).exit_code, 0);
   expectBadInput("terrain features " + tif + " --tile-m 0 -o " + (dir / "f.csv").string(), "tile size");
   expectBadInput("terrain features " + tif + " --tile-m 5 -o " + (dir / "f.csv").string(), "larger than");
+  expectBadInput("terrain features " + tif + " --footprint-m 0,0.4 -o " + (dir / "f.csv").string(),
+                 "footprint must be positive");
+  expectBadInput("terrain features " + tif + " --footprint-m 0.9 -o " + (dir / "f.csv").string(), "two numbers");
+  expectBadInput("terrain features " + tif + " --robot nosuchbot -o " + (dir / "f.csv").string(), "nosuchbot");
   expectBadInput("terrain labels " + tif + " --traversable-rad 1 --untraversable-rad 0.5 -o " +
                      (dir / "l.tif").string(),
                  "thresholds");
