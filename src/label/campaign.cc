@@ -184,8 +184,13 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
     } catch (const json::exception&) {
       throw CampaignError(store_path + ": corrupt campaign identity");
     }
-    if (old != ident)
-      throw CampaignError(dir + " holds a different campaign; refusing to resume (" + describeMismatch(old, ident) + ")");
+    if (old != ident) {
+      const bool other_version = old.value("features", json()) != ident["features"];
+      throw CampaignError(dir + " holds a different campaign; refusing to resume (" + describeMismatch(old, ident) + ")" +
+                          (other_version ? ". It was made by another travsim version: remove " + dir +
+                                               " to run it again, or choose another directory"
+                                         : ""));
+    }
   } else {
     store.setMeta("identity", ident.dump());
     store.setMeta("robot", robot.name);
