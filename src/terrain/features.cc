@@ -40,8 +40,7 @@ std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x, dou
   checkFootprint(footprint);
   const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
   const double c = std::cos(yaw), s = std::sin(yaw);
-  // Normal equations of z = p0 + p1 u + p2 v as plain sums (u forward, v left): the same additions as
-  // accumulating row * row^T in a matrix, five times faster.
+  // Sums of the normal equations of z = p0 + p1 u + p2 v (u forward, v left).
   double n = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0, sh = 0, suh = 0, svh = 0;
   thread_local std::vector<std::array<double, 3>> samples;
   samples.clear();
