@@ -503,7 +503,9 @@ Evaluation evaluateModel(const Model& model, const Dataset& data) {
     throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
   if (model.feature_names != data.feature_names)
     throw CampaignError("the model's features differ from the data's");
-  if (model.footprint.length_m != data.footprint.length_m || model.footprint.width_m != data.footprint.width_m)
+  // 1 µm: trials.csv keeps 9 significant digits, the store and the model every bit.
+  if (std::abs(model.footprint.length_m - data.footprint.length_m) > 1e-6 ||
+      std::abs(model.footprint.width_m - data.footprint.width_m) > 1e-6)
     throw CampaignError("the model was trained for a " + std::to_string(model.footprint.length_m) + " x " +
                         std::to_string(model.footprint.width_m) + " m footprint, the data is from a " +
                         std::to_string(data.footprint.length_m) + " x " + std::to_string(data.footprint.width_m) +
