@@ -164,6 +164,13 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
   r.max_yaw_rate_radps = s.number("max_yaw_rate_radps", 0.01, 50);
   r.footprint_m = s.pair("footprint_m");
+  for (double side : r.footprint_m)  // placement and the footprint features rest on it
+    if (!(side >= 0.01 && side <= 20)) {
+      std::ostringstream msg;
+      msg << sidecar_path.string() << ": field 'footprint_m' = [" << r.footprint_m[0] << ", " << r.footprint_m[1]
+          << "]: both sides must be in [0.01, 20] m";
+      throw RobotError(msg.str());
+    }
   r.spawn_height_m = s.number("spawn_height_m", 0, 5);
   r.tip_roll_rad = s.number("limits.tip_roll_rad", 0.05, 3.2);
   r.tip_pitch_rad = s.number("limits.tip_pitch_rad", 0.05, 3.2);

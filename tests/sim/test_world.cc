@@ -187,6 +187,12 @@ TEST(Robots, BadRobotsGetClearErrors) {
   writeRobot(dir / "typed", typed, mjcf);
   EXPECT_NE(errorOf((dir / "typed").string()).find("'mass_kg' must be a number"), std::string::npos);
 
+  std::string flat = sidecar;
+  flat.replace(flat.find("\"footprint_m\": [0.73, 0.61]"), 27, "\"footprint_m\": [0.73, 0]");
+  writeRobot(dir / "flat", flat, mjcf);
+  EXPECT_NE(errorOf((dir / "flat").string()).find("'footprint_m' = [0.73, 0]"), std::string::npos)
+      << errorOf((dir / "flat").string());
+
   writeRobot(dir / "bad_mjcf", sidecar, "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
   EXPECT_NE(errorOf((dir / "bad_mjcf").string()).find("r.xml"), std::string::npos);
 
