@@ -1,3 +1,4 @@
+find_package(Threads REQUIRED)
 add_library(travsim_terrain
   heightmap.cc
   raster_io.cc
@@ -8,4 +9,4 @@ add_library(travsim_terrain
 target_include_directories(travsim_terrain PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_terrain
   PUBLIC Eigen3::Eigen
-  PRIVATE GDAL::GDAL travsim_warnings)
+  PRIVATE GDAL::GDAL Threads::Threads travsim_warnings)

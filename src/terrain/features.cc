@@ -3,13 +3,17 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 namespace travsim::terrain {
 namespace {
@@ -31,6 +35,28 @@ void checkFootprint(const Footprint& fp) {
     msg << "robot footprint must be positive and finite, got " << fp.length_m << " x " << fp.width_m << " m";
     throw TerrainError(msg.str());
   }
+}
+
+// fn(0) ... fn(n - 1) on up to hardware_concurrency() threads (at most 8); rethrows the first failure.
+void parallelFor(int n, const std::function<void(int)>& fn) {
+  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, std::min(8, std::max(n, 1)));
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto work = [&] {
+    try {
+      for (int i; (i = next.fetch_add(1)) < n;) fn(i);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = n;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace
@@ -381,15 +407,25 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
   const std::vector<TileStats> stats = computeTileStats(map, grid);
   const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
-  std::vector<TransitionFeatures> out;
-  out.reserve(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
-  for (int r = 0; r < grid.rows; ++r)
+  // Footprint planes are most of the work: fill the cache first, then every tile row reads it and
+  // writes only its own slot, so the result does not depend on the thread count.
+  parallelFor(grid.rows, [&](int r) {
+    for (int c = 0; c < grid.cols; ++c)
+      for (Direction d : kDirections) planes.at(r, c, d);
+  });
+  std::vector<std::vector<TransitionFeatures>> by_row(grid.rows);
+  parallelFor(grid.rows, [&](int r) {
+    by_row[r].reserve(static_cast<size_t>(grid.cols) * kDirectionCount);
     for (int c = 0; c < grid.cols; ++c)
       for (Direction d : kDirections) {
         const auto off = directionOffset(d);
         if (!grid.contains(r + off[0], c + off[1])) continue;
-        out.push_back(combine(map, grid, stats, row_tile, col_tile, planes, r, c, d));
+        by_row[r].push_back(combine(map, grid, stats, row_tile, col_tile, planes, r, c, d));
       }
+  });
+  std::vector<TransitionFeatures> out;
+  out.reserve(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+  for (auto& row : by_row) out.insert(out.end(), row.begin(), row.end());
   return out;
 }
 

@@ -158,6 +158,23 @@ TEST(Features, RoughTerrainIsRough) {
   EXPECT_GT(mean_rough / features.size(), 1e-3);
 }
 
+// The whole-map path (cached centre planes, rows on several threads) gives every transition exactly
+// what a single call gives.
+TEST(Features, WholeMapEqualsOneTransitionAtATime) {
+  const Heightmap m = make(TerrainKind::Rocks);
+  const TileGrid grid = makeTileGrid(m.geometry, kTile);
+  const auto stats = computeTileStats(m, grid);
+  const auto all = computeAllTransitionFeatures(m, kTile, kFootprint);
+  ASSERT_EQ(all.size(), 15u * 14 * 2 + 14u * 15 * 2 + 14u * 14 * 4);
+  for (size_t i = 0; i < all.size(); i += 7) {
+    const TransitionFeatures one = transitionFeatures(m, grid, stats, all[i].row, all[i].col, all[i].dir, kFootprint);
+    const auto a = all[i].values(), b = one.values();
+    for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << featureNames()[k] << " of transition " << i;
+  }
+  EXPECT_EQ(all[1].row, 0);  // in (row, col, dir) order
+  EXPECT_EQ(all.back().row, 14);
+}
+
 TEST(Features, TilesWithUnknownCellsAreMarkedNotAveraged) {
   Heightmap m = make(TerrainKind::Flat);
   m.elevation_m(20, 20) = std::numeric_limits<float>::quiet_NaN();  // tile (1, 1)
