@@ -194,7 +194,6 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   } else {
     store.setMeta("identity", ident.dump());
     store.setMeta("robot", robot.name);
-    store.setFootprint(sim::footprintOf(robot));
     store.setMeta("planned", std::to_string(planned));
   }
   const std::set<std::int64_t> finished = store.finishedIds();
@@ -332,7 +331,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   summary.sim_s = sim_s_total;
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const auto records = store.all();
-  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, store.footprint(), records);
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, footprint, records);
   json counts;
   for (const auto& [o, n] : prog.outcomes) counts[sim::outcomeName(o)] = n;
   manifest["summary"] = {{"trials_in_store", records.size()},
@@ -394,7 +393,6 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
   common["shard"] = "1/1";  // the merged store resumes as the whole plan
   out.setMeta("identity", common.dump());
   out.setMeta("robot", robot);
-  out.setFootprint(footprint);
   std::sort(all.begin(), all.end(), [](const TrialRecord& a, const TrialRecord& b) { return a.id < b.id; });
   for (size_t i = 0; i < all.size(); i += 1000)
     out.insert(std::vector<TrialRecord>(all.begin() + i, all.begin() + std::min(all.size(), i + 1000)));

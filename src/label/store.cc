@@ -1,5 +1,6 @@
 #include "label/store.h"
 
+#include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
 #include <cmath>
@@ -187,19 +188,13 @@ std::vector<TrialRecord> TrialStore::all() const {
 }
 
 terrain::Footprint TrialStore::footprint() const {
-  const auto text = meta("footprint_m");
-  terrain::Footprint fp;
-  char tail = 0;
-  if (!text || std::sscanf(text->c_str(), "%lf,%lf%c", &fp.length_m, &fp.width_m, &tail) != 2 ||
-      !(fp.length_m > 0 && fp.width_m > 0))
-    throw CampaignError(path_ + ": no robot footprint recorded (a campaign from another travsim version: run it again)");
-  return fp;
-}
-
-void TrialStore::setFootprint(const terrain::Footprint& fp) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g,%.17g", fp.length_m, fp.width_m);
-  setMeta("footprint_m", buf);
+  try {
+    const auto identity = meta("identity");
+    const auto fp = nlohmann::json::parse(identity.value_or("{}")).value("footprint_m", std::vector<double>{});
+    if (fp.size() == 2 && fp[0] > 0 && fp[1] > 0) return {fp[0], fp[1]};
+  } catch (const nlohmann::json::exception&) {
+  }
+  throw CampaignError(path_ + ": no robot footprint recorded (a campaign from another travsim version: run it again)");
 }
 
 void writeTrialsCsv(const std::string& path, const std::string& robot, const terrain::Footprint& footprint,
@@ -219,8 +214,8 @@ void writeTrialsCsv(const std::string& path, const std::string& robot, const ter
   std::snprintf(buf, sizeof buf, "%.9g,%.9g", footprint.length_m, footprint.width_m);
   const std::string footprint_cells = buf;
   for (const TrialRecord& r : trials) {
-    out += std::to_string(r.id) + "," + robot + "," + footprint_cells + "," + std::to_string(r.row) + "," + std::to_string(r.col) + "," +
-           terrain::directionName(r.dir) + "," + std::to_string(r.seed);
+    out += std::to_string(r.id) + "," + robot + "," + footprint_cells + "," + std::to_string(r.row) + "," +
+           std::to_string(r.col) + "," + terrain::directionName(r.dir) + "," + std::to_string(r.seed);
     for (double f : r.features) num(f);
     out += std::string(",") + sim::outcomeName(r.outcome);
     for (double v : {r.settle_s, r.time_s, r.distance_m, r.max_abs_roll_rad, r.max_abs_pitch_rad, r.mean_power_w,

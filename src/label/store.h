@@ -54,10 +54,9 @@ class TrialStore {
 
   std::optional<std::string> meta(const std::string& key) const;
   void setMeta(const std::string& key, const std::string& value);
-  /// The footprint of the campaign's robot (meta "footprint_m", "LENGTH,WIDTH" in m): the footprint
-  /// features were computed with it. Throws CampaignError when absent (an older store).
+  /// The footprint of the campaign's robot (the identity's "footprint_m", m): the footprint features
+  /// were computed with it. Throws CampaignError when absent (an older store).
   terrain::Footprint footprint() const;
-  void setFootprint(const terrain::Footprint& footprint);
   std::set<std::int64_t> finishedIds() const;
   std::int64_t count() const;
   /// Inserts all records in one transaction; throws CampaignError (disk full, duplicate id).

@@ -287,38 +287,39 @@ void corridor(const Heightmap& map, const TileGrid& grid, const TileStats& a, co
   f.corridor_dip_m = std::min(a.mean_m, b.mean_m) - lo;
 }
 
-// Footprint planes at tile centres, each (tile, heading) fitted once when a whole map is computed: the
-// target plane of (A, dir) is the start plane of (B, dir).
+// Footprint planes at tile centres. For a whole map each (tile, heading) is fitted once, up front and on
+// several threads: the target plane of (A, dir) is the start plane of (B, dir).
 class CentrePlanes {
  public:
   CentrePlanes(const Heightmap& map, const TileGrid& grid, const Footprint& fp, bool cache)
       : map_(map), grid_(grid), fp_(fp) {
-    if (cache) planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+    if (!cache) return;
+    planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+    parallelFor(grid.rows, [&](int r) {  // each row fills only its own slots
+      for (int c = 0; c < grid.cols; ++c)
+        for (Direction d : kDirections) planes_[index(r, c, d)] = fit(r, c, d);
+    });
   }
-  std::optional<FootprintPlane> at(int row, int col, Direction d) {
-    if (planes_.empty()) return fit(row, col, d);
-    auto& slot = planes_[(static_cast<size_t>(row) * grid_.cols + col) * kDirectionCount + static_cast<int>(d)];
-    if (!slot.computed) slot = {true, fit(row, col, d)};
-    return slot.plane;
+  std::optional<FootprintPlane> at(int row, int col, Direction d) const {
+    return planes_.empty() ? fit(row, col, d) : planes_[index(row, col, d)];
   }
   const Heightmap& map() const { return map_; }
   const Footprint& footprint() const { return fp_; }
 
  private:
+  size_t index(int row, int col, Direction d) const {
+    return (static_cast<size_t>(row) * grid_.cols + col) * kDirectionCount + static_cast<int>(d);
+  }
   std::optional<FootprintPlane> fit(int row, int col, Direction d) const {
     return footprintPlane(map_, grid_.centerX(col), grid_.centerY(row), directionYawRad(d), fp_);
   }
-  struct Slot {
-    bool computed = false;
-    std::optional<FootprintPlane> plane;
-  };
   const Heightmap& map_;
   const TileGrid& grid_;
   Footprint fp_;
-  std::vector<Slot> planes_;
+  std::vector<std::optional<FootprintPlane>> planes_;
 };
 
-void footprintFeatures(const TileGrid& grid, CentrePlanes& planes, int row, int col, int nrow, int ncol,
+void footprintFeatures(const TileGrid& grid, const CentrePlanes& planes, int row, int col, int nrow, int ncol,
                        Direction dir, TransitionFeatures& f) {
   auto put = [](const std::optional<FootprintPlane>& p, double& pitch, double& roll, double& rise) {
     pitch = p ? p->along_rad : kNaN;
@@ -346,7 +347,7 @@ void footprintFeatures(const TileGrid& grid, CentrePlanes& planes, int row, int 
 
 TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
                            const std::vector<TileStats>& stats, const std::vector<int>& row_tile,
-                           const std::vector<int>& col_tile, CentrePlanes& planes, int row, int col,
+                           const std::vector<int>& col_tile, const CentrePlanes& planes, int row, int col,
                            Direction dir) {
   const auto off = directionOffset(dir);
   const int nrow = row + off[0], ncol = col + off[1];
@@ -395,7 +396,7 @@ TransitionFeatures transitionFeatures(const Heightmap& map, const TileGrid& grid
   checkFootprint(footprint);
   const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
-  CentrePlanes planes(map, grid, footprint, false);
+  const CentrePlanes planes(map, grid, footprint, false);
   return combine(map, grid, stats, row_tile, col_tile, planes, row, col, dir);
 }
 
@@ -403,16 +404,11 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
                                                              const Footprint& footprint) {
   checkFootprint(footprint);
   const TileGrid grid = makeTileGrid(map.geometry, tile_m);
-  CentrePlanes planes(map, grid, footprint, true);
+  const CentrePlanes planes(map, grid, footprint, true);
   const std::vector<TileStats> stats = computeTileStats(map, grid);
   const auto row_tile = tileIndexOfCells(grid.row_begin, grid.rows, map.rows());
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
-  // Footprint planes are most of the work: fill the cache first, then every tile row reads it and
-  // writes only its own slot, so the result does not depend on the thread count.
-  parallelFor(grid.rows, [&](int r) {
-    for (int c = 0; c < grid.cols; ++c)
-      for (Direction d : kDirections) planes.at(r, c, d);
-  });
+  // Every tile row writes only its own slot: the result does not depend on the thread count.
   std::vector<std::vector<TransitionFeatures>> by_row(grid.rows);
   parallelFor(grid.rows, [&](int r) {
     by_row[r].reserve(static_cast<size_t>(grid.cols) * kDirectionCount);
