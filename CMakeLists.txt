@@ -25,6 +25,7 @@ add_subdirectory(src/terrain)
 add_subdirectory(src/sim)
 add_subdirectory(src/label)
 add_subdirectory(src/plan)
+add_subdirectory(src/app)
 add_subdirectory(src/service)
 add_subdirectory(src/cli)
 

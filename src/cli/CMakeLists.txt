@@ -9,9 +9,10 @@ add_executable(travsim
   cmd_plan.cc
   cmd_render.cc
   cmd_pipeline.cc
+  cmd_validate.cc
   cmd_serve.cc
   cmd_import.cc
   cmd_poses.cc
 )
 target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label travsim_plan travsim_service CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)
+target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label travsim_plan travsim_app travsim_service CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)

@@ -47,6 +47,8 @@ void registerPlanCommands(CLI::App& app);
 void registerRenderCommands(CLI::App& app);
 /// Registers `travsim pipeline`.
 void registerPipelineCommands(CLI::App& app);
+/// validate
+void registerValidateCommands(CLI::App& app);
 /// Registers `travsim import-urdf`.
 void registerImportCommands(CLI::App& app);
 /// Registers `travsim settle` and `patches`.

@@ -109,14 +109,31 @@ void runEvaluate(const EvaluateArgs& a) {
   const label::Model model = label::loadModel(a.model);
   const label::Dataset data = label::loadDataset(a.data);
   const label::Evaluation e = label::evaluateModel(model, data);
+  const label::Reliability rel = label::modelReliability(model, data);
+  const label::Reliability raw = label::reliability(model.predictRaw(data.x), data.y);
   if (a.json) {
+    nlohmann::json bins = nlohmann::json::array();
+    for (const auto& b : rel.bins)
+      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"count", b.count}, {"mean_predicted", b.mean_predicted}, {"observed", b.observed}});
     std::cout << nlohmann::json{{"model", a.model}, {"data", a.data}, {"robot", model.robot}, {"metrics", evalJson(e)},
-                                {"excluded_sim_error", data.excluded_sim_error}}
+                                {"excluded_sim_error", data.excluded_sim_error},
+                                {"calibrated", !model.calibration.empty()},
+                                {"reliability", {{"ece", rel.ece}, {"brier", rel.brier}, {"mean_predicted", rel.mean_predicted},
+                                                 {"observed", rel.observed}, {"bins", bins}}},
+                                {"raw_reliability", {{"ece", raw.ece}, {"brier", raw.brier}}}}
                      .dump(2)
               << "\n";
     return;
   }
   printEvaluation(model.robot + " " + label::modelKindName(model.kind) + " on " + a.data, e);
+  std::printf("reliability (%s, %lld transitions): ECE %.3f, Brier %.3f (raw outputs: ECE %.3f, Brier %.3f)\n",
+              model.calibration.empty() ? "uncalibrated model" : "calibrated", static_cast<long long>(rel.count), rel.ece,
+              rel.brier, raw.ece, raw.brier);
+  std::printf("  %-11s %8s %10s %9s\n", "predicted", "count", "mean p", "observed");
+  for (const auto& b : rel.bins) {
+    if (b.count == 0) continue;
+    std::printf("  %.1f - %.1f   %8lld %10.3f %9.3f\n", b.lo, b.hi, static_cast<long long>(b.count), b.mean_predicted, b.observed);
+  }
 }
 
 struct MapArgs {
@@ -166,6 +183,10 @@ void registerLearnCommands(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(1, 256));
   t->add_option("--sweep", train->sweep, "hidden=LO:HI[:STEP] or depth=LO:HI[:STEP]: print the curve, keep the best");
   t->add_option("--sweep-repeats", train->sweep_repeats, "Splits per sweep setting")->capture_default_str()->check(CLI::Range(1, 100000));
+  t->add_option("--calibration-folds", train->params.calibration_folds,
+                "Folds of out-of-fold predictions for the isotonic calibration stored in the model (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 50));
   t->add_flag("--json", train->json, "Print the metrics as JSON");
   t->add_option("-o,--output", train->out, "Model file (JSON)")->required();
   t->callback([train] { runTrain(*train); });

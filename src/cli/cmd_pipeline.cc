@@ -1,6 +1,6 @@
 // travsim pipeline
 #include "cli/cli_common.h"
-#include "plan/pipeline.h"
+#include "app/pipeline.h"
 
 #include <iostream>
 #include <memory>
@@ -24,14 +24,14 @@ void registerPipelineCommands(CLI::App& app) {
   p->add_flag("--print-default-config", a->print_default, "Print the default config and exit");
   p->add_option("-o,--output", a->out, "Output directory");
   p->callback([a] {
-    plan::PipelineConfig c = a->config.empty() ? plan::defaultPipelineConfig() : plan::loadPipelineConfig(a->config);
+    app::PipelineConfig c = a->config.empty() ? app::defaultPipelineConfig() : app::loadPipelineConfig(a->config);
     c.threads = a->threads.value_or(a->config.empty() ? std::max(1u, std::thread::hardware_concurrency()) : c.threads);
     if (a->print_default) {
-      std::cout << plan::pipelineConfigJson(plan::defaultPipelineConfig()) << "\n";
+      std::cout << app::pipelineConfigJson(app::defaultPipelineConfig()) << "\n";
       return;
     }
     if (a->out.empty()) throw UsageError("pipeline: -o DIR is required");
-    const std::string report = plan::runPipeline(c, a->out, [](const std::string& line) { std::cerr << "pipeline: " << line << "\n"; });
+    const std::string report = app::runPipeline(c, a->out, [](const std::string& line) { std::cerr << "pipeline: " << line << "\n"; });
     std::cout << "wrote " << report << "\n";
   });
 }

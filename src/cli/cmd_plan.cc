@@ -24,6 +24,7 @@ struct PlanArgs {
   bool crs = false;
   plan::CostModel cost;
   unsigned seed = 1;
+  double min_path_p = 0;
 };
 
 plan::Waypoint point(const label::TraversabilityMaps& maps, const std::string& flag, const std::string& text, bool crs) {
@@ -35,6 +36,7 @@ void printRoute(const plan::Route& r, const std::string& out) {
   std::cout << std::fixed << std::setprecision(3) << r.robot << " " << r.planner << ": " << r.tiles.size()
             << " tiles, length " << r.length_m << " m, cost " << r.cost << ", P(success) " << r.success_probability
             << ", planning " << r.time_s * 1000 << " ms";
+  if (r.lambda_used != 0 && r.lambda_used > 0) std::cout << ", lambda " << r.lambda_used << " m";
   if (r.expanded) std::cout << ", " << r.expanded << " nodes expanded";
   std::cout << "\n  wrote " << out << "\n";
 }
@@ -55,8 +57,11 @@ void runPlan(const PlanArgs& a) {
   req.cost = a.cost;
   req.time_s = a.time_s;
   req.seed = a.seed;
+  if (!(a.min_path_p >= 0 && a.min_path_p <= 1)) throw UsageError("--min-path-p must be in [0, 1]");
+  req.min_path_probability = a.min_path_p;
   const plan::Route r = plan::planRoute(maps, req);
-  if (!r.found) throw NoPathError("no path from --from to --to for " + maps.robot + " (planner " + a.planner + ")");
+  if (!r.found)
+    throw NoPathError("no path from --from to --to for " + maps.robot + " (planner " + a.planner + "): " + r.why_not);
   plan::writeRoute(a.out, maps, r);
   printRoute(r, a.out);
 }
@@ -124,8 +129,8 @@ void runCompare(const CompareArgs& a) {
                     {"planner_time_ms", r.time_s * 1000}, {"path", r.found ? path_file : ""}});
   }
   const std::string header = "# Robot comparison on " + a.terrain + "\n\nFrom (" + a.from + ") to (" + a.to +
-                             ") m, planner " + a.planner + ", cost = distance x (1 + " + std::to_string(a.cost.lambda) +
-                             " x -ln p), edges with p < " + std::to_string(a.cost.min_probability) + " impassable.\n\n";
+                             ") m, planner " + a.planner + ", cost = distance + " + std::to_string(a.cost.lambda) +
+                             " m x -ln p, edges with p < " + std::to_string(a.cost.min_probability) + " impassable.\n\n";
   terrain::writeFileAtomically((fs::path(a.out) / "compare.md").string(), header + md.str());
   terrain::writeFileAtomically((fs::path(a.out) / "compare.csv").string(), csv.str());
   terrain::writeFileAtomically((fs::path(a.out) / "compare.json").string(),
@@ -139,6 +144,7 @@ void runCompare(const CompareArgs& a) {
 
 struct ReplayArgs {
   std::string robot, terrain, path;
+  double tile_m = 0;  // 0: the path file's tile_m, else 0.65
   bool json = false;
   terrain::RasterLoadOptions load;
 };
@@ -150,10 +156,13 @@ void runReplay(const ReplayArgs& a) {
     const auto local = terrain.geometry.fromCrs(p.x, p.y);
     p = {local[0], local[1]};
   }
-  const plan::ReplayResult r = plan::replayRoute(a.robot, terrain, pts);
+  plan::ReplayOptions options;
+  options.tile_m = a.tile_m > 0 ? a.tile_m : plan::readRouteTileSize(a.path).value_or(0.65);
+  const plan::ReplayResult r = plan::replayRoute(a.robot, terrain, pts, options);
   if (a.json) {
     std::cout << nlohmann::json{{"robot", a.robot}, {"reached", r.reached}, {"outcome", sim::outcomeName(r.outcome)},
                                 {"detail", r.detail}, {"failed_leg", r.failed_leg},
+                                {"tile_m", options.tile_m},
                                 {"fail_at_m", {r.fail_x_m, r.fail_y_m}}, {"time_s", r.time_s},
                                 {"distance_m", r.distance_m}, {"legs", r.legs}, {"waypoints", pts.size()}}
                      .dump(2)
@@ -175,7 +184,9 @@ void runReplay(const ReplayArgs& a) {
 void registerPlanCommands(CLI::App& app) {
   auto pa = std::make_shared<PlanArgs>();
   CLI::App* p = app.add_subcommand("plan", "Plan a path over a robot's 8-direction maps");
-  p->footer("Cost = distance x (1 + lambda x -ln p); edges with p < min-p are impassable. Coordinates: the terrain's "
+  p->footer("Cost = distance + lambda x -ln p per transition (lambda in m per nat), so a path costs its length + lambda x "
+            "-ln P(path); edges with p < min-p are impassable; --min-path-p refuses paths below that P (the planner first "
+            "retries with a larger lambda). Coordinates: the terrain's "
             "local frame in m (x east from the west edge, y north from the south edge), or its CRS with --crs.\n"
             "Exit codes: 0 path written, 2 bad input (start/goal outside the map or blocked), 3 no path.");
   p->add_option("--maps", pa->maps, "Maps GeoTIFF from `travsim map`")->required();
@@ -184,7 +195,9 @@ void registerPlanCommands(CLI::App& app) {
   p->add_option("--planner", pa->planner, "dijkstra, astar, rrtstar, prmstar, informedrrtstar, bitstar")->capture_default_str();
   p->add_option("--time-s", pa->time_s, "Sampling planners: planning time")->capture_default_str();
   p->add_flag("--crs", pa->crs, "--from/--to are in the raster's CRS");
-  p->add_option("--lambda", pa->cost.lambda, "Risk weight")->capture_default_str();
+  p->add_option("--lambda", pa->cost.lambda, "Risk weight: metres of detour per nat of -ln P")->capture_default_str();
+  p->add_option("--min-path-p", pa->min_path_p, "No path with predicted P(success) below this (exit 3, naming the best P)")
+      ->capture_default_str();
   p->add_option("--min-p", pa->cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
   p->add_option("--seed", pa->seed, "Sampling planners' seed")->capture_default_str();
   p->add_option("-o,--output", pa->out, "Path GeoJSON (a CSV of tiles is written beside it)")->required();
@@ -211,7 +224,11 @@ void registerPlanCommands(CLI::App& app) {
   r->add_option("--robot", ra->robot, "Built-in robot name or model directory")->required();
   r->add_option("--terrain", ra->terrain, "Terrain raster")->required();
   r->add_option("--path", ra->path, "Path GeoJSON (terrain CRS)")->required();
+  r->add_option("--tile-m", ra->tile_m, "Tile size of the maps the path was planned on: the goal tolerance is 0.25 x it "
+                                        "(default: the path file's tile_m, else 0.65)");
   r->add_flag("--json", ra->json, "Print one JSON object");
+  r->footer("The path is driven like a chain of trials: at rest at every waypoint, then a drive to the next with a "
+            "trial's tolerance (0.25 x tile) and time budget (3 x distance / nominal speed, unused time carried over).");
   addRasterLoadOptions(*r, ra->load);
   r->callback([ra] { runReplay(*ra); });
 }

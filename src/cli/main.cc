@@ -3,7 +3,7 @@
 #include "cli/cli_common.h"
 #include "cli/version.h"
 #include "label/store.h"
-#include "plan/pipeline.h"
+#include "app/pipeline.h"
 #include "plan/route.h"
 #include "service/service.h"
 #include "sim/robot.h"
@@ -44,7 +44,7 @@ bool isBadInput(const std::exception& e) {
   using namespace travsim;
   return dynamic_cast<const cli::UsageError*>(&e) || dynamic_cast<const terrain::TerrainError*>(&e) ||
          dynamic_cast<const sim::RobotError*>(&e) || dynamic_cast<const label::CampaignError*>(&e) ||
-         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const plan::PipelineError*>(&e) ||
+         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const app::PipelineError*>(&e) ||
          dynamic_cast<const service::ServiceError*>(&e);
 }
 
@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   registerPlanCommands(app);
   registerRenderCommands(app);
   registerPipelineCommands(app);
+  registerValidateCommands(app);
   registerServeCommands(app);
   registerImportCommands(app);
   registerPoseCommands(app);

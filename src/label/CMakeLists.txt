@@ -13,6 +13,7 @@ add_library(travsim_label
   store.cc
   campaign.cc
   learn.cc
+  calibration.cc
   maps.cc
   poses.cc
 )

@@ -489,16 +489,66 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
   std::vector<int> y = data.y;
   fitNormalisation(x, &m.mean, &m.scale);
   m.opencv_model = serialise(fit(toMat(x, m.mean, m.scale), y, params));
+  if (params.calibration_folds >= 2 && data.x.size() >= static_cast<size_t>(4 * params.calibration_folds)) {
+    const std::vector<double> oof = outOfFoldPredictions(data, params, params.calibration_folds);
+    m.calibration = fitPlatt(oof, data.y);
+    m.calibration_folds = params.calibration_folds;
+    m.calibration_ece_raw = reliability(oof, data.y).ece;
+    std::vector<double> calibrated(oof.size());
+    for (size_t i = 0; i < oof.size(); ++i) calibrated[i] = m.calibration.apply(oof[i]);
+    m.calibration_ece = reliability(calibrated, data.y).ece;
+  }
   return m;
 }
 
-std::vector<double> Model::predict(const std::vector<std::vector<double>>& rows) const {
+std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds) {
+  const size_t n = data.x.size();
+  if (folds < 2 || n < static_cast<size_t>(2 * folds))
+    throw CampaignError("too few samples (" + std::to_string(n) + ") for " + std::to_string(folds) + " calibration folds");
+  SplitRng rng{mix64(params.seed) ^ 0xca11b4a7eULL};
+  std::vector<size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  for (size_t i = n; i > 1; --i) std::swap(idx[i - 1], idx[rng.next() % i]);
+  std::vector<double> out(n, 0.0);
+  for (int f = 0; f < folds; ++f) {
+    std::vector<std::vector<double>> train_x, test_x;
+    std::vector<int> train_y;
+    std::vector<size_t> test_rows;
+    for (size_t k = 0; k < n; ++k) {
+      if (static_cast<int>(k % folds) == f) {
+        test_x.push_back(data.x[idx[k]]);
+        test_rows.push_back(idx[k]);
+      } else {
+        train_x.push_back(data.x[idx[k]]);
+        train_y.push_back(data.y[idx[k]]);
+      }
+    }
+    std::vector<double> mean, scale;
+    fitNormalisation(train_x, &mean, &scale);
+    TrainParams p = params;
+    p.seed = mix64(params.seed + 0x0f01d + f);
+    const auto model = fit(toMat(train_x, mean, scale), train_y, p);
+    const std::vector<double> pred = predictWith(model, params.kind, toMat(test_x, mean, scale));
+    for (size_t k = 0; k < pred.size(); ++k) out[test_rows[k]] = pred[k];
+  }
+  return out;
+}
+
+std::vector<double> Model::predictRaw(const std::vector<std::vector<double>>& rows) const {
   if (rows.empty()) return {};
   // Deserialising per call keeps Model a plain copyable value; callers batch their rows.
   return predictWith(deserialise(opencv_model, kind), kind, toMat(rows, mean, scale));
 }
 
-Evaluation evaluateModel(const Model& model, const Dataset& data) {
+std::vector<double> Model::predict(const std::vector<std::vector<double>>& rows) const {
+  std::vector<double> p = predictRaw(rows);
+  if (!calibration.empty())
+    for (double& v : p) v = calibration.apply(v);
+  return p;
+}
+
+namespace {
+void checkCompatible(const Model& model, const Dataset& data) {
   if (model.robot != data.robot)
     throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
   if (model.feature_names != data.feature_names)
@@ -510,6 +560,27 @@ Evaluation evaluateModel(const Model& model, const Dataset& data) {
                         std::to_string(model.footprint.width_m) + " m footprint, the data is from a " +
                         std::to_string(data.footprint.length_m) + " x " + std::to_string(data.footprint.width_m) +
                         " m one (the robot changed)");
+}
+}  // namespace
+
+void calibrateOn(Model& model, const Dataset& data) {
+  checkCompatible(model, data);
+  const std::vector<double> raw = model.predictRaw(data.x);
+  model.calibration = fitPlatt(raw, data.y);
+  model.calibration_folds = 0;
+  model.calibration_ece_raw = reliability(raw, data.y).ece;
+  std::vector<double> calibrated(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) calibrated[i] = model.calibration.apply(raw[i]);
+  model.calibration_ece = reliability(calibrated, data.y).ece;
+}
+
+Reliability modelReliability(const Model& model, const Dataset& data, int bins) {
+  checkCompatible(model, data);
+  return reliability(model.predict(data.x), data.y, bins);
+}
+
+Evaluation evaluateModel(const Model& model, const Dataset& data) {
+  checkCompatible(model, data);
   const Scores s = score(model.predict(data.x), data.y);
   Evaluation e;
   e.accuracy = {s.accuracy, 0}, e.sensitivity = {s.sensitivity, 0}, e.specificity = {s.specificity, 0};
@@ -537,6 +608,11 @@ void saveModel(const Model& m, const std::string& path) {
                {"data",
                 {{"source", m.data_source}, {"rows", m.data_rows}, {"positives", m.data_positives},
                  {"excluded_sim_error", m.data_excluded_sim_error}, {"excluded_invalid", m.data_excluded_invalid}}},
+               {"calibration",
+                m.calibration.empty()
+                    ? json(nullptr)
+                    : json{{"method", "platt"}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
+                           {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece}}},
                {"opencv_model", m.opencv_model}};
   terrain::writeFileAtomically(path, j.dump(2) + "\n");
 }
@@ -575,6 +651,18 @@ Model loadModel(const std::string& path) {
     m.data_source = j.at("data").at("source").get<std::string>();
     m.data_rows = j.at("data").at("rows").get<std::int64_t>();
     m.opencv_model = j.at("opencv_model").get<std::string>();
+    if (j.contains("calibration") && !j["calibration"].is_null()) {
+      const json& c = j["calibration"];
+      if (c.value("method", "") != "platt") throw CampaignError(path + ": calibration.method must be \"platt\"");
+      m.calibration.a = c.at("a").get<double>();
+      m.calibration.b = c.at("b").get<double>();
+      m.calibration.fitted = true;
+      m.calibration_folds = c.value("folds", 0);
+      m.calibration_ece_raw = c.value("ece_raw", 0.0);
+      m.calibration_ece = c.value("ece", 0.0);
+      if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))
+        throw CampaignError(path + ": calibration a must be finite and positive, b finite");
+    }
   } catch (const json::exception& e) {
     throw CampaignError(path + ": incomplete model file: " + e.what());
   }

@@ -7,6 +7,7 @@
 // trees and forests regress the 0/1 outcome, so a leaf holds the fraction of successes it saw.
 #pragma once
 
+#include "label/calibration.h"
 #include "label/store.h"
 
 #include <cstdint>
@@ -55,6 +56,8 @@ struct TrainParams {
   int mlp_iterations = 100;
   bool balance = false;     ///< oversample the minority class in each training split
   int threads = 1;          ///< evaluateBySplits: splits trained at once (same numbers with any count)
+  /// trainModel: folds of the out-of-fold predictions the isotonic calibration is fitted on (0: none).
+  int calibration_folds = 0;
   std::uint64_t seed = 0;
 };
 
@@ -81,9 +84,17 @@ struct Model {
   std::int64_t data_rows = 0, data_positives = 0, data_excluded_sim_error = 0, data_excluded_invalid = 0;
   std::string opencv_model;         ///< the OpenCV model, serialised (YAML)
   std::vector<std::pair<int, Evaluation>> sweep;  ///< setting -> evaluation, when swept
+  /// Applied to every prediction (empty: raw outputs). Fitted on out-of-fold predictions of the
+  /// training rows, so on rows no fold's model trained on.
+  Calibration calibration;
+  int calibration_folds = 0;
+  double calibration_ece_raw = 0;  ///< out-of-fold ECE of the raw outputs (10 bins)
+  double calibration_ece = 0;      ///< the same predictions after calibration (in-sample for the two parameters)
 
-  /// Probabilities of success for rows of inputs (modelFeatureNames() order).
+  /// Calibrated probabilities of success for rows of inputs (modelFeatureNames() order).
   std::vector<double> predict(const std::vector<std::vector<double>>& rows) const;
+  /// The classifier's own outputs, before calibration.
+  std::vector<double> predictRaw(const std::vector<std::vector<double>>& rows) const;
 };
 
 /// Mean ± std of the metrics over `repeats` seeded random splits (test_fraction held out).
@@ -91,6 +102,15 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
 
 /// Trains on every row of `data` (normalisation from all rows) and attaches `evaluation`.
 Model trainModel(const Dataset& data, const TrainParams& params, const Evaluation& evaluation);
+
+/// Out-of-fold predictions: every row predicted by a model trained on the other folds (raw outputs).
+std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds);
+
+/// Fits (or refits) the model's calibration on a dataset it did not train on (e.g. new trials).
+void calibrateOn(Model& model, const Dataset& data);
+
+/// Reliability of a model's calibrated predictions on a dataset (same checks as evaluateModel).
+Reliability modelReliability(const Model& model, const Dataset& data, int bins = 10);
 
 /// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws CampaignError when the model
 /// was made for another robot or other features.

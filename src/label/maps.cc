@@ -237,22 +237,34 @@ void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, c
   const HeightStatsText stats = heightText(terrain);
   cv::putText(canvas, (paths.empty() ? "terrain, north up: " : "paths (local frame, north up): ") + stats.line,
               {margin, margin + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  int legend_rows = 0;
   for (size_t i = 0; i < paths.size(); ++i) {
-    const cv::Scalar c = colours[i % 8];
+    const auto& rgb = paths[i].rgb;
+    const cv::Scalar c = rgb ? cv::Scalar((*rgb)[2], (*rgb)[1], (*rgb)[0]) : colours[i % 8];
     std::vector<cv::Point> pts;
     for (const auto& p : paths[i].points) pts.push_back(toPx(p));
-    if (pts.size() >= 2) cv::polylines(canvas, pts, false, c, 3, cv::LINE_AA);
+    const int th = std::max(1, paths[i].thickness), mark = 3 + 2 * th / 3;
+    if (pts.size() >= 2) cv::polylines(canvas, pts, false, c, th, cv::LINE_AA);
     if (!pts.empty()) {
-      cv::circle(canvas, pts.front(), 7, c, cv::FILLED, cv::LINE_AA);
-      cv::circle(canvas, pts.front(), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-      cv::rectangle(canvas, pts.back() - cv::Point(6, 6), pts.back() + cv::Point(6, 6), c, cv::FILLED);
-      cv::rectangle(canvas, pts.back() - cv::Point(6, 6), pts.back() + cv::Point(6, 6), cv::Scalar(0, 0, 0), 1);
+      cv::circle(canvas, pts.front(), mark + 1, c, cv::FILLED, cv::LINE_AA);
+      cv::circle(canvas, pts.front(), mark + 1, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::rectangle(canvas, pts.back() - cv::Point(mark, mark), pts.back() + cv::Point(mark, mark), c, cv::FILLED);
+      cv::rectangle(canvas, pts.back() - cv::Point(mark, mark), pts.back() + cv::Point(mark, mark), cv::Scalar(0, 0, 0), 1);
     }
-    const int ly = margin + 40 + static_cast<int>(i) * 26, lx = margin + shade.cols + 20;
+    if (paths[i].failure_m) {
+      const cv::Point f = toPx(*paths[i].failure_m);
+      for (const cv::Scalar& col : {cv::Scalar(255, 255, 255), cv::Scalar(0, 0, 0)}) {
+        const int w = col[0] > 0 ? 5 : 2;
+        cv::line(canvas, f - cv::Point(8, 8), f + cv::Point(8, 8), col, w, cv::LINE_AA);
+        cv::line(canvas, f + cv::Point(-8, 8), f + cv::Point(8, -8), col, w, cv::LINE_AA);
+      }
+    }
+    if (!paths[i].in_legend) continue;
+    const int ly = margin + 40 + legend_rows++ * 26, lx = margin + shade.cols + 20;
     cv::line(canvas, {lx, ly}, {lx + 30, ly}, c, 3, cv::LINE_AA);
     cv::putText(canvas, paths[i].label, {lx + 38, ly + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  const int ky = margin + 40 + static_cast<int>(paths.size()) * 26 + 10, kx = margin + shade.cols + 20;
+  const int ky = margin + 40 + legend_rows * 26 + 10, kx = margin + shade.cols + 20;
   if (!paths.empty()) {
   cv::circle(canvas, {kx + 7, ky}, 6, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
   cv::putText(canvas, "start", {kx + 38, ky + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);

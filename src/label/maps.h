@@ -11,6 +11,7 @@
 #include "terrain/heightmap.h"
 
 #include <array>
+#include <optional>
 #include <string>
 
 namespace travsim::label {
@@ -46,6 +47,10 @@ void writeHillshadePng(const std::string& path, const terrain::Heightmap& terrai
 struct FigurePath {
   std::string label;
   std::vector<std::array<double, 2>> points;
+  std::optional<std::array<int, 3>> rgb;          ///< colour; default: the next of a palette
+  std::optional<std::array<double, 2>> failure_m;  ///< drawn as an X (where a replay failed)
+  bool in_legend = true;
+  int thickness = 3;  ///< line width in pixels
 };
 
 /// Every path in its own colour over a hillshade of the terrain, start (circle) and goal (square)

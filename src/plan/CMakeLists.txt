@@ -4,7 +4,6 @@ add_library(travsim_plan
   graph.cc
   continuous.cc
   route.cc
-  pipeline.cc
 )
 target_include_directories(travsim_plan PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(travsim_plan SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -103,7 +103,7 @@ CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& mo
         if (std::isnan(p)) continue;
         g.p[k] = p;
         if (p < model.min_probability || p <= 0) continue;
-        g.cost[k] = static_cast<float>(dist * (1.0 + model.lambda * -std::log(p)));
+        g.cost[k] = static_cast<float>(dist + model.lambda * -std::log(p));
       }
   }
   return g;

@@ -1,10 +1,13 @@
 // Shortest paths over 8-direction traversability maps.
 //
 // Graph: one node per tile; an edge from a tile to each of its 8 neighbours, weighted from the robot's
-// map as   cost = d x (1 + lambda x (-ln p)),   d = tile size (x sqrt 2 on diagonals), p = P(success)
-// of that transition. Edges with p < min_probability (or unknown p) are impassable. The cost is
-// never below the distance, so the octile distance is an admissible A* heuristic, and a path's cost
-// reads "metres, inflated by risk". The path's success probability is the product of its edge p.
+// map as   cost = d + lambda x (-ln p),   d = tile size (x sqrt 2 on diagonals) in m, p = P(success)
+// of that transition, lambda in metres per nat of risk. Edges with p < min_probability (or unknown p)
+// are impassable. A path's cost is therefore exactly  length + lambda x (-ln P(path)),  with P(path)
+// the product of its edge p (the probability that every transition succeeds): lambda is the detour, in
+// metres, worth one nat of failure log-probability (lambda = 10: a 1 m detour that lifts P from 0.90
+// to 0.99 is taken). The cost is never below the distance, so the octile distance is an admissible A*
+// heuristic.
 #pragma once
 
 #include "label/maps.h"
@@ -16,7 +19,7 @@
 namespace travsim::plan {
 
 struct CostModel {
-  double lambda = 2.0;            ///< weight of the risk term
+  double lambda = 10.0;           ///< m per nat: weight of the risk term
   double min_probability = 0.5;   ///< edges below this are impassable
 };
 

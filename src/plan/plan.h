@@ -4,4 +4,3 @@
 #include "plan/continuous.h"
 #include "plan/graph.h"
 #include "plan/route.h"
-#include "plan/pipeline.h"

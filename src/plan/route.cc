@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -62,15 +64,48 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
   Route r;
   r.robot = maps.robot;
   r.planner = plannerName(req.planner);
+  r.lambda_used = req.cost.lambda;
   if (req.planner == Planner::Dijkstra || req.planner == Planner::AStar) {
-    const GridPath p = req.planner == Planner::Dijkstra ? dijkstra(grid, s, t) : astar(grid, s, t);
-    r.found = p.found;
+    auto search = [&](const CostGrid& g) { return req.planner == Planner::Dijkstra ? dijkstra(g, s, t) : astar(g, s, t); };
+    GridPath p = search(grid);
     r.time_s = p.time_s;
     r.expanded = p.expanded;
-    if (!p.found) return r;
+    if (p.found && p.success_probability < req.min_path_probability) {
+      // Trade length for safety in steps; a huge lambda makes the cost -ln P(path) (+ a tie-break on length).
+      GridPath best = p;
+      for (double k : {4.0, 16.0, 64.0, 1e6}) {
+        CostModel stricter = req.cost;
+        stricter.lambda = std::max(req.cost.lambda, 1e-3) * k;
+        const GridPath q = search(makeCostGrid(maps, stricter));
+        r.time_s += q.time_s;
+        r.expanded += q.expanded;
+        if (q.found && q.success_probability > best.success_probability) best = q;
+        if (q.found && q.success_probability >= req.min_path_probability) {
+          r.lambda_used = stricter.lambda;
+          break;
+        }
+      }
+      p = best;
+    }
+    r.found = p.found && p.success_probability >= req.min_path_probability;
+    r.best_success_probability = p.found ? p.success_probability : 0;
+    if (!p.found) {
+      r.why_not = "no chain of passable transitions (p >= " + std::to_string(req.cost.min_probability) + ") joins start and goal";
+      return r;
+    }
+    if (!r.found) {
+      std::ostringstream o;
+      o.precision(3);
+      o << "the safest path has P(success) " << p.success_probability << ", below the required " << req.min_path_probability;
+      r.why_not = o.str();
+      return r;
+    }
     r.tiles = p.tiles;
-    r.cost = p.cost;
+    r.edge_p = p.edge_p;
+    // Reported with the caller's lambda, so costs compare across requests.
     r.length_m = p.length_m;
+    r.cost = r.lambda_used == req.cost.lambda ? p.cost
+                                              : p.length_m - req.cost.lambda * std::log(std::max(p.success_probability, 1e-300));
     r.success_probability = p.success_probability;
     // Tile centres between the exact start and goal points (one tile: a straight line).
     r.points.push_back(req.from);
@@ -84,9 +119,20 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
                           : req.planner == Planner::BitStar ? Sampler::BitStar
                                                             : Sampler::InformedRrtStar;
   const ContinuousPath c = planSampling(grid, frame, req.cost, sampler, req.from, req.to, req.time_s, req.seed);
-  r.found = c.found;
+  r.found = c.found && c.success_probability >= req.min_path_probability;
   r.time_s = c.time_s;
-  if (!c.found) return r;
+  r.best_success_probability = c.found ? c.success_probability : 0;
+  if (!c.found) {
+    r.why_not = "the sampling planner found no passable path in " + std::to_string(req.time_s) + " s";
+    return r;
+  }
+  if (!r.found) {
+    std::ostringstream o;
+    o.precision(3);
+    o << "the sampled path has P(success) " << c.success_probability << ", below the required " << req.min_path_probability;
+    r.why_not = o.str();
+    return r;
+  }
   r.points = c.points;
   r.tiles = c.tiles;
   r.cost = c.cost;
@@ -119,6 +165,7 @@ void writeRoute(const std::string& path, const label::TraversabilityMaps& maps, 
                 {{"robot", route.robot}, {"planner", route.planner}, {"cost", route.cost},
                  {"length_m", route.length_m}, {"tiles_crossed", route.tiles.size()},
                  {"success_probability", route.success_probability}, {"planning_time_s", route.time_s},
+                 {"tile_m", maps.tile_m},
                  {"crs", terrain::crsName(maps.geometry.crs_wkt)}}}};
   terrain::writeFileAtomically(path, feature.dump(2) + "\n");
   std::string csv = "step,row,col,x_m,y_m\n";
@@ -133,6 +180,20 @@ void writeRoute(const std::string& path, const label::TraversabilityMaps& maps, 
   const auto dot = csv_path.rfind('.');
   csv_path = (dot == std::string::npos ? csv_path : csv_path.substr(0, dot)) + ".csv";
   terrain::writeFileAtomically(csv_path, csv);
+}
+
+std::optional<double> readRouteTileSize(const std::string& path) {
+  std::ifstream in(path);
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;
+  const json* props = j.contains("properties") ? &j["properties"] : nullptr;
+  if (j.value("type", "") == "FeatureCollection" && j.contains("features") && j["features"].is_array() &&
+      !j["features"].empty() && j["features"][0].is_object() && j["features"][0].contains("properties"))
+    props = &j["features"][0]["properties"];
+  if (!props || !props->is_object() || !props->contains("tile_m") || !(*props)["tile_m"].is_number()) return std::nullopt;
+  const double t = (*props)["tile_m"].get<double>();
+  if (!(t > 0 && t < 1000)) return std::nullopt;
+  return t;
 }
 
 std::vector<Waypoint> readLineString(const std::string& path) {
@@ -161,52 +222,67 @@ std::vector<Waypoint> readLineString(const std::string& path) {
   return pts;
 }
 
-ReplayResult replayRoute(const std::string& robot_name, const terrain::Heightmap& terrain,
-                         const std::vector<Waypoint>& pts) {
+ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& pts, const ReplayOptions& options) {
   if (pts.size() < 2) throw PlanInputError("replay: a path needs at least two points");
-  const sim::RobotSpec robot = sim::loadRobot(robot_name);
-  const sim::World world = sim::buildWorld(terrain, robot);
-  sim::DataPtr d = sim::makeData(world);
-  auto controller = sim::makeController(world);
+  if (!(options.tile_m > 0)) throw PlanInputError("replay: the tile size must be positive");
   for (const Waypoint& w : pts)
     if (!world.insideTerrain(w.x, w.y)) {
       std::ostringstream o;
       o << "replay: waypoint (" << w.x << ", " << w.y << ") m is outside the terrain";
       throw PlanInputError(o.str());
     }
+  const sim::RobotSpec& robot = world.robot;
+  sim::DataPtr d = sim::makeData(world);
+  auto controller = sim::makeController(world);
   ReplayResult r;
-  placeRobot(world, d.get(), pts[0].x, pts[0].y, std::atan2(pts[1].y - pts[0].y, pts[1].x - pts[0].x), 0.05);
-  double settle_s = 0;
-  if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s)) {
-    r.outcome = sim::Outcome::SimError;
-    r.detail = "MuJoCo instability while settling";
-    r.failed_leg = 0;
+  auto fail = [&](size_t leg, const sim::DriveResult& dr) {
+    r.outcome = dr.outcome;
+    r.detail = dr.detail;
+    r.failed_leg = static_cast<int>(leg);
+    r.fail_x_m = dr.end.x;
+    r.fail_y_m = dr.end.y;
     return r;
-  }
-  r.time_s = settle_s;
+  };
+  sim::placeRobotOnGround(world, d.get(), pts[0].x, pts[0].y, std::atan2(pts[1].y - pts[0].y, pts[1].x - pts[0].x), 0.02);
+  // The path's time budget is the sum of its transitions' trial budgets: time a leg did not use carries
+  // over, so a slow start on one tile is not a failure if the robot keeps going.
+  double budget_s = 0;
   for (size_t i = 1; i < pts.size(); ++i) {
-    const sim::BaseState s = sim::baseState(world, d.get());
+    // Every leg starts at rest, as a trial does.
+    double settle_s = 0;
+    if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s, options.observer)) {
+      sim::DriveResult dr;
+      dr.outcome = sim::Outcome::SimError;
+      dr.detail = "MuJoCo instability while coming to rest";
+      dr.end = sim::baseState(world, d.get());
+      return fail(i, dr);
+    }
+    r.time_s += settle_s;
+    sim::BaseState s = sim::baseState(world, d.get());
     sim::DriveSpec spec;
     spec.goal_x_m = pts[i].x;
     spec.goal_y_m = pts[i].y;
-    const double leg = std::hypot(pts[i].x - s.x, pts[i].y - s.y);
-    spec.time_limit_s = 3.0 * leg / robot.nominal_speed_mps + 3.0;  // + room to turn toward the leg
-    spec.goal_tolerance_m = i + 1 == pts.size() ? 0.2 : 0.3;
+    const double leg = std::max(std::hypot(pts[i].x - s.x, pts[i].y - s.y), std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y));
+    budget_s += 3.0 * leg / robot.nominal_speed_mps;
+    spec.time_limit_s = budget_s;
+    spec.goal_tolerance_m = 0.25 * options.tile_m;
+    spec.observer = options.observer;
     const sim::DriveResult dr = sim::driveToGoal(world, d.get(), *controller, spec);
     r.time_s += dr.time_s;
     r.distance_m += dr.distance_m;
+    budget_s -= dr.time_s;
+    if (dr.outcome != sim::Outcome::Success) return fail(i, dr);
     ++r.legs;
-    if (dr.outcome != sim::Outcome::Success) {
-      r.outcome = dr.outcome;
-      r.detail = dr.detail;
-      r.failed_leg = static_cast<int>(i);
-      r.fail_x_m = dr.end.x;
-      r.fail_y_m = dr.end.y;
-      return r;
-    }
   }
   r.reached = true;
   return r;
+}
+
+ReplayResult replayRoute(const std::string& robot_name, const terrain::Heightmap& terrain, const std::vector<Waypoint>& pts,
+                         const ReplayOptions& options) {
+  if (pts.size() < 2) throw PlanInputError("replay: a path needs at least two points");
+  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(robot_name));
+  return replayRoute(world, pts, options);
 }
 
 }  // namespace travsim::plan

@@ -6,6 +6,8 @@
 #include "sim/drive.h"
 #include "terrain/heightmap.h"
 
+#include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,6 +30,11 @@ struct RouteRequest {
   CostModel cost;
   double time_s = 1.0;  ///< sampling planners
   unsigned seed = 1;
+  /// No path whose predicted success probability is below this (0: any path). When the cheapest path
+  /// falls short, the graph planners retry with lambda x 4, x 16, x 64 and then maximise P alone, and
+  /// take the first that clears it; otherwise found = false and best_success_probability says what
+  /// the safest path would have had.
+  double min_path_probability = 0;
 };
 
 /// One planned route: tile centres (graph planners) or planner states, scored the same way.
@@ -36,8 +43,13 @@ struct Route {
   std::string robot, planner;
   std::vector<Waypoint> points;
   std::vector<Tile> tiles;
+  std::vector<double> edge_p;  ///< P(success) of each transition (tiles.size() - 1)
   double cost = 0, length_m = 0, success_probability = 0, time_s = 0;
   std::int64_t expanded = 0;  ///< graph planners
+  double lambda_used = 0;     ///< the risk weight the path was found with (see min_path_probability)
+  /// Safest path's P when none cleared min_path_probability (found = false); else success_probability.
+  double best_success_probability = 0;
+  std::string why_not;        ///< when found = false: what stopped it
 };
 
 /// Plans on the maps. Throws PlanInputError when start/goal are outside the map or blocked.
@@ -51,19 +63,36 @@ Waypoint mapsFromCrs(const label::TraversabilityMaps& maps, Waypoint crs);
 /// CSV of tiles (row,col,x_m,y_m) next to it (same name, .csv). Atomic writes.
 void writeRoute(const std::string& geojson_path, const label::TraversabilityMaps& maps, const Route& route);
 
+/// The `tile_m` property of a path file written by writeRoute, if it has one.
+std::optional<double> readRouteTileSize(const std::string& geojson_path);
+
 /// Reads the LineString of a GeoJSON Feature / FeatureCollection / geometry (CRS coordinates).
 std::vector<Waypoint> readLineString(const std::string& geojson_path);
 
-/// Drives the robot along the waypoints in MuJoCo (terrain local frame).
+/// Executes a path the way trials are run, so that a path's success probability is the product of
+/// its transitions': the robot is placed at the first point like a trial (facing the second point,
+/// tilted like the ground, settled with braked drives); then for every leg it brakes until at rest
+/// (as a trial starts) and drives to the leg's end with a trial's tolerance (0.25 x tile size). The
+/// time budget is the sum of the legs' trial budgets (3 x leg length / nominal speed), time unused on
+/// one leg carrying over; the no-progress watchdog (4 s) still ends a stuck robot. A leg is one tile
+/// transition when the points are tile centres.
+struct ReplayOptions {
+  double tile_m = 0.65;  ///< the maps' tile size: sets the goal tolerance
+  /// Called after every physics step (read only). May be empty.
+  std::function<void(const mjData*)> observer;
+};
 struct ReplayResult {
   bool reached = false;
   sim::Outcome outcome = sim::Outcome::Success;
   std::string detail;
-  int failed_leg = -1;              ///< index of the waypoint it was heading to when it failed
+  int failed_leg = -1;              ///< 1-based index of the point it was heading to when it failed
   double fail_x_m = 0, fail_y_m = 0;
   double time_s = 0, distance_m = 0;
-  int legs = 0;
+  int legs = 0;                     ///< legs completed
 };
-ReplayResult replayRoute(const std::string& robot, const terrain::Heightmap& terrain, const std::vector<Waypoint>& points);
+ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& points, const ReplayOptions& options);
+/// Convenience: builds the robot's world on the terrain first.
+ReplayResult replayRoute(const std::string& robot, const terrain::Heightmap& terrain, const std::vector<Waypoint>& points,
+                         const ReplayOptions& options = {});
 
 }  // namespace travsim::plan

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace travsim::plan {
+namespace travsim::app {
 
 /// Bad pipeline config (unknown key, wrong type, value out of range), naming the field: exit code 2.
 class PipelineError : public std::runtime_error {
@@ -39,7 +39,10 @@ struct PipelineConfig {
   unsigned long long seed = 1;
   int threads = 2;
   std::array<double, 2> start_m{2, 2}, goal_m{10, 18};
-  double lambda = 2.0, min_probability = 0.6;
+  double lambda = 10.0, min_probability = 0.6;  ///< lambda in m per nat (plan/graph.h)
+  double min_path_probability = 0;              ///< paths below this P are refused
+  int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
+  double validation_min_distance_m = 8.0;
   int repeats = 100, hidden = 10, max_depth = 5;
   int render_width = 640, render_height = 480;
 };
@@ -56,4 +59,4 @@ std::string pipelineConfigJson(const PipelineConfig& c);
 std::string runPipeline(const PipelineConfig& config, const std::string& dir,
                         const std::function<void(const std::string&)>& log = {});
 
-}  // namespace travsim::plan
+}  // namespace travsim::app

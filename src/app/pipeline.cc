@@ -1,5 +1,6 @@
-#include "plan/pipeline.h"
+#include "app/pipeline.h"
 
+#include "app/validate.h"
 #include "label/label.h"
 #include "plan/route.h"
 #include "sim/sim.h"
@@ -18,7 +19,15 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace travsim::plan {
+namespace travsim::app {
+using plan::planRoute;
+using plan::PlanInputError;
+using plan::replayRoute;
+using plan::ReplayResult;
+using plan::Route;
+using plan::RouteRequest;
+using plan::Waypoint;
+using plan::writeRoute;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -100,7 +109,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
   onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "tile_m", "seed", "threads", "start_m", "goal_m",
-               "lambda", "min_probability", "repeats", "hidden", "max_depth", "render_width", "render_height"},
+               "lambda", "min_probability", "min_path_probability", "validation_pairs",
+               "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height"},
            path);
   PipelineConfig c;
   c.robots = get<std::vector<std::string>>(j, "robots", path, c.robots);
@@ -114,6 +124,9 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.goal_m = get<std::array<double, 2>>(j, "goal_m", path, c.goal_m);
   c.lambda = get<double>(j, "lambda", path, c.lambda);
   c.min_probability = get<double>(j, "min_probability", path, c.min_probability);
+  c.min_path_probability = get<double>(j, "min_path_probability", path, c.min_path_probability);
+  c.validation_pairs = get<int>(j, "validation_pairs", path, c.validation_pairs);
+  c.validation_min_distance_m = get<double>(j, "validation_min_distance_m", path, c.validation_min_distance_m);
   c.repeats = get<int>(j, "repeats", path, c.repeats);
   c.hidden = get<int>(j, "hidden", path, c.hidden);
   c.max_depth = get<int>(j, "max_depth", path, c.max_depth);
@@ -129,6 +142,9 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   range("threads", c.threads, 1, 256);
   range("lambda", c.lambda, 0, 1000);
   range("min_probability", c.min_probability, 0, 0.999);
+  range("min_path_probability", c.min_path_probability, 0, 1);
+  range("validation_pairs", c.validation_pairs, 0, 100000);
+  range("validation_min_distance_m", c.validation_min_distance_m, 0, 1e6);
   range("repeats", c.repeats, 1, 100000);
   range("hidden", c.hidden, 1, 10000);
   range("max_depth", c.max_depth, 1, 64);
@@ -141,7 +157,9 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
               {"trials", c.trials}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
-              {"min_probability", c.min_probability}, {"repeats", c.repeats}, {"hidden", c.hidden},
+              {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
+              {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
+              {"repeats", c.repeats}, {"hidden", c.hidden},
               {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height}}
       .dump(2);
 }
@@ -251,6 +269,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
       req.to = {c.goal_m[0], c.goal_m[1]};
       req.cost.lambda = c.lambda;
       req.cost.min_probability = c.min_probability;
+      req.min_path_probability = c.min_path_probability;
       try {
         route = planRoute(maps, req);
       } catch (const PlanInputError& e) {
@@ -269,11 +288,40 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
     std::string replay_text = "-";
     stage(robot + " replay", [&] {
       if (!route.found) return;
-      const ReplayResult rr = replayRoute(robot, target, route.points);
+      plan::ReplayOptions options;
+      options.tile_m = c.tile_m;
+      const ReplayResult rr = replayRoute(robot, target, route.points, options);
       r["replay"] = {{"reached", rr.reached}, {"outcome", sim::outcomeName(rr.outcome)}, {"failed_leg", rr.failed_leg},
                      {"time_s", rr.time_s}};
       replay_text = rr.reached ? "reached in " + fixed(rr.time_s, 1) + " s"
                                : std::string(sim::outcomeName(rr.outcome)) + " on leg " + std::to_string(rr.failed_leg);
+    });
+    stage(robot + " validate", [&] {
+      if (c.validation_pairs < 1) return;
+      ValidateConfig vc;
+      vc.pairs = c.validation_pairs;
+      vc.min_distance_m = c.validation_min_distance_m;
+      vc.seed = c.seed;
+      vc.threads = c.threads;
+      vc.cost.lambda = c.lambda;
+      vc.cost.min_probability = c.min_probability;
+      vc.min_path_probability = c.min_path_probability;
+      const fs::path vdir = rdir / "validation";
+      json v;
+      if (fs::exists(vdir / "validate.json")) {
+        std::ifstream in(vdir / "validate.json");
+        v = json::parse(in);
+      } else {
+        try {
+          const ValidateResult vr = runValidation(robot, target, maps, vc);
+          writeValidation(vdir.string(), target, vr, vc, robot + " on the target terrain");
+          std::ifstream in(vdir / "validate.json");
+          v = json::parse(in);
+        } catch (const plan::PlanInputError& e) {
+          v = {{"error", e.what()}};
+        }
+      }
+      r["validation"] = v;
     });
     stage(robot + " render", [&] {
       const fs::path png = rdir / "scene.png";
@@ -301,12 +349,42 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
   terrain::writeFileAtomically((root / "summary.json").string(),
                                json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
+  std::ostringstream headline, vtable;
+  vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE |\n"
+            "|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : robots) {
+    const std::string name = r["robot"].get<std::string>();
+    const json& p = r["path"];
+    std::string demo = "no path between the demo's start and goal";
+    if (p["found"].get<bool>() && r.contains("replay"))
+      demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
+                                                : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
+    if (!r.contains("validation") || r["validation"].contains("error") || r["validation"].is_null()) {
+      headline << "- **" << name << "**: " << demo << "; no validation"
+               << (r.contains("validation") && r["validation"].contains("error") ? " (" + r["validation"]["error"].get<std::string>() + ")" : "")
+               << ".\n";
+      continue;
+    }
+    const json& v = r["validation"];
+    const int planned = v["planned"].get<int>(), reached = v["reached"].get<int>(), pairs = v["pairs"].get<int>();
+    headline << "- **" << name << "**: " << (planned == 0 ? "no path for any of " + std::to_string(pairs) + " random pairs"
+                                                        : "reached the goal on " + std::to_string(reached) + " of " +
+                                                              std::to_string(planned) + " planned paths (" +
+                                                              fixed(100.0 * reached / planned, 0) + " %, predicted " +
+                                                              fixed(100 * v["mean_predicted_p"].get<double>(), 0) + " %)")
+             << "; " << demo << ".\n";
+    vtable << "| " << name << " | " << pairs << " | " << planned << " | " << reached << " | "
+           << (planned ? fixed(v["reach_rate"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["mean_predicted_p"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["paths"]["ece"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["transitions"]["ece"].get<double>()) : "-") << " |\n";
+  }
   std::ostringstream md;
-  md << "# travsim pipeline report\n\n" << c.robots.size() << " robots; training terrain "
+  md << "# travsim pipeline report\n\n" << headline.str() << "\n" << c.robots.size() << " robots; training terrain "
      << terrainJson(c.training).dump() << "; target terrain " << terrainJson(c.target).dump() << "; " << c.trials
      << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
-     << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance x (1 + " << c.lambda
-     << " x -ln p), edges with p < " << c.min_probability << " impassable.\n\n## Models (mean ± std over " << c.repeats
+     << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
+     << " m x -ln p, edges with p < " << c.min_probability << " impassable.\n\n## Models (mean ± std over " << c.repeats
      << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const json& r : robots)
@@ -318,7 +396,12 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
          << " | " << pm("specificity") << " | " << pm("roc_auc") << " | " << o.value("success", 0) << " / "
          << r["campaign"]["trials"].get<long long>() << " |\n";
     }
-  md << "\n## Comparison on the target terrain\n\n" << table.str() << "\n![all paths](paths.png)\n\n## Robots\n\n";
+  md << "\n## Does each robot reach its goal?\n\nClosed-loop validation on the target terrain: " << c.validation_pairs
+     << " seeded start/goal pairs at least " << c.validation_min_distance_m
+     << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
+        "every failure).\n\n"
+     << vtable.str()
+     << "\n## Comparison on the target terrain\n\n" << table.str() << "\n![all paths](paths.png)\n\n## Robots\n\n";
   for (const std::string& robot : c.robots)
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot
        << "/maps.png)\n\n";
@@ -361,4 +444,4 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   return (root / "report.md").string();
 }
 
-}  // namespace travsim::plan
+}  // namespace travsim::app

@@ -1,0 +1,299 @@
+#include "app/validate.h"
+
+#include "plan/continuous.h"
+#include "plan/graph.h"
+#include "sim/sim.h"
+#include "terrain/features.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace travsim::app {
+namespace {
+
+std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// Tiles a path can start from (some passable edge out) and end on (some passable edge in).
+std::vector<plan::Tile> usableTiles(const plan::CostGrid& g) {
+  std::vector<std::uint8_t> enter(static_cast<size_t>(g.rows) * g.cols, 0);
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c)
+      for (int d = 0; d < 8; ++d) {
+        if (!std::isfinite(g.cost[(static_cast<size_t>(r) * g.cols + c) * 8 + d])) continue;
+        const auto o = terrain::directionOffset(terrain::kDirections[d]);
+        const int nr = r + o[0], nc = c + o[1];
+        if (nr >= 0 && nc >= 0 && nr < g.rows && nc < g.cols) enter[static_cast<size_t>(nr) * g.cols + nc] = 1;
+      }
+  std::vector<plan::Tile> out;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c)
+      if (enter[static_cast<size_t>(r) * g.cols + c] && !plan::isBlocked(g, {r, c})) out.push_back({r, c});
+  return out;
+}
+
+std::string fixed(double v, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+json reliabilityJson(const label::Reliability& r) {
+  json bins = json::array();
+  for (const auto& b : r.bins)
+    if (b.count > 0)
+      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"count", b.count}, {"mean_predicted", b.mean_predicted}, {"observed", b.observed}});
+  return {{"count", r.count}, {"mean_predicted", r.mean_predicted}, {"observed", r.observed}, {"brier", r.brier},
+          {"ece", r.ece}, {"bins", bins}};
+}
+
+}  // namespace
+
+ValidateResult runValidation(const std::string& robot, const terrain::Heightmap& terrain,
+                             const label::TraversabilityMaps& maps, const ValidateConfig& cfg,
+                             const std::function<void(int, int)>& progress, const std::atomic<bool>* cancel) {
+  if (cfg.pairs < 1 || cfg.pairs > 100000) throw std::invalid_argument("--pairs must be in [1, 100000]");
+  if (!(cfg.min_distance_m >= 0)) throw std::invalid_argument("--min-distance-m must be >= 0");
+  if (cfg.threads < 1 || cfg.threads > 256) throw std::invalid_argument("--threads must be in [1, 256]");
+  if (!(cfg.min_path_probability >= 0 && cfg.min_path_probability <= 1))
+    throw std::invalid_argument("--min-path-p must be in [0, 1]");
+  const auto t0 = std::chrono::steady_clock::now();
+  const plan::MapFrame frame = plan::mapFrame(maps);
+  const plan::CostGrid grid = plan::makeCostGrid(maps, cfg.cost);
+  const std::vector<plan::Tile> usable = usableTiles(grid);
+  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(robot));
+  if (world.robot.name != maps.robot)
+    throw std::invalid_argument("the maps were made for '" + maps.robot + "', not for '" + robot + "'");
+
+  ValidateResult result;
+  result.pairs.resize(static_cast<size_t>(cfg.pairs));
+  // Pairs are drawn up front, each from its own seed: the same pairs whatever runs them.
+  for (int k = 0; k < cfg.pairs; ++k) {
+    PairResult& p = result.pairs[k];
+    p.index = k;
+    std::uint64_t state = mix64(mix64(cfg.seed) ^ (0x9a1e5ULL * (k + 1)));
+    auto draw = [&] { return usable[(state = mix64(state)) % usable.size()]; };
+    bool ok = false;
+    for (int attempt = 0; attempt < 2000 && !usable.empty() && !ok; ++attempt) {
+      p.start = draw();
+      p.goal = draw();
+      ok = std::hypot(frame.centerX(p.goal.col) - frame.centerX(p.start.col),
+                      frame.centerY(p.goal.row) - frame.centerY(p.start.row)) >= cfg.min_distance_m;
+    }
+    if (!ok) {
+      std::ostringstream o;
+      o << "validate: the " << robot << " maps have no two usable tiles " << cfg.min_distance_m << " m apart ("
+        << usable.size() << " tiles can be left and entered); lower --min-distance-m";
+      throw plan::PlanInputError(o.str());
+    }
+    p.start_m = {frame.centerX(p.start.col), frame.centerY(p.start.row)};
+    p.goal_m = {frame.centerX(p.goal.col), frame.centerY(p.goal.row)};
+  }
+
+  std::atomic<int> next{0}, done{0};
+  std::mutex mutex;
+  std::exception_ptr failure;
+  auto work = [&] {
+    for (int k; (k = next++) < cfg.pairs;) {
+      if (cancel && cancel->load()) return;
+      PairResult& p = result.pairs[k];
+      try {
+        plan::RouteRequest req;
+        req.from = p.start_m;
+        req.to = p.goal_m;
+        req.cost = cfg.cost;
+        req.min_path_probability = cfg.min_path_probability;
+        const plan::Route route = plan::planRoute(maps, req);
+        p.planned = route.found;
+        p.best_p = route.best_success_probability;
+        if (!route.found) {
+          p.why_not = route.why_not;
+        } else {
+          p.predicted_p = route.success_probability;
+          p.length_m = route.length_m;
+          p.tiles = route.tiles;
+          p.edge_p = route.edge_p;
+          p.points = route.points;
+          plan::ReplayOptions options;
+          options.tile_m = maps.tile_m;
+          const plan::ReplayResult rr = plan::replayRoute(world, route.points, options);
+          p.reached = rr.reached;
+          p.outcome = sim::outcomeName(rr.outcome);
+          p.detail = rr.detail;
+          p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
+          p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
+          p.sim_time_s = rr.time_s;
+        }
+      } catch (const plan::PlanInputError& e) {
+        p.why_not = e.what();
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        if (!failure) failure = std::current_exception();
+        next = cfg.pairs;
+        return;
+      }
+      const int n = ++done;
+      if (progress) {
+        std::lock_guard lock(mutex);
+        progress(n, cfg.pairs);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min(cfg.threads, cfg.pairs); ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  if (cancel && cancel->load()) throw std::runtime_error("validate: cancelled");
+
+  ValidateSummary& s = result.summary;
+  s.robot = robot;
+  s.pairs = cfg.pairs;
+  std::vector<double> path_p, edge_p;
+  std::vector<int> path_y, edge_y;
+  for (const PairResult& p : result.pairs) {
+    if (!p.planned) continue;
+    ++s.planned;
+    s.reached += p.reached;
+    path_p.push_back(p.predicted_p);
+    path_y.push_back(p.reached);
+    const size_t driven = p.reached ? p.edge_p.size() : static_cast<size_t>(p.failed_step + 1);
+    for (size_t e = 0; e < driven && e < p.edge_p.size(); ++e) {
+      edge_p.push_back(p.edge_p[e]);
+      edge_y.push_back(p.reached || static_cast<int>(e) != p.failed_step);
+    }
+  }
+  s.planned_share = static_cast<double>(s.planned) / s.pairs;
+  s.reach_rate = s.planned ? static_cast<double>(s.reached) / s.planned : 0;
+  s.paths = label::reliability(path_p, path_y, 5);
+  s.transitions = label::reliability(edge_p, edge_y, 10);
+  s.mean_predicted_p = s.paths.mean_predicted;
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what) {
+  std::ostringstream md;
+  md << "| predicted " << what << " | count | mean predicted | observed |\n|---|---|---|---|\n";
+  for (const auto& b : r.bins)
+    if (b.count > 0)
+      md << "| " << fixed(b.lo, 2) << " - " << fixed(b.hi, 2) << " | " << b.count << " | " << fixed(b.mean_predicted)
+         << " | " << fixed(b.observed) << " |\n";
+  return md.str();
+}
+
+void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
+                     const ValidateConfig& cfg, const std::string& title) {
+  fs::create_directories(dir);
+  const fs::path root(dir);
+  const ValidateSummary& s = result.summary;
+  std::ostringstream csv;
+  csv << "pair,start_row,start_col,goal_row,goal_col,start_x_m,start_y_m,goal_x_m,goal_y_m,planned,tiles,length_m,"
+         "predicted_p,best_p,reached,outcome,failed_step,failed_from_row,failed_from_col,failed_dir,failed_edge_p,"
+         "fail_x_m,fail_y_m,sim_time_s,detail\n";
+  json pairs = json::array();
+  for (const PairResult& p : result.pairs) {
+    std::string fdir = "", frow = "", fcol = "", fp = "";
+    if (p.failed_step >= 0 && p.failed_step + 1 < static_cast<int>(p.tiles.size())) {
+      const plan::Tile a = p.tiles[p.failed_step], b = p.tiles[p.failed_step + 1];
+      for (terrain::Direction d : terrain::kDirections) {
+        const auto o = terrain::directionOffset(d);
+        if (a.row + o[0] == b.row && a.col + o[1] == b.col) fdir = terrain::directionName(d);
+      }
+      frow = std::to_string(a.row), fcol = std::to_string(a.col), fp = fixed(p.edge_p[p.failed_step], 6);
+    }
+    std::string detail = p.planned ? p.detail : p.why_not;
+    for (char& ch : detail)
+      if (ch == ',' || ch == '"' || ch == '\n') ch = ';';
+    csv << p.index << "," << p.start.row << "," << p.start.col << "," << p.goal.row << "," << p.goal.col << ","
+        << fixed(p.start_m.x, 4) << "," << fixed(p.start_m.y, 4) << "," << fixed(p.goal_m.x, 4) << "," << fixed(p.goal_m.y, 4)
+        << "," << p.planned << "," << p.tiles.size() << "," << fixed(p.length_m, 4) << "," << fixed(p.predicted_p, 6) << ","
+        << fixed(p.best_p, 6) << "," << p.reached << "," << p.outcome << "," << p.failed_step << "," << frow << "," << fcol
+        << "," << fdir << "," << fp << "," << fixed(p.fail_x_m, 4) << "," << fixed(p.fail_y_m, 4)
+        << "," << fixed(p.sim_time_s, 3) << "," << detail << "\n";
+    pairs.push_back({{"pair", p.index}, {"start", {p.start.row, p.start.col}}, {"goal", {p.goal.row, p.goal.col}},
+                     {"planned", p.planned}, {"predicted_p", p.predicted_p}, {"reached", p.reached}, {"outcome", p.outcome},
+                     {"failed_step", p.failed_step}, {"failed_dir", fdir}});
+  }
+  terrain::writeFileAtomically((root / "pairs.csv").string(), csv.str());
+  const json summary{{"robot", s.robot},
+                     {"pairs", s.pairs},
+                     {"planned", s.planned},
+                     {"reached", s.reached},
+                     {"planned_share", s.planned_share},
+                     {"reach_rate", s.reach_rate},
+                     {"mean_predicted_p", s.mean_predicted_p},
+                     {"calibration_gap", s.mean_predicted_p - s.reach_rate},
+                     {"paths", reliabilityJson(s.paths)},
+                     {"transitions", reliabilityJson(s.transitions)},
+                     {"config",
+                      {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
+                       {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
+                       {"min_path_probability", cfg.min_path_probability}}},
+                     {"wall_s", s.wall_s},
+                     {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}};
+  terrain::writeFileAtomically((root / "validate.json").string(), summary.dump(2) + "\n");
+
+  std::ostringstream md;
+  md << "# Closed-loop validation: " << title << "\n\n"
+     << "**" << s.robot << " reached the goal on " << s.reached << " of " << s.planned << " planned paths ("
+     << fixed(100 * s.reach_rate, 1) << " %); predicted " << fixed(100 * s.mean_predicted_p, 1) << " % on average.** "
+     << s.planned << " of " << s.pairs << " pairs (" << fixed(100 * s.planned_share, 1) << " %) got a path.\n\n"
+     << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") of tile centres at least " << cfg.min_distance_m
+     << " m apart; Dijkstra with cost = distance + " << cfg.cost.lambda << " m x -ln p, edges with p < "
+     << cfg.cost.min_probability << " impassable, paths with P < " << cfg.min_path_probability
+     << " refused; each path replayed in MuJoCo transition by transition.\n\n"
+     << "| pairs | planned | reached | reach rate | mean predicted P | ECE (paths) | Brier (paths) | ECE (transitions driven) |\n"
+        "|---|---|---|---|---|---|---|---|\n| "
+     << s.pairs << " | " << s.planned << " | " << s.reached << " | " << fixed(s.reach_rate) << " | "
+     << fixed(s.mean_predicted_p) << " | " << fixed(s.paths.ece) << " | " << fixed(s.paths.brier) << " | "
+     << fixed(s.transitions.ece) << " |\n\n## Paths\n\n"
+     << reliabilityTableMarkdown(s.paths, "path P") << "\n## Transitions driven (" << s.transitions.count
+     << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p") << "\n![paths](validate.png)\n\n## Failures\n\n";
+  int failures = 0;
+  for (const PairResult& p : result.pairs)
+    if (p.planned && !p.reached) {
+      ++failures;
+      md << "- pair " << p.index << ": " << p.outcome << " on transition "
+         << p.failed_step + 1 << " of " << p.edge_p.size() << " (edge p " << fixed(p.edge_p[p.failed_step]) << ") at ("
+         << fixed(p.fail_x_m, 2) << ", " << fixed(p.fail_y_m, 2) << ") m" << (p.detail.empty() ? "" : ": " + p.detail) << "\n";
+    }
+  if (failures == 0) md << "none\n";
+  terrain::writeFileAtomically((root / "validate.md").string(), md.str());
+
+  std::vector<label::FigurePath> figure;
+  for (const PairResult& p : result.pairs) {
+    if (!p.planned) continue;
+    label::FigurePath f;
+    f.in_legend = false;
+    f.thickness = 2;
+    f.rgb = p.reached ? std::array<int, 3>{30, 160, 60} : std::array<int, 3>{220, 40, 40};
+    for (const plan::Waypoint& w : p.points) f.points.push_back({w.x, w.y});
+    if (!p.reached) f.failure_m = std::array<double, 2>{p.fail_x_m, p.fail_y_m};
+    figure.push_back(std::move(f));
+  }
+  label::FigurePath ok, bad;
+  ok.label = "reached (" + std::to_string(s.reached) + ")";
+  ok.rgb = std::array<int, 3>{30, 160, 60};
+  bad.label = "failed (" + std::to_string(s.planned - s.reached) + "), X";
+  bad.rgb = std::array<int, 3>{220, 40, 40};
+  figure.push_back(ok);
+  figure.push_back(bad);
+  label::writePathsPng((root / "validate.png").string(), terrain, figure);
+}
+
+}  // namespace travsim::app

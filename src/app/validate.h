@@ -1,0 +1,82 @@
+// Closed-loop validation: do the paths planned on a robot's maps get driven to the goal?
+//
+// N seeded start/goal pairs (tile centres on tiles the robot can leave and enter, at least
+// min_distance_m apart) are drawn on the terrain; each is planned on the maps and, when a path is
+// found, replayed in MuJoCo transition by transition (plan::replayRoute: the way trials run). The
+// answer is the reach rate against the mean predicted path probability, per pair and in bins
+// (reliability, Brier score, expected calibration error), and the same for every transition driven.
+// Pair k depends only on the seed and k, and every replay starts from a fresh mjData: the same
+// numbers with any thread count.
+#pragma once
+
+#include "label/calibration.h"
+#include "label/maps.h"
+#include "plan/route.h"
+#include "terrain/heightmap.h"
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace travsim::app {
+
+struct ValidateConfig {
+  int pairs = 50;
+  double min_distance_m = 8.0;   ///< straight-line distance between start and goal centres
+  std::uint64_t seed = 1;
+  int threads = 1;
+  plan::CostModel cost;
+  double min_path_probability = 0;  ///< plan::RouteRequest::min_path_probability
+};
+
+/// One start/goal pair, planned and (if a path was found) replayed.
+struct PairResult {
+  int index = 0;
+  plan::Tile start, goal;
+  plan::Waypoint start_m, goal_m;
+  bool planned = false;
+  std::string why_not;  ///< when not planned
+  double predicted_p = 0, best_p = 0, length_m = 0;
+  std::vector<plan::Tile> tiles;
+  std::vector<double> edge_p;
+  std::vector<plan::Waypoint> points;  ///< the path driven (terrain local frame)
+  bool reached = false;
+  std::string outcome = "-", detail;
+  int failed_step = -1;  ///< 0-based transition index tiles[k] -> tiles[k + 1] where it failed
+  double fail_x_m = 0, fail_y_m = 0, sim_time_s = 0;
+};
+
+struct ValidateSummary {
+  std::string robot;
+  int pairs = 0, planned = 0, reached = 0;
+  double planned_share = 0;     ///< pairs that got a path at all
+  double reach_rate = 0;        ///< reached / planned
+  double mean_predicted_p = 0;  ///< over planned pairs
+  label::Reliability paths;        ///< predicted path P vs reached, over planned pairs
+  label::Reliability transitions;  ///< every transition driven: success up to the failure, the failure
+  double wall_s = 0;
+};
+
+struct ValidateResult {
+  ValidateSummary summary;
+  std::vector<PairResult> pairs;
+};
+
+/// Throws plan::PlanInputError when the maps hold no two usable tiles min_distance_m apart, and
+/// std::invalid_argument for a bad config.
+ValidateResult runValidation(const std::string& robot, const terrain::Heightmap& terrain,
+                             const label::TraversabilityMaps& maps, const ValidateConfig& config,
+                             const std::function<void(int done, int total)>& progress = {},
+                             const std::atomic<bool>* cancel = nullptr);
+
+/// DIR/validate.json, validate.md, pairs.csv, validate.png (paths over the hillshade: reached green,
+/// failed red with an X where they failed). Atomic writes.
+void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
+                     const ValidateConfig& config, const std::string& title);
+
+/// The summary as markdown lines (a table row block used by validate.md and the pipeline's report).
+std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what);
+
+}  // namespace travsim::app

@@ -1,0 +1,73 @@
+// travsim validate: plan seeded start/goal pairs on a robot's maps and drive every path in MuJoCo.
+#include "app/validate.h"
+#include "cli/cli_common.h"
+#include "label/label.h"
+#include "terrain/terrain.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <unistd.h>
+
+namespace travsim::cli {
+
+void registerValidateCommands(CLI::App& app) {
+  struct Args {
+    std::string robot, terrain, model, maps, out;
+    double tile_m = 0.65;
+    app::ValidateConfig config;
+    terrain::RasterLoadOptions load;
+  };
+  auto a = std::make_shared<Args>();
+  a->config.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  CLI::App* v = app.add_subcommand("validate", "Closed-loop check of a model or maps: plan random pairs, replay each path in MuJoCo");
+  v->footer("Writes DIR/validate.json, validate.md, pairs.csv, validate.png. Pair k depends only on --seed and k: the same "
+            "pairs.csv with any --threads. Exit codes: 0 done, 2 bad input.");
+  v->add_option("--terrain", a->terrain, "Terrain raster the paths are driven on")->required();
+  v->add_option("--model", a->model, "Model file: the maps are computed on the terrain");
+  v->add_option("--maps", a->maps, "Maps GeoTIFF of this terrain (instead of --model)");
+  v->add_option("--robot", a->robot, "Robot (default: the model's or the maps')");
+  v->add_option("--tile-m", a->tile_m, "Tile edge in m (with --model)")->capture_default_str();
+  v->add_option("--pairs", a->config.pairs, "Start/goal pairs")->capture_default_str()->check(CLI::Range(1, 100000));
+  v->add_option("--min-distance-m", a->config.min_distance_m, "Least straight-line distance between start and goal")
+      ->capture_default_str();
+  v->add_option("--seed", a->config.seed, "Seed of the pairs")->capture_default_str();
+  v->add_option("--threads", a->config.threads, "Replays run at once (same numbers with any count)")
+      ->check(CLI::Range(1, 256));
+  v->add_option("--lambda", a->config.cost.lambda, "Risk weight: metres of detour per nat of -ln P")->capture_default_str();
+  v->add_option("--min-p", a->config.cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  v->add_option("--min-path-p", a->config.min_path_probability, "Refuse paths with predicted P below this")->capture_default_str();
+  v->add_option("-o,--output", a->out, "Output directory")->required();
+  addRasterLoadOptions(*v, a->load);
+  v->callback([a] {
+    if (a->model.empty() == a->maps.empty()) throw UsageError("validate: give exactly one of --model and --maps");
+    if (!(a->config.cost.lambda >= 0)) throw UsageError("--lambda must be >= 0");
+    if (!(a->config.cost.min_probability >= 0 && a->config.cost.min_probability < 1)) throw UsageError("--min-p must be in [0, 1)");
+    if (!(a->config.min_path_probability >= 0 && a->config.min_path_probability <= 1))
+      throw UsageError("--min-path-p must be in [0, 1]");
+    if (!(a->config.min_distance_m >= 0)) throw UsageError("--min-distance-m must be >= 0");
+    const terrain::Heightmap terrain = terrain::loadRaster(a->terrain, a->load);
+    label::TraversabilityMaps maps;
+    if (!a->model.empty()) {
+      maps = label::computeMaps(label::loadModel(a->model), terrain, a->tile_m);
+    } else {
+      maps = label::loadMapsGeoTiff(a->maps);
+    }
+    const std::string robot = a->robot.empty() ? maps.robot : a->robot;
+    const bool tty = isatty(STDERR_FILENO);
+    const app::ValidateResult r = app::runValidation(robot, terrain, maps, a->config, [&](int done, int total) {
+      if (tty) std::fprintf(stderr, "\rvalidate %s: %d / %d pairs", robot.c_str(), done, total);
+      else if (done == total || done % 10 == 0) std::fprintf(stderr, "validate %s: %d / %d pairs\n", robot.c_str(), done, total);
+    });
+    if (tty) std::fprintf(stderr, "\n");
+    app::writeValidation(a->out, terrain, r, a->config, robot + " on " + a->terrain);
+    const app::ValidateSummary& s = r.summary;
+    std::printf("%s: reached %d of %d planned paths (%.1f %%), mean predicted P %.3f, path ECE %.3f, transition ECE %.3f; "
+                "%d of %d pairs got a path; %.1f s (%.2f pairs/s)\nwrote %s/validate.{json,md,png}, pairs.csv\n",
+                robot.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
+                s.planned, s.pairs, s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0, a->out.c_str());
+  });
+}
+
+}  // namespace travsim::cli

@@ -1,0 +1,45 @@
+// Calibrated probabilities: what a model's P(success) is worth, and a monotone map that makes it honest.
+//
+// A path of 20 transitions reached 90 % of the time needs each chosen transition to succeed 99.5 % of
+// the time, so the planner must be able to take a map's 0.99 at its word. Raw MLP outputs are not
+// (the demo's summit_xl: edges rated 0.9-0.99 over-confident, < 0.1 under-confident), so every model
+// carries a calibration fitted on predictions for rows it did not train on.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace travsim::label {
+
+/// Platt scaling on the logit: p' = 1 / (1 + exp(-(a logit(p) + b))). Monotone and strictly
+/// increasing for a > 0, so it keeps the model's ranking of transitions: the planner still tells a 0.95
+/// edge from a 0.999 one (an isotonic fit pooled every edge above 0.9 into one value, and the
+/// planner then took the shortest of them). Empty = identity.
+struct Calibration {
+  bool fitted = false;
+  double a = 1, b = 0;
+  bool empty() const { return !fitted; }
+  double apply(double p) const;
+};
+
+/// Maximum-likelihood a, b on (prediction, outcome) rows (Newton's method on the log loss with the
+/// targets smoothed as Platt did: (N+ + 1) / (N+ + 2) and 1 / (N- + 2), so no fit promises 0 or 1).
+/// Throws std::invalid_argument on mismatched sizes, fewer than 2 rows or a single class.
+Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome);
+
+/// Predicted probability against observed frequency, in equal-width bins of the prediction.
+struct ReliabilityBin {
+  double lo = 0, hi = 0;
+  std::int64_t count = 0;
+  double mean_predicted = 0, observed = 0;  ///< NaN-free: 0 when the bin is empty
+};
+struct Reliability {
+  std::vector<ReliabilityBin> bins;
+  std::int64_t count = 0;
+  double brier = 0;  ///< mean squared error of the probabilities
+  double ece = 0;    ///< expected calibration error: sum over bins of count/N x |observed - predicted|
+  double mean_predicted = 0, observed = 0;
+};
+Reliability reliability(const std::vector<double>& predicted, const std::vector<int>& outcome, int bins = 10);
+
+}  // namespace travsim::label
