@@ -41,3 +41,7 @@ add_dependencies(test_plan travsim)
 set(TRAVSIM_TEST_LIBS travsim_service travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
 travsim_test(test_service service/test_service.cc)
 add_dependencies(test_service travsim)
+
+set(TRAVSIM_TEST_LIBS travsim_app travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
+travsim_test(test_app app/test_validate.cc)
+add_dependencies(test_app travsim)

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <fstream>
 
 
@@ -205,6 +206,54 @@ TEST(LearnBadInputs, DatasetsAndModelFiles) {
   expect2("map --model " + (dir / "features.json").string() + " --terrain " + trainingCampaign() + "/../mixed.tif -o " +
               (dir / "x.tif").string(),
           "features");
+}
+
+}  // namespace
+}  // namespace travsim::label
+
+namespace travsim::label {
+namespace {
+
+// An over-confident model: outcomes drawn with probability q, predictions pushed toward 0 and 1.
+TEST(Calibration, PlattScalingMakesAnOverConfidentModelsEceSmallerOnHeldOutRows) {
+  std::mt19937 rng(11);  // test data only
+  std::uniform_real_distribution<double> u(0.02, 0.98);
+  auto draw = [&](int n, std::vector<double>* p, std::vector<int>* y) {
+    for (int i = 0; i < n; ++i) {
+      const double q = u(rng);
+      y->push_back(std::uniform_real_distribution<double>(0, 1)(rng) < q);
+      const double z = 3.0 * std::log(q / (1 - q));
+      p->push_back(1 / (1 + std::exp(-z)));
+    }
+  };
+  std::vector<double> fit_p, test_p;
+  std::vector<int> fit_y, test_y;
+  draw(3000, &fit_p, &fit_y);
+  draw(3000, &test_p, &test_y);
+  const Calibration c = fitPlatt(fit_p, fit_y);
+  ASSERT_FALSE(c.empty());
+  EXPECT_NEAR(c.a, 1.0 / 3.0, 0.06);  // undoes the factor 3
+  std::vector<double> calibrated;
+  for (double p : test_p) calibrated.push_back(c.apply(p));
+  const Reliability before = reliability(test_p, test_y), after = reliability(calibrated, test_y);
+  EXPECT_GT(before.ece, 0.08);
+  EXPECT_LT(after.ece, 0.5 * before.ece);
+  EXPECT_LT(after.brier, before.brier);
+  // Monotone: the ranking of transitions survives.
+  EXPECT_LT(c.apply(0.9), c.apply(0.99));
+  EXPECT_LT(c.apply(0.99), c.apply(0.999));
+  EXPECT_THROW(fitPlatt({0.5}, {1}), std::invalid_argument);
+  EXPECT_THROW(fitPlatt({0.5, 0.6}, {1, 1}), std::invalid_argument);
+}
+
+TEST(Calibration, ReliabilityBinsCountEveryRow) {
+  const Reliability r = reliability({0.05, 0.15, 0.95, 0.95, 1.0}, {0, 0, 1, 0, 1}, 10);
+  std::int64_t n = 0;
+  for (const auto& b : r.bins) n += b.count;
+  EXPECT_EQ(n, 5);
+  EXPECT_EQ(r.bins[9].count, 3);  // 1.0 falls in the last bin
+  EXPECT_NEAR(r.bins[9].observed, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(r.brier, (0.05 * 0.05 + 0.15 * 0.15 + 0.05 * 0.05 + 0.95 * 0.95 + 0) / 5, 1e-12);
 }
 
 }  // namespace

@@ -257,3 +257,65 @@ TEST(Replay, DrivesAPlannedPathOnFlatGround) {
 
 }  // namespace
 }  // namespace travsim::plan
+
+namespace travsim::plan {
+namespace {
+
+// A corridor of p = 0.9 straight ahead, a detour of p = 0.999 around it.
+label::TraversabilityMaps corridorMaps() {
+  const int rows = 5, cols = 12;
+  label::TraversabilityMaps m;
+  m.robot = "test";
+  m.tile_m = 1.0;
+  m.terrain_height_m = rows;
+  m.geometry = terrain::localGeometry(rows, cols, 1.0);
+  for (auto& band : m.p) {
+    band.resize(rows, cols);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) band(r, c) = r == 2 ? 0.9f : 0.999f;
+  }
+  return m;
+}
+
+TEST(MinPathProbability, TradesLengthForSafetyOrRefusesNamingTheBestP) {
+  const label::TraversabilityMaps maps = corridorMaps();
+  RouteRequest req;
+  req.from = {0.5, 2.5};  // row 2
+  req.to = {11.5, 2.5};
+  req.cost.lambda = 0.01;  // nearly shortest: straight down the risky row
+  const Route straight = planRoute(maps, req);
+  ASSERT_TRUE(straight.found);
+  EXPECT_LT(straight.success_probability, 0.5);
+  // The cost is exactly length + lambda x -ln P(path).
+  EXPECT_NEAR(straight.cost, straight.length_m - req.cost.lambda * std::log(straight.success_probability), 1e-3);
+  req.min_path_probability = 0.8;
+  const Route safe = planRoute(maps, req);
+  ASSERT_TRUE(safe.found) << safe.why_not;
+  EXPECT_GE(safe.success_probability, 0.8);
+  EXPECT_GT(safe.length_m, straight.length_m);
+  EXPECT_GT(safe.lambda_used, req.cost.lambda);
+  ASSERT_EQ(safe.edge_p.size(), safe.tiles.size() - 1);
+  req.min_path_probability = 0.9999;
+  const Route none = planRoute(maps, req);
+  EXPECT_FALSE(none.found);
+  EXPECT_GT(none.best_success_probability, 0.8);
+  EXPECT_LT(none.best_success_probability, 0.9999);
+  EXPECT_NE(none.why_not.find("safest path has P(success)"), std::string::npos) << none.why_not;
+}
+
+TEST(MinPathProbability, TheCliExitsThreeAndNamesTheBestP) {
+  const auto dir = scratchDir("min_path_p");
+  const std::string maps_tif = (dir / "maps.tif").string();
+  label::writeMapsGeoTiff(maps_tif, corridorMaps());
+  auto r = runTravsim("plan --maps " + maps_tif + " --from 0.5,2.5 --to 11.5,2.5 --min-path-p 0.9999 -o " +
+                      (dir / "p.geojson").string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("safest path has P(success) 0.89"), std::string::npos) << r.output;
+  r = runTravsim("plan --maps " + maps_tif + " --from 0.5,2.5 --to 11.5,2.5 --min-path-p 0.8 -o " + (dir / "p.geojson").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = runTravsim("plan --maps " + maps_tif + " --from 0.5,2.5 --to 11.5,2.5 --min-path-p 1.5 -o " + (dir / "p.geojson").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+}  // namespace
+}  // namespace travsim::plan

@@ -1,0 +1,139 @@
+// Closed-loop validation as a library call: real MuJoCo replays on real generated terrains.
+#include "app/validate.h"
+#include "terrain/terrain.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace travsim::app {
+namespace {
+
+using testing::scratchDir;
+
+// Maps that rate every transition of the terrain's tile grid at p.
+label::TraversabilityMaps uniformMaps(const terrain::Heightmap& t, const std::string& robot, float p) {
+  label::TraversabilityMaps m;
+  m.robot = robot;
+  m.tile_m = 0.65;
+  const int rows = static_cast<int>(t.geometry.heightM() / m.tile_m), cols = static_cast<int>(t.geometry.widthM() / m.tile_m);
+  m.terrain_height_m = t.geometry.heightM();
+  m.geometry = terrain::localGeometry(rows, cols, m.tile_m);
+  for (int d = 0; d < 8; ++d) {
+    m.p[d].resize(rows, cols);
+    const auto o = terrain::directionOffset(terrain::kDirections[d]);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const bool inside = r + o[0] >= 0 && c + o[1] >= 0 && r + o[0] < rows && c + o[1] < cols;
+        // Keep the robot off the border tiles: its footprint must stay on the terrain.
+        const bool border = r < 1 || c < 1 || r >= rows - 1 || c >= cols - 1 || r + o[0] < 1 || c + o[1] < 1 ||
+                            r + o[0] >= rows - 1 || c + o[1] >= cols - 1;
+        m.p[d](r, c) = inside && !border ? p : (inside ? 0.0f : std::nanf(""));
+      }
+  }
+  return m;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+terrain::Heightmap flatTerrain(double size_m) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = size_m;
+  p.resolution_m = 0.05;
+  return terrain::generateTerrain(p);
+}
+
+TEST(Validate, PathsPlannedOnFlatGroundAreReachedAndThreadsDoNotChangeTheResult) {
+  const terrain::Heightmap flat = flatTerrain(7.8);
+  const label::TraversabilityMaps maps = uniformMaps(flat, "summit_xl", 0.99f);
+  ValidateConfig cfg;
+  cfg.pairs = 4;
+  cfg.min_distance_m = 3.0;
+  cfg.seed = 7;
+  cfg.threads = 1;
+  const ValidateResult one = runValidation("summit_xl", flat, maps, cfg);
+  cfg.threads = 2;
+  const ValidateResult two = runValidation("summit_xl", flat, maps, cfg);
+  EXPECT_EQ(one.summary.planned, 4);
+  EXPECT_EQ(one.summary.reached, 4) << "a path on flat ground must be driven to the goal";
+  for (const PairResult& p : one.pairs) {
+    EXPECT_GE(std::hypot(p.goal_m.x - p.start_m.x, p.goal_m.y - p.start_m.y), 3.0);
+    EXPECT_NEAR(p.predicted_p, std::pow(0.99, static_cast<double>(p.edge_p.size())), 1e-4);
+  }
+  const auto d1 = scratchDir("validate_t1"), d2 = scratchDir("validate_t2");
+  writeValidation(d1.string(), flat, one, cfg, "flat");
+  writeValidation(d2.string(), flat, two, cfg, "flat");
+  EXPECT_EQ(slurp((d1 / "pairs.csv").string()), slurp((d2 / "pairs.csv").string()));
+  const auto j = nlohmann::json::parse(slurp((d1 / "validate.json").string()));
+  EXPECT_EQ(j["reached"], 4);
+  EXPECT_NEAR(j["reach_rate"].get<double>(), 1.0, 1e-12);
+  EXPECT_TRUE(std::ifstream(d1 / "validate.png").good());
+  // Another seed draws other pairs.
+  cfg.seed = 8;
+  const ValidateResult other = runValidation("summit_xl", flat, maps, cfg);
+  bool differs = false;
+  for (int k = 0; k < cfg.pairs; ++k)
+    differs |= !(other.pairs[k].start == one.pairs[k].start) || !(other.pairs[k].goal == one.pairs[k].goal);
+  EXPECT_TRUE(differs);
+}
+
+TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
+  // A 0.6 m wall across the middle, maps that call everything safe: every path must fail at the wall.
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Step;
+  p.size_x_m = p.size_y_m = 7.8;
+  p.resolution_m = 0.05;
+  p.step_height_m = 0.6;
+  p.at_m = 3.9;
+  const terrain::Heightmap wall = terrain::generateTerrain(p);
+  const label::TraversabilityMaps maps = uniformMaps(wall, "summit_xl", 0.99f);
+  ValidateConfig cfg;
+  cfg.pairs = 6;
+  cfg.min_distance_m = 4.5;
+  cfg.seed = 3;
+  cfg.threads = 2;
+  const ValidateResult r = runValidation("summit_xl", wall, maps, cfg);
+  int crossing = 0;
+  for (const PairResult& q : r.pairs) {
+    if (!q.planned) continue;
+    const bool crosses = (q.start_m.x < 3.9) != (q.goal_m.x < 3.9);
+    crossing += crosses;
+    if (crosses && q.start_m.x < 3.9) {  // uphill: the 0.6 m wall stops a summit_xl
+      EXPECT_FALSE(q.reached) << "pair " << q.index;
+      EXPECT_GE(q.failed_step, 0);
+    }
+  }
+  EXPECT_GT(crossing, 0);
+  EXPECT_LT(r.summary.reach_rate, r.summary.mean_predicted_p);
+}
+
+TEST(Validate, BadConfigsAndHopelessMapsAreClearErrors) {
+  const terrain::Heightmap flat = flatTerrain(5.2);
+  const label::TraversabilityMaps maps = uniformMaps(flat, "summit_xl", 0.99f);
+  ValidateConfig cfg;
+  cfg.pairs = 0;
+  EXPECT_THROW(runValidation("summit_xl", flat, maps, cfg), std::invalid_argument);
+  cfg.pairs = 2;
+  cfg.min_distance_m = 50;  // farther than the terrain is wide
+  try {
+    runValidation("summit_xl", flat, maps, cfg);
+    FAIL() << "expected a PlanInputError";
+  } catch (const plan::PlanInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lower --min-distance-m"), std::string::npos) << e.what();
+  }
+  cfg.min_distance_m = 1;
+  EXPECT_THROW(runValidation("asguard", flat, maps, cfg), std::invalid_argument);  // maps of another robot
+}
+
+}  // namespace
+}  // namespace travsim::app
