@@ -51,7 +51,7 @@ components:
             repeats (random splits for the metrics, default 10), hidden (10), max_depth (8), seed (0),
             tile_m (default: the campaign's).
             plan: map_job (required; waits for it), start and goal ([x, y] m, required), planner
-            (dijkstra | astar | rrtstar | prmstar | informedrrtstar | bitstar, default astar), lambda (2.0),
+            (dijkstra | astar | rrtstar | prmstar | informedrrtstar | bitstar, default astar), lambda (10.0 m per nat: cost = distance + lambda x -ln p),
             min_probability (0.5), time_s (sampling planners, 1.0), seed (1).
             settle (robot and terrain required): stride_m (default: the terrain's resolution), headings
             (1 | 4 | 8, default 1), method (physics | quasi-static, default physics), threads (1),

@@ -11,6 +11,12 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -134,9 +140,34 @@ std::string contentType(const std::string& name) {
 
 }  // namespace
 
+namespace {
+// Held for the server's life: a second server on the same --data would requeue the first one's running
+// jobs and hand out the same job ids. flock, so a killed server's lock goes with its process.
+int lockDataDir(const fs::path& dir) {
+  const std::string path = (dir / "service.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw ServiceError(path + ": cannot be opened: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char holder[32] = {0};
+    const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
+    ::close(fd);
+    std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "unknown";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    throw ServiceError("data directory " + dir.string() + " is in use by another travsim serve (pid " + pid +
+                       "); stop it or choose another --data");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+    // The lock holds without the pid; only the message of a second server loses it.
+  }
+  return fd;
+}
+}  // namespace
+
 struct Service::Impl {
   ServiceConfig config;
   fs::path dir;
+  int lock_fd = -1;
   JobStore store;
   httplib::Server http;
   int bound_port = 0;
@@ -150,7 +181,13 @@ struct Service::Impl {
   std::atomic<bool> started{false};
 
   explicit Impl(ServiceConfig c)
-      : config(std::move(c)), dir(prepareDir(config.data_dir)), store((dir / "service.sqlite").string()) {
+      : config(std::move(c)), dir(prepareDir(config.data_dir)), lock_fd(lockDataDir(dir)), store((dir / "service.sqlite").string()) {
+    // httplib's default sets SO_REUSEPORT, which lets a second server share the port and the kernel split
+    // connections between them (a tokenless one next to a protected one): bind exclusively.
+    http.set_socket_options([](socket_t sock) {
+      int yes = 1;
+      ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     // A job left running was interrupted (killed server): run it again; campaigns resume.
     for (Job j : store.all())
       if (j.state == JobState::Running) {
@@ -412,7 +449,7 @@ struct Service::Impl {
         throw HttpError(400, "parameters.planner: " + std::string(e.what()));
       }
       out["planner"] = planner;
-      out["lambda"] = p.number("lambda", 2.0, 0, 1e6);
+      out["lambda"] = p.number("lambda", 10.0, 0, 1e6);
       out["min_probability"] = p.number("min_probability", 0.5, 0, 1);
       out["time_s"] = p.number("time_s", 1.0, 0.01, 600);
       out["seed"] = p.integer("seed", 1, 0, std::numeric_limits<std::uint32_t>::max());
@@ -639,7 +676,10 @@ struct Service::Impl {
 
 Service::Service(ServiceConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 
-Service::~Service() { stop(); }
+Service::~Service() {
+  stop();
+  if (impl_ && impl_->lock_fd >= 0) ::close(impl_->lock_fd);
+}
 
 int Service::start() {
   Impl& s = *impl_;
@@ -649,7 +689,7 @@ int Service::start() {
   } else {
     if (!s.http.bind_to_port(s.config.host.c_str(), s.config.port))
       throw ServiceError("cannot listen on " + s.config.host + ":" + std::to_string(s.config.port) +
-                         " (address in use or not local?)");
+                         " (address in use by another program, or not an address of this machine)");
     s.bound_port = s.config.port;
   }
   {

@@ -295,3 +295,32 @@ TEST(Service, StatusRequestsAtTwoHundredPerSecondWhileACampaignRuns) {
 
 }  // namespace
 }  // namespace travsim::service
+
+namespace travsim::service {
+namespace {
+
+TEST(ServiceHardening, ASecondServerOnTheSamePortOrDataDirectoryIsRefused) {
+  const auto dir = testing::scratchDir("service_exclusive");
+  RunningService first(configIn(dir / "a"));
+  // Same port, another data directory: the bind must fail (no SO_REUSEPORT sharing).
+  ServiceConfig same_port = configIn(dir / "b");
+  same_port.port = first.port;
+  Service second(same_port);
+  EXPECT_THROW(second.start(), ServiceError);
+  // Same data directory: refused before it touches the first server's jobs, naming the holder.
+  try {
+    Service third(configIn(dir / "a"));
+    FAIL() << "a second server on the same --data started";
+  } catch (const ServiceError& e) {
+    EXPECT_NE(std::string(e.what()).find("in use by another travsim serve (pid " + std::to_string(::getpid())),
+              std::string::npos)
+        << e.what();
+  }
+  // The first one still answers.
+  auto res = first.client().Get("/v1/health");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
+}  // namespace
+}  // namespace travsim::service
