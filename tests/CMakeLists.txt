@@ -1,7 +1,8 @@
 include(GoogleTest)
 
-# Real terrain data lives beside the repository (../shared/data), never copied into it.
-set(TRAVSIM_TEST_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
+# Real terrain data (third-party, MIT; sources in tests/data/real/README.md), inside the repository so a
+# clone with nothing beside it runs every test.
+set(TRAVSIM_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/real")
 
 function(travsim_test name)
   add_executable(${name} ${ARGN})

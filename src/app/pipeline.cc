@@ -94,6 +94,71 @@ std::string fixed(double v, int digits = 3) {
   return o.str();
 }
 
+// Closed-loop validation of one robot's maps on the target terrain (skipped when its validate.json
+// exists). Timings are left out: summary.json must be the same for the same config.
+json validateOnTarget(const PipelineConfig& c, const std::string& robot, const terrain::Heightmap& target,
+                      const label::TraversabilityMaps& maps, const fs::path& dir) {
+  if (c.validation_pairs < 1) return nullptr;
+  json v;
+  if (fs::exists(dir / "validate.json")) {
+    std::ifstream in(dir / "validate.json");
+    v = json::parse(in);
+  } else {
+    ValidateConfig vc;
+    vc.pairs = c.validation_pairs;
+    vc.min_distance_m = c.validation_min_distance_m;
+    vc.seed = c.seed;
+    vc.threads = c.threads;
+    vc.cost.lambda = c.lambda;
+    vc.cost.min_probability = c.min_probability;
+    vc.min_path_probability = c.min_path_probability;
+    try {
+      const ValidateResult vr = runValidation(robot, target, maps, vc);
+      writeValidation(dir.string(), target, vr, vc, robot + " on the target terrain");
+      v = json::parse(validationSummaryJson(vr, vc));
+    } catch (const PlanInputError& e) {
+      return {{"error", e.what()}};
+    }
+  }
+  v.erase("wall_s");
+  v.erase("pairs_per_s");
+  return v;
+}
+
+// The report's opening: one line per robot (does it reach its goal?) and the validation table.
+std::pair<std::string, std::string> robotVerdicts(const json& robots) {
+  std::ostringstream headline, vtable;
+  vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE |\n"
+            "|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : robots) {
+    const std::string name = r["robot"].get<std::string>();
+    const json& p = r["path"];
+    std::string demo = "no path between the demo's start and goal";
+    if (p["found"].get<bool>() && r.contains("replay"))
+      demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
+                                                : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
+    const json v = r.value("validation", json());
+    if (v.is_null() || v.contains("error")) {
+      headline << "- **" << name << "**: " << demo << "; no validation"
+               << (v.contains("error") ? " (" + v["error"].get<std::string>() + ")" : "") << ".\n";
+      continue;
+    }
+    const int planned = v["planned"].get<int>(), reached = v["reached"].get<int>(), pairs = v["pairs"].get<int>();
+    headline << "- **" << name << "**: " << (planned == 0 ? "no path for any of " + std::to_string(pairs) + " random pairs"
+                                                        : "reached the goal on " + std::to_string(reached) + " of " +
+                                                              std::to_string(planned) + " planned paths (" +
+                                                              fixed(100.0 * reached / planned, 0) + " %, predicted " +
+                                                              fixed(100 * v["mean_predicted_p"].get<double>(), 0) + " %)")
+             << "; " << demo << ".\n";
+    vtable << "| " << name << " | " << pairs << " | " << planned << " | " << reached << " | "
+           << (planned ? fixed(v["reach_rate"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["mean_predicted_p"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["paths"]["ece"].get<double>()) : "-") << " | "
+           << (planned ? fixed(v["transitions"]["ece"].get<double>()) : "-") << " |\n";
+  }
+  return {headline.str(), vtable.str()};
+}
+
 }  // namespace
 
 PipelineConfig defaultPipelineConfig() { return {}; }
@@ -298,30 +363,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
     });
     stage(robot + " validate", [&] {
       if (c.validation_pairs < 1) return;
-      ValidateConfig vc;
-      vc.pairs = c.validation_pairs;
-      vc.min_distance_m = c.validation_min_distance_m;
-      vc.seed = c.seed;
-      vc.threads = c.threads;
-      vc.cost.lambda = c.lambda;
-      vc.cost.min_probability = c.min_probability;
-      vc.min_path_probability = c.min_path_probability;
-      const fs::path vdir = rdir / "validation";
-      json v;
-      if (fs::exists(vdir / "validate.json")) {
-        std::ifstream in(vdir / "validate.json");
-        v = json::parse(in);
-      } else {
-        try {
-          const ValidateResult vr = runValidation(robot, target, maps, vc);
-          writeValidation(vdir.string(), target, vr, vc, robot + " on the target terrain");
-          std::ifstream in(vdir / "validate.json");
-          v = json::parse(in);
-        } catch (const plan::PlanInputError& e) {
-          v = {{"error", e.what()}};
-        }
-      }
-      r["validation"] = v;
+      r["validation"] = validateOnTarget(c, robot, target, maps, rdir / "validation");
     });
     stage(robot + " render", [&] {
       const fs::path png = rdir / "scene.png";
@@ -349,38 +391,9 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
   terrain::writeFileAtomically((root / "summary.json").string(),
                                json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
-  std::ostringstream headline, vtable;
-  vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE |\n"
-            "|---|---|---|---|---|---|---|---|\n";
-  for (const json& r : robots) {
-    const std::string name = r["robot"].get<std::string>();
-    const json& p = r["path"];
-    std::string demo = "no path between the demo's start and goal";
-    if (p["found"].get<bool>() && r.contains("replay"))
-      demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
-                                                : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
-    if (!r.contains("validation") || r["validation"].contains("error") || r["validation"].is_null()) {
-      headline << "- **" << name << "**: " << demo << "; no validation"
-               << (r.contains("validation") && r["validation"].contains("error") ? " (" + r["validation"]["error"].get<std::string>() + ")" : "")
-               << ".\n";
-      continue;
-    }
-    const json& v = r["validation"];
-    const int planned = v["planned"].get<int>(), reached = v["reached"].get<int>(), pairs = v["pairs"].get<int>();
-    headline << "- **" << name << "**: " << (planned == 0 ? "no path for any of " + std::to_string(pairs) + " random pairs"
-                                                        : "reached the goal on " + std::to_string(reached) + " of " +
-                                                              std::to_string(planned) + " planned paths (" +
-                                                              fixed(100.0 * reached / planned, 0) + " %, predicted " +
-                                                              fixed(100 * v["mean_predicted_p"].get<double>(), 0) + " %)")
-             << "; " << demo << ".\n";
-    vtable << "| " << name << " | " << pairs << " | " << planned << " | " << reached << " | "
-           << (planned ? fixed(v["reach_rate"].get<double>()) : "-") << " | "
-           << (planned ? fixed(v["mean_predicted_p"].get<double>()) : "-") << " | "
-           << (planned ? fixed(v["paths"]["ece"].get<double>()) : "-") << " | "
-           << (planned ? fixed(v["transitions"]["ece"].get<double>()) : "-") << " |\n";
-  }
+  const auto [headline, vtable] = robotVerdicts(robots);
   std::ostringstream md;
-  md << "# travsim pipeline report\n\n" << headline.str() << "\n" << c.robots.size() << " robots; training terrain "
+  md << "# travsim pipeline report\n\n" << headline << "\n" << c.robots.size() << " robots; training terrain "
      << terrainJson(c.training).dump() << "; target terrain " << terrainJson(c.target).dump() << "; " << c.trials
      << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
@@ -400,7 +413,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
      << " seeded start/goal pairs at least " << c.validation_min_distance_m
      << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
         "every failure).\n\n"
-     << vtable.str()
+     << vtable
      << "\n## Comparison on the target terrain\n\n" << table.str() << "\n![all paths](paths.png)\n\n## Robots\n\n";
   for (const std::string& robot : c.robots)
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot

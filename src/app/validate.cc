@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -21,13 +22,6 @@ using nlohmann::json;
 
 namespace travsim::app {
 namespace {
-
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 // Tiles a path can start from (some passable edge out) and end on (some passable edge in).
 std::vector<plan::Tile> usableTiles(const plan::CostGrid& g) {
@@ -86,8 +80,9 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   for (int k = 0; k < cfg.pairs; ++k) {
     PairResult& p = result.pairs[k];
     p.index = k;
-    std::uint64_t state = mix64(mix64(cfg.seed) ^ (0x9a1e5ULL * (k + 1)));
-    auto draw = [&] { return usable[(state = mix64(state)) % usable.size()]; };
+    // Seeded like trial k of a campaign; mt19937_64's sequence is fixed by the standard.
+    std::mt19937_64 rng(sim::trialSeed(cfg.seed, static_cast<std::uint64_t>(k)));
+    auto draw = [&] { return usable[rng() % usable.size()]; };
     bool ok = false;
     for (int attempt = 0; attempt < 2000 && !usable.empty() && !ok; ++attempt) {
       p.start = draw();
@@ -196,6 +191,27 @@ std::string reliabilityTableMarkdown(const label::Reliability& r, const std::str
   return md.str();
 }
 
+std::string validationSummaryJson(const ValidateResult& result, const ValidateConfig& cfg) {
+  const ValidateSummary& s = result.summary;
+  return json{{"robot", s.robot},
+              {"pairs", s.pairs},
+                     {"planned", s.planned},
+                     {"reached", s.reached},
+                     {"planned_share", s.planned_share},
+                     {"reach_rate", s.reach_rate},
+                     {"mean_predicted_p", s.mean_predicted_p},
+                     {"calibration_gap", s.mean_predicted_p - s.reach_rate},
+                     {"paths", reliabilityJson(s.paths)},
+                     {"transitions", reliabilityJson(s.transitions)},
+                     {"config",
+                      {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
+                       {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
+                       {"min_path_probability", cfg.min_path_probability}}},
+                     {"wall_s", s.wall_s},
+                     {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}}
+      .dump(2) + "\n";
+}
+
 void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
                      const ValidateConfig& cfg, const std::string& title) {
   fs::create_directories(dir);
@@ -205,7 +221,6 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
   csv << "pair,start_row,start_col,goal_row,goal_col,start_x_m,start_y_m,goal_x_m,goal_y_m,planned,tiles,length_m,"
          "predicted_p,best_p,reached,outcome,failed_step,failed_from_row,failed_from_col,failed_dir,failed_edge_p,"
          "fail_x_m,fail_y_m,sim_time_s,detail\n";
-  json pairs = json::array();
   for (const PairResult& p : result.pairs) {
     std::string fdir = "", frow = "", fcol = "", fp = "";
     if (p.failed_step >= 0 && p.failed_step + 1 < static_cast<int>(p.tiles.size())) {
@@ -225,28 +240,9 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         << fixed(p.best_p, 6) << "," << p.reached << "," << p.outcome << "," << p.failed_step << "," << frow << "," << fcol
         << "," << fdir << "," << fp << "," << fixed(p.fail_x_m, 4) << "," << fixed(p.fail_y_m, 4)
         << "," << fixed(p.sim_time_s, 3) << "," << detail << "\n";
-    pairs.push_back({{"pair", p.index}, {"start", {p.start.row, p.start.col}}, {"goal", {p.goal.row, p.goal.col}},
-                     {"planned", p.planned}, {"predicted_p", p.predicted_p}, {"reached", p.reached}, {"outcome", p.outcome},
-                     {"failed_step", p.failed_step}, {"failed_dir", fdir}});
   }
   terrain::writeFileAtomically((root / "pairs.csv").string(), csv.str());
-  const json summary{{"robot", s.robot},
-                     {"pairs", s.pairs},
-                     {"planned", s.planned},
-                     {"reached", s.reached},
-                     {"planned_share", s.planned_share},
-                     {"reach_rate", s.reach_rate},
-                     {"mean_predicted_p", s.mean_predicted_p},
-                     {"calibration_gap", s.mean_predicted_p - s.reach_rate},
-                     {"paths", reliabilityJson(s.paths)},
-                     {"transitions", reliabilityJson(s.transitions)},
-                     {"config",
-                      {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
-                       {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
-                       {"min_path_probability", cfg.min_path_probability}}},
-                     {"wall_s", s.wall_s},
-                     {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}};
-  terrain::writeFileAtomically((root / "validate.json").string(), summary.dump(2) + "\n");
+  terrain::writeFileAtomically((root / "validate.json").string(), validationSummaryJson(result, cfg));
 
   std::ostringstream md;
   md << "# Closed-loop validation: " << title << "\n\n"

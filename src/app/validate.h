@@ -76,6 +76,9 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
 void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
                      const ValidateConfig& config, const std::string& title);
 
+/// What validate.json holds: counts, rates, reliability of paths and transitions, the config.
+std::string validationSummaryJson(const ValidateResult& result, const ValidateConfig& config);
+
 /// The summary as markdown lines (a table row block used by validate.md and the pipeline's report).
 std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what);
 

@@ -32,11 +32,11 @@ plan::Waypoint point(const label::TraversabilityMaps& maps, const std::string& f
   return crs ? plan::mapsFromCrs(maps, {p[0], p[1]}) : plan::Waypoint{p[0], p[1]};
 }
 
-void printRoute(const plan::Route& r, const std::string& out) {
+void printRoute(const plan::Route& r, double requested_lambda, const std::string& out) {
   std::cout << std::fixed << std::setprecision(3) << r.robot << " " << r.planner << ": " << r.tiles.size()
             << " tiles, length " << r.length_m << " m, cost " << r.cost << ", P(success) " << r.success_probability
             << ", planning " << r.time_s * 1000 << " ms";
-  if (r.lambda_used != 0 && r.lambda_used > 0) std::cout << ", lambda " << r.lambda_used << " m";
+  if (r.lambda_used != requested_lambda) std::cout << ", found with lambda " << r.lambda_used << " m (for --min-path-p)";
   if (r.expanded) std::cout << ", " << r.expanded << " nodes expanded";
   std::cout << "\n  wrote " << out << "\n";
 }
@@ -63,7 +63,7 @@ void runPlan(const PlanArgs& a) {
   if (!r.found)
     throw NoPathError("no path from --from to --to for " + maps.robot + " (planner " + a.planner + "): " + r.why_not);
   plan::writeRoute(a.out, maps, r);
-  printRoute(r, a.out);
+  printRoute(r, a.cost.lambda, a.out);
 }
 
 struct CompareArgs {

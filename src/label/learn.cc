@@ -563,17 +563,6 @@ void checkCompatible(const Model& model, const Dataset& data) {
 }
 }  // namespace
 
-void calibrateOn(Model& model, const Dataset& data) {
-  checkCompatible(model, data);
-  const std::vector<double> raw = model.predictRaw(data.x);
-  model.calibration = fitPlatt(raw, data.y);
-  model.calibration_folds = 0;
-  model.calibration_ece_raw = reliability(raw, data.y).ece;
-  std::vector<double> calibrated(raw.size());
-  for (size_t i = 0; i < raw.size(); ++i) calibrated[i] = model.calibration.apply(raw[i]);
-  model.calibration_ece = reliability(calibrated, data.y).ece;
-}
-
 Reliability modelReliability(const Model& model, const Dataset& data, int bins) {
   checkCompatible(model, data);
   return reliability(model.predict(data.x), data.y, bins);

@@ -106,9 +106,6 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
 /// Out-of-fold predictions: every row predicted by a model trained on the other folds (raw outputs).
 std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds);
 
-/// Fits (or refits) the model's calibration on a dataset it did not train on (e.g. new trials).
-void calibrateOn(Model& model, const Dataset& data);
-
 /// Reliability of a model's calibrated predictions on a dataset (same checks as evaluateModel).
 Reliability modelReliability(const Model& model, const Dataset& data, int bins = 10);
 

@@ -38,6 +38,15 @@ const char* plannerName(Planner p) {
   return "?";
 }
 
+namespace {
+std::string belowRequired(const char* what, double p, double required) {
+  std::ostringstream o;
+  o.precision(3);
+  o << what << " has P(success) " << p << ", below the required " << required;
+  return o.str();
+}
+}  // namespace
+
 Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) {
   const MapFrame frame = mapFrame(maps);
   const CostGrid grid = makeCostGrid(maps, req.cost);
@@ -94,18 +103,14 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
       return r;
     }
     if (!r.found) {
-      std::ostringstream o;
-      o.precision(3);
-      o << "the safest path has P(success) " << p.success_probability << ", below the required " << req.min_path_probability;
-      r.why_not = o.str();
+      r.why_not = belowRequired("the safest path", p.success_probability, req.min_path_probability);
       return r;
     }
     r.tiles = p.tiles;
     r.edge_p = p.edge_p;
-    // Reported with the caller's lambda, so costs compare across requests.
     r.length_m = p.length_m;
-    r.cost = r.lambda_used == req.cost.lambda ? p.cost
-                                              : p.length_m - req.cost.lambda * std::log(std::max(p.success_probability, 1e-300));
+    // With the caller's lambda whichever found the path, so costs compare across requests.
+    r.cost = p.length_m - req.cost.lambda * std::log(std::max(p.success_probability, 1e-300));  // no -inf on underflow
     r.success_probability = p.success_probability;
     // Tile centres between the exact start and goal points (one tile: a straight line).
     r.points.push_back(req.from);
@@ -127,10 +132,7 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
     return r;
   }
   if (!r.found) {
-    std::ostringstream o;
-    o.precision(3);
-    o << "the sampled path has P(success) " << c.success_probability << ", below the required " << req.min_path_probability;
-    r.why_not = o.str();
+    r.why_not = belowRequired("the sampled path", c.success_probability, req.min_path_probability);
     return r;
   }
   r.points = c.points;
@@ -250,7 +252,7 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
   for (size_t i = 1; i < pts.size(); ++i) {
     // Every leg starts at rest, as a trial does.
     double settle_s = 0;
-    if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s, options.observer)) {
+    if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s)) {
       sim::DriveResult dr;
       dr.outcome = sim::Outcome::SimError;
       dr.detail = "MuJoCo instability while coming to rest";
@@ -266,7 +268,6 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     budget_s += 3.0 * leg / robot.nominal_speed_mps;
     spec.time_limit_s = budget_s;
     spec.goal_tolerance_m = 0.25 * options.tile_m;
-    spec.observer = options.observer;
     const sim::DriveResult dr = sim::driveToGoal(world, d.get(), *controller, spec);
     r.time_s += dr.time_s;
     r.distance_m += dr.distance_m;

@@ -6,7 +6,6 @@
 #include "sim/drive.h"
 #include "terrain/heightmap.h"
 
-#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -78,8 +77,6 @@ std::vector<Waypoint> readLineString(const std::string& geojson_path);
 /// transition when the points are tile centres.
 struct ReplayOptions {
   double tile_m = 0.65;  ///< the maps' tile size: sets the goal tolerance
-  /// Called after every physics step (read only). May be empty.
-  std::function<void(const mjData*)> observer;
 };
 struct ReplayResult {
   bool reached = false;

@@ -11,7 +11,8 @@
 
 namespace travsim::sim {
 
-/// How a drive ended (see ../shared/DESIGN.md).
+/// How a drive ended: reached the goal, no progress or out of time, roll/pitch past the robot's limits,
+/// left the terrain, or a simulation failure (README: Simulation).
 enum class Outcome { Success, Stuck, Tipped, OffMap, SimError };
 const char* outcomeName(Outcome o);
 
