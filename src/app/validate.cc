@@ -252,7 +252,7 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
      << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") of tile centres at least " << cfg.min_distance_m
      << " m apart; Dijkstra with cost = distance + " << cfg.cost.lambda << " m x -ln p, edges with p < "
      << cfg.cost.min_probability << " impassable, paths with P < " << cfg.min_path_probability
-     << " refused; each path replayed in MuJoCo transition by transition.\n\n"
+     << " refused; each path replayed in MuJoCo (plan::replayRoute).\n\n"
      << "| pairs | planned | reached | reach rate | mean predicted P | ECE (paths) | Brier (paths) | ECE (transitions driven) |\n"
         "|---|---|---|---|---|---|---|---|\n| "
      << s.pairs << " | " << s.planned << " | " << s.reached << " | " << fixed(s.reach_rate) << " | "

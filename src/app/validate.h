@@ -2,7 +2,7 @@
 //
 // N seeded start/goal pairs (tile centres on tiles the robot can leave and enter, at least
 // min_distance_m apart) are drawn on the terrain; each is planned on the maps and, when a path is
-// found, replayed in MuJoCo transition by transition (plan::replayRoute: the way trials run). The
+// found, replayed in MuJoCo (plan::replayRoute). The
 // answer is the reach rate against the mean predicted path probability, per pair and in bins
 // (reliability, Brier score, expected calibration error), and the same for every transition driven.
 // Pair k depends only on the seed and k, and every replay starts from a fresh mjData: the same

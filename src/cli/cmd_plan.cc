@@ -224,11 +224,11 @@ void registerPlanCommands(CLI::App& app) {
   r->add_option("--robot", ra->robot, "Built-in robot name or model directory")->required();
   r->add_option("--terrain", ra->terrain, "Terrain raster")->required();
   r->add_option("--path", ra->path, "Path GeoJSON (terrain CRS)")->required();
-  r->add_option("--tile-m", ra->tile_m, "Tile size of the maps the path was planned on: the goal tolerance is 0.25 x it "
+  r->add_option("--tile-m", ra->tile_m, "Tile size of the maps the path was planned on: the final tolerance is 0.25 x it "
                                         "(default: the path file's tile_m, else 0.65)");
   r->add_flag("--json", ra->json, "Print one JSON object");
-  r->footer("The path is driven like a chain of trials: at rest at every waypoint, then a drive to the next with a "
-            "trial's tolerance (0.25 x tile) and time budget (3 x distance / nominal speed, unused time carried over).");
+  r->footer("One continuous drive: the next waypoint within max(0.3 m, 0.25 x tile), the last within 0.25 x tile; time "
+            "budget the sum of the legs' trial budgets + 3 s a leg; stuck after 4 s without 5 cm of progress.");
   addRasterLoadOptions(*r, ra->load);
   r->callback([ra] { runReplay(*ra); });
 }

@@ -69,6 +69,12 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
     case CampaignConfig::Selection::Count: j["trials"] = c.trials; break;
     case CampaignConfig::Selection::Fraction: j["fraction"] = c.fraction; break;
     case CampaignConfig::Selection::All: j["all"] = true; break;
+    case CampaignConfig::Selection::List: {
+      json list = json::array();
+      for (const PlannedTrial& t : c.transitions) list.push_back({t.row, t.col, terrain::directionName(t.dir)});
+      j["transitions"] = list;
+      break;
+    }
   }
   return j;
 }
@@ -118,6 +124,7 @@ void validateConfig(const CampaignConfig& c) {
   using S = CampaignConfig::Selection;
   if (c.selection == S::Count && c.trials <= 0)
     throw CampaignError("--trials must be a positive number of trials, got " + std::to_string(c.trials));
+  if (c.selection == S::List && c.transitions.empty()) throw CampaignError("a transition list must not be empty");
   if (c.selection == S::Fraction && !(c.fraction > 0 && c.fraction <= 1))
     throw CampaignError("--fraction must be in (0, 1], got " + std::to_string(c.fraction));
   if (c.threads < 1) throw CampaignError("--threads must be at least 1, got " + std::to_string(c.threads));
@@ -152,9 +159,17 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   if (candidates.empty())
     throw CampaignError(config.terrain_path + ": no tile transition can hold the robot (terrain too small for its "
                         "footprint, or unknown cells everywhere)");
-  seededShuffle(candidates, config.seed);
-  std::int64_t planned = static_cast<std::int64_t>(candidates.size());
   using S = CampaignConfig::Selection;
+  if (config.selection == S::List) {
+    for (const PlannedTrial& t : config.transitions) {
+      std::string why;
+      if (!sim::transitionPlaceable(world, grid, t.row, t.col, t.dir, &why)) throw CampaignError("transition list: " + why);
+    }
+    candidates = config.transitions;
+  } else {
+    seededShuffle(candidates, config.seed);
+  }
+  std::int64_t planned = static_cast<std::int64_t>(candidates.size());
   if (config.selection == S::Count) {
     if (config.trials > planned)
       throw CampaignError("--trials " + std::to_string(config.trials) + " exceeds the " + std::to_string(planned) +

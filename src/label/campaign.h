@@ -23,15 +23,24 @@
 
 namespace travsim::label {
 
+struct PlannedTrial {
+  std::int64_t id = 0;
+  int row = 0, col = 0;
+  terrain::Direction dir = terrain::Direction::N;
+};
+
 struct CampaignConfig {
   std::string robot;         ///< built-in name or model directory
   std::string terrain_path;  ///< raster file
   terrain::RasterLoadOptions load;
   double tile_m = 0.65;
   std::uint64_t seed = 0;
-  enum class Selection { Count, Fraction, All } selection = Selection::Count;
+  /// List: exactly the transitions in `transitions`, in that order (ids 0..n-1), e.g. the ones a
+  /// refinement round picked along replayed paths.
+  enum class Selection { Count, Fraction, All, List } selection = Selection::Count;
   std::int64_t trials = 0;   ///< Selection::Count
   double fraction = 0;       ///< Selection::Fraction, in (0, 1]
+  std::vector<PlannedTrial> transitions;  ///< Selection::List (ids are ignored)
   int threads = 1;
   int shard_index = 0, shard_count = 1;  ///< 0-based K-1 of N
   std::optional<double> timestep_s;      ///< overrides the robot's time step
@@ -39,11 +48,6 @@ struct CampaignConfig {
   std::string command;                   ///< the command line, for the manifest
 };
 
-struct PlannedTrial {
-  std::int64_t id = 0;
-  int row = 0, col = 0;
-  terrain::Direction dir = terrain::Direction::N;
-};
 
 struct CampaignProgress {
   std::int64_t done = 0;     ///< finished in this shard, including resumed ones

@@ -380,6 +380,25 @@ Dataset loadDataset(const std::string& dir_or_csv) {
   return loadCsv(dir_or_csv);
 }
 
+Dataset mergeDatasets(const std::vector<Dataset>& parts) {
+  if (parts.empty()) throw CampaignError("no datasets to merge");
+  Dataset out = parts.front();
+  out.source.clear();
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const Dataset& d = parts[i];
+    if (d.robot != out.robot || d.feature_names != out.feature_names ||
+        std::abs(d.footprint.length_m - out.footprint.length_m) > 1e-6 || std::abs(d.footprint.width_m - out.footprint.width_m) > 1e-6)
+      throw CampaignError(d.source + ": another robot, footprint or feature set than " + parts.front().source);
+    out.source += (i ? "+" : "") + d.source;
+    if (i == 0) continue;
+    out.x.insert(out.x.end(), d.x.begin(), d.x.end());
+    out.y.insert(out.y.end(), d.y.begin(), d.y.end());
+    out.excluded_sim_error += d.excluded_sim_error;
+    out.excluded_invalid += d.excluded_invalid;
+  }
+  return out;
+}
+
 ModelKind parseModelKind(const std::string& name) {
   if (name == "mlp") return ModelKind::Mlp;
   if (name == "tree") return ModelKind::Tree;

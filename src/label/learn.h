@@ -40,6 +40,10 @@ std::vector<double> modelInputs(const std::vector<double>& transition_features, 
 /// only one class.
 Dataset loadDataset(const std::string& dir_or_csv);
 
+/// The rows of several datasets of one robot (e.g. a campaign and its refinement rounds), in order.
+/// Throws CampaignError when robots, footprints or features differ.
+Dataset mergeDatasets(const std::vector<Dataset>& parts);
+
 enum class ModelKind { Mlp, Tree, Forest };
 ModelKind parseModelKind(const std::string& name);  ///< throws CampaignError
 const char* modelKindName(ModelKind k);

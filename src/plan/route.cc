@@ -246,28 +246,28 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     return r;
   };
   sim::placeRobotOnGround(world, d.get(), pts[0].x, pts[0].y, std::atan2(pts[1].y - pts[0].y, pts[1].x - pts[0].x), 0.02);
-  // The path's time budget is the sum of its transitions' trial budgets: time a leg did not use carries
-  // over, so a slow start on one tile is not a failure if the robot keeps going.
+  double settle_s = 0;
+  if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s)) {
+    sim::DriveResult dr;
+    dr.outcome = sim::Outcome::SimError;
+    dr.detail = "MuJoCo instability while settling";
+    dr.end = sim::baseState(world, d.get());
+    return fail(1, dr);
+  }
+  r.time_s = settle_s;
+  // One continuous drive: stopping at every tile (as a trial starts) and a trial's 0.16 m at every
+  // waypoint were measured and reached fewer paths (README: replay), the long robots weaving between
+  // tile centres. The path's budget is the sum of its transitions' trial budgets plus 3 s a leg for the
+  // turns; the 4 s no-progress watchdog ends a robot that is stuck.
   double budget_s = 0;
   for (size_t i = 1; i < pts.size(); ++i) {
-    // Every leg starts at rest, as a trial does.
-    double settle_s = 0;
-    if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s)) {
-      sim::DriveResult dr;
-      dr.outcome = sim::Outcome::SimError;
-      dr.detail = "MuJoCo instability while coming to rest";
-      dr.end = sim::baseState(world, d.get());
-      return fail(i, dr);
-    }
-    r.time_s += settle_s;
-    sim::BaseState s = sim::baseState(world, d.get());
     sim::DriveSpec spec;
     spec.goal_x_m = pts[i].x;
     spec.goal_y_m = pts[i].y;
-    const double leg = std::max(std::hypot(pts[i].x - s.x, pts[i].y - s.y), std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y));
-    budget_s += 3.0 * leg / robot.nominal_speed_mps;
+    budget_s += 3.0 * std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y) / robot.nominal_speed_mps + 3.0;
     spec.time_limit_s = budget_s;
-    spec.goal_tolerance_m = 0.25 * options.tile_m;
+    const bool last = i + 1 == pts.size();
+    spec.goal_tolerance_m = last ? 0.25 * options.tile_m : std::max(0.3, 0.25 * options.tile_m);
     const sim::DriveResult dr = sim::driveToGoal(world, d.get(), *controller, spec);
     r.time_s += dr.time_s;
     r.distance_m += dr.distance_m;

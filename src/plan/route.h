@@ -68,13 +68,12 @@ std::optional<double> readRouteTileSize(const std::string& geojson_path);
 /// Reads the LineString of a GeoJSON Feature / FeatureCollection / geometry (CRS coordinates).
 std::vector<Waypoint> readLineString(const std::string& geojson_path);
 
-/// Executes a path the way trials are run, so that a path's success probability is the product of
-/// its transitions': the robot is placed at the first point like a trial (facing the second point,
-/// tilted like the ground, settled with braked drives); then for every leg it brakes until at rest
-/// (as a trial starts) and drives to the leg's end with a trial's tolerance (0.25 x tile size). The
-/// time budget is the sum of the legs' trial budgets (3 x leg length / nominal speed), time unused on
-/// one leg carrying over; the no-progress watchdog (4 s) still ends a stuck robot. A leg is one tile
-/// transition when the points are tile centres.
+/// Drives the robot along the waypoints (terrain local frame) in one continuous drive: placed at the
+/// first point like a trial (facing the second, tilted like the ground, settled with braked drives),
+/// it heads for each waypoint in turn, switching within max(0.3 m, 0.25 x tile) and ending within a
+/// trial's tolerance (0.25 x tile) of the last. Time budget: the sum of the legs' trial budgets
+/// (3 x leg / nominal speed) plus 3 s a leg, unused time carrying over; the no-progress watchdog (4 s)
+/// ends a stuck robot.
 struct ReplayOptions {
   double tile_m = 0.65;  ///< the maps' tile size: sets the goal tolerance
 };
