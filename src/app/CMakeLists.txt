@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 add_library(travsim_app
   pipeline.cc
   validate.cc
+  refine.cc
 )
 target_include_directories(travsim_app PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_app

@@ -224,11 +224,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
   for (const PairResult& p : result.pairs) {
     std::string fdir = "", frow = "", fcol = "", fp = "";
     if (p.failed_step >= 0 && p.failed_step + 1 < static_cast<int>(p.tiles.size())) {
-      const plan::Tile a = p.tiles[p.failed_step], b = p.tiles[p.failed_step + 1];
-      for (terrain::Direction d : terrain::kDirections) {
-        const auto o = terrain::directionOffset(d);
-        if (a.row + o[0] == b.row && a.col + o[1] == b.col) fdir = terrain::directionName(d);
-      }
+      const plan::Tile a = p.tiles[p.failed_step];
+      if (const auto d = plan::stepDirection(a, p.tiles[p.failed_step + 1])) fdir = terrain::directionName(*d);
       frow = std::to_string(a.row), fcol = std::to_string(a.col), fp = fixed(p.edge_p[p.failed_step], 6);
     }
     std::string detail = p.planned ? p.detail : p.why_not;

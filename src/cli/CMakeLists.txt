@@ -10,6 +10,7 @@ add_executable(travsim
   cmd_render.cc
   cmd_pipeline.cc
   cmd_validate.cc
+  cmd_refine.cc
   cmd_serve.cc
   cmd_import.cc
   cmd_poses.cc

@@ -49,6 +49,8 @@ void registerRenderCommands(CLI::App& app);
 void registerPipelineCommands(CLI::App& app);
 /// validate
 void registerValidateCommands(CLI::App& app);
+/// refine
+void registerRefineCommands(CLI::App& app);
 /// Registers `travsim import-urdf`.
 void registerImportCommands(CLI::App& app);
 /// Registers `travsim settle` and `patches`.

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   registerRenderCommands(app);
   registerPipelineCommands(app);
   registerValidateCommands(app);
+  registerRefineCommands(app);
   registerServeCommands(app);
   registerImportCommands(app);
   registerPoseCommands(app);

@@ -109,6 +109,14 @@ CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& mo
   return g;
 }
 
+std::optional<terrain::Direction> stepDirection(Tile from, Tile to) {
+  for (terrain::Direction d : terrain::kDirections) {
+    const auto o = terrain::directionOffset(d);
+    if (from.row + o[0] == to.row && from.col + o[1] == to.col) return d;
+  }
+  return std::nullopt;
+}
+
 bool isBlocked(const CostGrid& g, Tile t) {
   const float* e = &g.cost[(static_cast<size_t>(t.row) * g.cols + t.col) * 8];
   return std::all_of(e, e + 8, [](float c) { return c == kInf; });

@@ -13,6 +13,7 @@
 #include "label/maps.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct CostGrid {
   std::vector<float> p;     ///< same layout
 };
 CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& model);
+
+/// The direction of a step between neighbouring tiles; nullopt when they are not neighbours.
+std::optional<terrain::Direction> stepDirection(Tile from, Tile to);
 
 /// True when no outgoing edge of the tile is passable.
 bool isBlocked(const CostGrid& grid, Tile t);

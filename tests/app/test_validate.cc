@@ -137,3 +137,48 @@ TEST(Validate, BadConfigsAndHopelessMapsAreClearErrors) {
 
 }  // namespace
 }  // namespace travsim::app
+
+#include "app/refine.h"
+#include "campaign_cache.h"
+#include "label/label.h"
+
+namespace travsim::app {
+namespace {
+
+TEST(Refine, ARoundAddsExactlyTheTrialsItSaysAndRetrainsOnThem) {
+  const std::string base = testing::sharedCampaign("summit_xl", 800);
+  const std::string terrain_tif = (std::filesystem::path(base).parent_path() / "mixed.tif").string();
+  RefineConfig cfg;
+  cfg.robot = "summit_xl";
+  cfg.terrain_path = terrain_tif;
+  cfg.campaigns = {base};
+  cfg.rounds = 1;
+  cfg.trials_per_round = 25;
+  cfg.paths.pairs = 4;
+  cfg.paths.min_distance_m = 4;
+  cfg.paths.threads = 2;
+  cfg.train.seed = 1;
+  const auto dir = scratchDir("refine_round");
+  const std::vector<RefineRound> rounds = runRefine(cfg, dir.string());
+  ASSERT_EQ(rounds.size(), 2u);
+  const RefineRound& r = rounds[1];
+  EXPECT_GT(r.trials_added, 0);
+  EXPECT_LE(r.trials_added, 25);
+  // The round's campaign holds exactly the trials it reports, and the model trained on base + them.
+  const label::Dataset added = label::loadDataset((dir / "round_1" / "campaign").string());
+  const label::Dataset start = label::loadDataset(base);
+  EXPECT_EQ(static_cast<std::int64_t>(added.x.size()) + added.excluded_sim_error + added.excluded_invalid, r.trials_added);
+  EXPECT_EQ(r.training_rows, static_cast<std::int64_t>(start.x.size() + added.x.size()));
+  EXPECT_EQ(rounds[0].training_rows, static_cast<std::int64_t>(start.x.size()));
+  EXPECT_EQ(label::loadModel(r.model_path).data_rows, r.training_rows);
+  const auto j = nlohmann::json::parse(slurp((dir / "refine.json").string()));
+  EXPECT_EQ(j["rounds"].size(), 2u);
+  EXPECT_EQ(j["rounds"][1]["trials_added"], r.trials_added);
+  // Run again: the same round, resumed, adds nothing new and reports the same.
+  const std::vector<RefineRound> again = runRefine(cfg, dir.string());
+  EXPECT_EQ(again[1].trials_added, r.trials_added);
+  EXPECT_EQ(again[1].training_rows, r.training_rows);
+}
+
+}  // namespace
+}  // namespace travsim::app
