@@ -10,3 +10,6 @@ target_link_libraries(bench_label PRIVATE travsim_label benchmark::benchmark tra
 find_package(Boost REQUIRED COMPONENTS graph)
 add_executable(bench_plan bench_plan.cc)
 target_link_libraries(bench_plan PRIVATE travsim_plan Boost::graph benchmark::benchmark travsim_warnings)
+
+add_executable(bench_app bench_app.cc)
+target_link_libraries(bench_app PRIVATE travsim_app benchmark::benchmark travsim_warnings)
