@@ -109,8 +109,10 @@ void runEvaluate(const EvaluateArgs& a) {
   const label::Model model = label::loadModel(a.model);
   const label::Dataset data = label::loadDataset(a.data);
   const label::Evaluation e = label::evaluateModel(model, data);
-  const label::Reliability rel = label::modelReliability(model, data);
-  const label::Reliability raw = label::reliability(model.predictRaw(data.x), data.y);
+  std::vector<double> p = model.predictRaw(data.x);
+  const label::Reliability raw = label::reliability(p, data.y);
+  for (double& v : p) v = model.calibration.apply(v);
+  const label::Reliability rel = label::reliability(p, data.y);
   if (a.json) {
     nlohmann::json bins = nlohmann::json::array();
     for (const auto& b : rel.bins)
@@ -184,7 +186,7 @@ void registerLearnCommands(CLI::App& app) {
   t->add_option("--sweep", train->sweep, "hidden=LO:HI[:STEP] or depth=LO:HI[:STEP]: print the curve, keep the best");
   t->add_option("--sweep-repeats", train->sweep_repeats, "Splits per sweep setting")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_option("--calibration-folds", train->params.calibration_folds,
-                "Folds of out-of-fold predictions for the isotonic calibration stored in the model (0: none)")
+                "Folds of out-of-fold predictions for the Platt calibration stored in the model (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 50));
   t->add_flag("--json", train->json, "Print the metrics as JSON");

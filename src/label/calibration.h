@@ -2,8 +2,9 @@
 //
 // A path of 20 transitions reached 90 % of the time needs each chosen transition to succeed 99.5 % of
 // the time, so the planner must be able to take a map's 0.99 at its word. Raw MLP outputs are not
-// (the demo's summit_xl: edges rated 0.9-0.99 over-confident, < 0.1 under-confident), so every model
-// carries a calibration fitted on predictions for rows it did not train on.
+// (the demo's summit_xl: edges rated 0.9-0.99 over-confident, < 0.1 under-confident), so a model can
+// carry a calibration fitted on predictions for rows it did not train on (train --calibration-folds;
+// off by default: README, Calibration).
 #pragma once
 
 #include <cstdint>
@@ -22,7 +23,7 @@ struct Calibration {
   double apply(double p) const;
 };
 
-/// Maximum-likelihood a, b on (prediction, outcome) rows (Newton's method on the log loss with the
+/// Maximum-likelihood a, b on (prediction, outcome) rows (damped Newton on the log loss with the
 /// targets smoothed as Platt did: (N+ + 1) / (N+ + 2) and 1 / (N- + 2), so no fit promises 0 or 1).
 /// Throws std::invalid_argument on mismatched sizes, fewer than 2 rows or a single class.
 Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome);

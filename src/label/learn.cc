@@ -566,8 +566,7 @@ std::vector<double> Model::predict(const std::vector<std::vector<double>>& rows)
   return p;
 }
 
-namespace {
-void checkCompatible(const Model& model, const Dataset& data) {
+Evaluation evaluateModel(const Model& model, const Dataset& data) {
   if (model.robot != data.robot)
     throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
   if (model.feature_names != data.feature_names)
@@ -579,16 +578,6 @@ void checkCompatible(const Model& model, const Dataset& data) {
                         std::to_string(model.footprint.width_m) + " m footprint, the data is from a " +
                         std::to_string(data.footprint.length_m) + " x " + std::to_string(data.footprint.width_m) +
                         " m one (the robot changed)");
-}
-}  // namespace
-
-Reliability modelReliability(const Model& model, const Dataset& data, int bins) {
-  checkCompatible(model, data);
-  return reliability(model.predict(data.x), data.y, bins);
-}
-
-Evaluation evaluateModel(const Model& model, const Dataset& data) {
-  checkCompatible(model, data);
   const Scores s = score(model.predict(data.x), data.y);
   Evaluation e;
   e.accuracy = {s.accuracy, 0}, e.sensitivity = {s.sensitivity, 0}, e.specificity = {s.specificity, 0};

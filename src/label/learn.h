@@ -110,9 +110,6 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
 /// Out-of-fold predictions: every row predicted by a model trained on the other folds (raw outputs).
 std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds);
 
-/// Reliability of a model's calibrated predictions on a dataset (same checks as evaluateModel).
-Reliability modelReliability(const Model& model, const Dataset& data, int bins = 10);
-
 /// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws CampaignError when the model
 /// was made for another robot or other features.
 Evaluation evaluateModel(const Model& model, const Dataset& data);

@@ -157,9 +157,8 @@ int lockDataDir(const fs::path& dir) {
                        "); stop it or choose another --data");
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
-    // The lock holds without the pid; only the message of a second server loses it.
-  }
+  // Best effort: without the pid the lock still holds; only a second server's message loses it.
+  [[maybe_unused]] const bool recorded = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) >= 0;
   return fd;
 }
 }  // namespace
