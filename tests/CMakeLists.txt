@@ -39,7 +39,7 @@ set(TRAVSIM_TEST_LIBS travsim_plan travsim_label travsim_sim travsim_terrain nlo
 travsim_test(test_plan plan/test_plan.cc plan/test_pipeline.cc)
 add_dependencies(test_plan travsim)
 
-set(TRAVSIM_TEST_LIBS travsim_service travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
+set(TRAVSIM_TEST_LIBS travsim_service travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json GDAL::GDAL)
 travsim_test(test_service service/test_service.cc)
 add_dependencies(test_service travsim)
 

@@ -171,7 +171,7 @@ void registerLearnCommands(CLI::App& app) {
   t->footer("Metrics are mean ± std over --repeats seeded random splits. sim_error trials are excluded and counted.");
   t->add_option("--data", train->data, "Campaign directory or trials.csv")->required();
   t->add_option("--model", train->model, "mlp, tree or forest")->capture_default_str();
-  t->add_option("--hidden", train->params.hidden, "MLP hidden neurons")->capture_default_str()->check(CLI::Range(1, 10000));
+  t->add_option("--hidden", train->params.hidden, "MLP hidden neurons")->capture_default_str()->check(CLI::Range(2, 10000));
   t->add_option("--max-depth", train->params.max_depth, "Tree/forest depth")->capture_default_str()->check(CLI::Range(1, 64));
   t->add_option("--min-samples", train->params.min_samples, "Tree/forest: smallest node split")->capture_default_str()->check(CLI::Range(1, 100000));
   t->add_option("--cv-folds", train->params.cv_folds, "Tree: cross-validated pruning folds (0: none)")->capture_default_str()->check(CLI::Range(0, 50));

@@ -5,7 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <condition_variable>
 #include <cmath>
 #include <ctime>
@@ -131,26 +136,53 @@ void validateConfig(const CampaignConfig& c) {
   if (c.threads > 256) throw CampaignError("--threads " + std::to_string(c.threads) + " is absurd (max 256)");
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     throw CampaignError("--shard must be K/N with 1 <= K <= N");
-  if (!(c.tile_m > 0)) throw CampaignError("--tile-m must be positive");
-  if (c.jitter_m < 0 || c.jitter_deg < 0) throw CampaignError("jitter must not be negative");
-  if (c.timestep_s && !(*c.timestep_s > 0)) throw CampaignError("--timestep-s must be positive");
+  auto number = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (!(c.tile_m > 0 && c.tile_m <= 100)) throw CampaignError("--tile-m must be in (0, 100] m, got " + number(c.tile_m));
+  // Jitter moves the spawn inside its tile: beyond half a tile the trial starts on another tile.
+  if (!(c.jitter_m >= 0 && c.jitter_m <= 0.5 * c.tile_m))
+    throw CampaignError("--jitter-m must be in [0, " + number(0.5 * c.tile_m) + "] m (half a tile), got " + number(c.jitter_m));
+  if (!(c.jitter_deg >= 0 && c.jitter_deg <= 180))
+    throw CampaignError("--jitter-deg must be in [0, 180], got " + number(c.jitter_deg));
+  // Contact-rich robots go unstable well above 10 ms; below 10 us a trial takes hours.
+  if (c.timestep_s && !(*c.timestep_s >= 1e-5 && *c.timestep_s <= 0.05))
+    throw CampaignError("--timestep-s must be in [1e-05, 0.05] s, got " + number(*c.timestep_s));
 }
 
-CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir, bool resume,
-                            const std::function<void(const CampaignProgress&)>& progress,
-                            const std::atomic<bool>* cancel) {
-  validateConfig(config);
-  const auto t_start = Clock::now();
-  const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
-  const sim::RobotSpec robot = sim::loadRobot(config.robot);
-  const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, config.tile_m);
-  const std::vector<terrain::TileStats> stats = terrain::computeTileStats(map, grid);
+namespace {
+
+// What a campaign runs on, loaded and compiled once.
+struct CampaignInputs {
+  terrain::Heightmap map;
+  sim::RobotSpec robot;
+  terrain::TileGrid grid;
+  std::vector<terrain::TileStats> stats;
+  sim::World world;
+  std::string terrain_hash;
+};
+
+CampaignInputs loadInputs(const CampaignConfig& config) {
+  terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
+  sim::RobotSpec robot = sim::loadRobot(config.robot);
+  terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, config.tile_m);
+  std::vector<terrain::TileStats> stats = terrain::computeTileStats(map, grid);
   sim::WorldOptions wopts;
   wopts.timestep_s = config.timestep_s;
-  const sim::World world = sim::buildWorld(map, robot, wopts);
-  const std::string thash = terrainHash(map);
+  sim::World world = sim::buildWorld(map, robot, wopts);
+  std::string hash = terrainHash(map);
+  return {std::move(map), std::move(robot), grid, std::move(stats), std::move(world), std::move(hash)};
+}
 
-  // The whole plan, then this shard's part of it.
+// The whole plan (ids 0..planned-1, the same for every shard) and this shard's part of it.
+struct TrialPlan {
+  std::int64_t candidates = 0, planned = 0;
+  std::vector<PlannedTrial> shard;
+};
+
+TrialPlan planTrials(const CampaignConfig& config, const sim::World& world, const terrain::TileGrid& grid) {
   std::vector<PlannedTrial> candidates;
   for (int r = 0; r < grid.rows; ++r)
     for (int c = 0; c < grid.cols; ++c)
@@ -159,6 +191,8 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   if (candidates.empty())
     throw CampaignError(config.terrain_path + ": no tile transition can hold the robot (terrain too small for its "
                         "footprint, or unknown cells everywhere)");
+  TrialPlan plan;
+  plan.candidates = static_cast<std::int64_t>(candidates.size());
   using S = CampaignConfig::Selection;
   if (config.selection == S::List) {
     for (const PlannedTrial& t : config.transitions) {
@@ -169,29 +203,57 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   } else {
     seededShuffle(candidates, config.seed);
   }
-  std::int64_t planned = static_cast<std::int64_t>(candidates.size());
+  plan.planned = static_cast<std::int64_t>(candidates.size());
   if (config.selection == S::Count) {
-    if (config.trials > planned)
-      throw CampaignError("--trials " + std::to_string(config.trials) + " exceeds the " + std::to_string(planned) +
+    if (config.trials > plan.planned)
+      throw CampaignError("--trials " + std::to_string(config.trials) + " exceeds the " + std::to_string(plan.planned) +
                           " distinct transitions this terrain offers the robot (use --all)");
-    planned = config.trials;
+    plan.planned = config.trials;
   } else if (config.selection == S::Fraction) {
-    planned = std::max<std::int64_t>(1, std::llround(config.fraction * planned));
+    plan.planned = std::max<std::int64_t>(1, std::llround(config.fraction * plan.planned));
   }
-  std::vector<PlannedTrial> shard;
-  for (std::int64_t id = 0; id < planned; ++id) {
+  for (std::int64_t id = 0; id < plan.planned; ++id) {
     candidates[id].id = id;
-    if (id % config.shard_count == config.shard_index) shard.push_back(candidates[id]);
+    if (id % config.shard_count == config.shard_index) plan.shard.push_back(candidates[id]);
   }
+  return plan;
+}
 
-  // The store: new, or the same campaign resumed.
-  ensureWritableDir(dir);
+// An exclusive lock on the campaign directory for this run: a second run on it (two --resume at once)
+// would insert the same trial ids. flock, so a killed run's lock goes with its process.
+class DirLock {
+ public:
+  explicit DirLock(const std::string& dir) {
+    const std::string path = (fs::path(dir) / "campaign.lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw CampaignError(path + ": cannot be opened: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char holder[32] = {0};
+      const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
+      ::close(fd_);
+      std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "unknown";
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      throw CampaignError(dir + " is in use by another travsim run (pid " + pid + "); wait for it or stop it");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    // Best effort: the lock holds without the pid; only a second run's message loses it.
+    [[maybe_unused]] const bool recorded = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) >= 0;
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// The store: new, or the same campaign resumed (identity checked).
+TrialStore openOrResumeStore(const std::string& dir, bool resume, const json& ident, const std::string& robot,
+                             std::int64_t planned) {
   const std::string store_path = (fs::path(dir) / kStoreName).string();
-  const bool existed = fs::exists(store_path);
-  if (existed && !resume)
+  if (fs::exists(store_path) && !resume)
     throw CampaignError(dir + " already holds a campaign; pass --resume to continue it, or choose another directory");
   TrialStore store = TrialStore::open(store_path);
-  const json ident = identity(config, robot, thash);
   if (auto stored = store.meta("identity")) {
     json old;
     try {
@@ -208,91 +270,96 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
     }
   } else {
     store.setMeta("identity", ident.dump());
-    store.setMeta("robot", robot.name);
+    store.setMeta("robot", robot);
     store.setMeta("planned", std::to_string(planned));
   }
-  const std::set<std::int64_t> finished = store.finishedIds();
-  std::vector<PlannedTrial> todo;
-  for (const PlannedTrial& t : shard)
-    if (!finished.count(t.id)) todo.push_back(t);
+  return store;
+}
 
-  json manifest{{"travsim_version", TRAVSIM_VERSION},
-                {"command", config.command},
-                {"config", ident},
-                {"seed", config.seed},
-                {"threads", config.threads},
-                {"robot", {{"name", robot.name}, {"hash", robot.sidecar_hash}, {"model_dir", robot.model_dir}}},
-                {"terrain",
-                 {{"path", fs::absolute(config.terrain_path).string()},
-                  {"hash", thash},
-                  {"rows", map.rows()},
-                  {"cols", map.cols()},
-                  {"resolution_m", map.resolution()},
-                  {"metadata", map.metadata}}},
-                {"plan",
-                 {{"candidates", candidates.size()},
-                  {"planned", planned},
-                  {"in_shard", shard.size()},
-                  {"trial_seed", "sim::trialSeed(seed, id)"}}},
-                {"started_utc", utcNow()},
-                {"feature_names", terrain::featureNames()}};
-  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+json startManifest(const CampaignConfig& config, const CampaignInputs& in, const json& ident, const TrialPlan& plan) {
+  const terrain::Heightmap& map = in.map;
+  return {{"travsim_version", TRAVSIM_VERSION},
+          {"command", config.command},
+          {"config", ident},
+          {"seed", config.seed},
+          {"threads", config.threads},
+          {"robot", {{"name", in.robot.name}, {"hash", in.robot.sidecar_hash}, {"model_dir", in.robot.model_dir}}},
+          {"terrain",
+           {{"path", fs::absolute(config.terrain_path).string()},
+            {"hash", in.terrain_hash},
+            {"rows", map.rows()},
+            {"cols", map.cols()},
+            {"resolution_m", map.resolution()},
+            {"metadata", map.metadata}}},
+          {"plan",
+           {{"candidates", plan.candidates},
+            {"planned", plan.planned},
+            {"in_shard", plan.shard.size()},
+            {"trial_seed", "sim::trialSeed(seed, id)"}}},
+          {"started_utc", utcNow()},
+          {"feature_names", terrain::featureNames()}};
+}
 
-  CampaignSummary summary;
-  summary.dir = dir;
-  summary.candidates = static_cast<std::int64_t>(candidates.size());
-  summary.planned = planned;
-  CampaignProgress& prog = summary.progress;
-  prog.total = static_cast<std::int64_t>(shard.size());
-  prog.resumed = static_cast<std::int64_t>(shard.size() - todo.size());
-  prog.done = prog.resumed;
-  for (const TrialRecord& r : store.all()) ++prog.outcomes[r.outcome];
+// One trial, recorded: features, outcome and drive statistics. A SimError (MuJoCo refused mid-trial)
+// is an outcome, not a failure of the campaign.
+TrialRecord runPlannedTrial(const CampaignConfig& config, const CampaignInputs& in, const terrain::Footprint& footprint,
+                            mjData* data, const PlannedTrial& t) {
+  sim::TrialSpec spec;
+  spec.row = t.row, spec.col = t.col, spec.dir = t.dir;
+  spec.seed = sim::trialSeed(config.seed, static_cast<std::uint64_t>(t.id));
+  spec.jitter_m = config.jitter_m, spec.jitter_rad = config.jitter_deg * M_PI / 180.0;
+  TrialRecord rec;
+  rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
+  rec.features = terrain::transitionFeatures(in.map, in.grid, in.stats, t.row, t.col, t.dir, footprint).values();
+  try {
+    const sim::TrialResult r = sim::runTrial(in.world, data, in.grid, spec);
+    rec.outcome = r.outcome, rec.detail = r.detail, rec.settle_s = r.settle_s;
+    rec.time_s = r.drive.time_s, rec.distance_m = r.drive.distance_m;
+    rec.max_abs_roll_rad = r.drive.max_abs_roll_rad, rec.max_abs_pitch_rad = r.drive.max_abs_pitch_rad;
+    rec.mean_power_w = r.drive.mean_power_w;
+    rec.end_x_m = r.drive.end.x, rec.end_y_m = r.drive.end.y, rec.end_z_m = r.drive.end.z;
+    rec.end_yaw_rad = r.drive.end.yaw, rec.steps = r.drive.steps;
+  } catch (const sim::SimError& e) {
+    rec.outcome = sim::Outcome::SimError;
+    rec.detail = e.what();
+  }
+  return rec;
+}
 
-  // Workers: one mjData each, one shared World; results flow to this thread, which owns the store.
+struct RunTotals {
+  std::int64_t steps = 0;
+  double sim_s = 0;
+};
+
+// Workers (one mjData each, one shared World) run `todo`; results flow to this thread, the only writer
+// of the store, which commits them in batches and reports progress.
+RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& in, const std::vector<PlannedTrial>& todo,
+                            TrialStore& store, CampaignProgress& prog,
+                            const std::function<void(const CampaignProgress&)>& progress,
+                            const std::atomic<bool>* cancel) {
   std::mutex mutex;
   std::condition_variable wake;
   std::vector<TrialRecord> pending;
   std::exception_ptr failure;
   std::atomic<size_t> next{0};
-  std::atomic<std::int64_t> steps{0};
   std::atomic<int> running{config.threads};
-  double sim_s_total = 0;
-  const double jitter_rad = config.jitter_deg * M_PI / 180.0;
-  const terrain::Footprint footprint = sim::footprintOf(robot);
+  RunTotals totals;
+  const terrain::Footprint footprint = sim::footprintOf(in.robot);
   auto worker = [&] {
     try {
-      sim::DataPtr data = sim::makeData(world);
-      double sim_s = 0;
+      sim::DataPtr data = sim::makeData(in.world);
+      RunTotals mine;
       for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
         if (cancel && cancel->load()) break;
-        const PlannedTrial& t = todo[i];
-        sim::TrialSpec spec;
-        spec.row = t.row, spec.col = t.col, spec.dir = t.dir;
-        spec.seed = sim::trialSeed(config.seed, static_cast<std::uint64_t>(t.id));
-        spec.jitter_m = config.jitter_m, spec.jitter_rad = jitter_rad;
-        TrialRecord rec;
-        rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
-        rec.features = terrain::transitionFeatures(map, grid, stats, t.row, t.col, t.dir, footprint).values();
-        try {
-          const sim::TrialResult r = sim::runTrial(world, data.get(), grid, spec);
-          rec.outcome = r.outcome, rec.detail = r.detail, rec.settle_s = r.settle_s;
-          rec.time_s = r.drive.time_s, rec.distance_m = r.drive.distance_m;
-          rec.max_abs_roll_rad = r.drive.max_abs_roll_rad, rec.max_abs_pitch_rad = r.drive.max_abs_pitch_rad;
-          rec.mean_power_w = r.drive.mean_power_w;
-          rec.end_x_m = r.drive.end.x, rec.end_y_m = r.drive.end.y, rec.end_z_m = r.drive.end.z;
-          rec.end_yaw_rad = r.drive.end.yaw, rec.steps = r.drive.steps;
-          sim_s += r.settle_s + r.drive.time_s;
-        } catch (const sim::SimError& e) {  // MuJoCo refused mid-trial: record it, keep going
-          rec.outcome = sim::Outcome::SimError;
-          rec.detail = e.what();
-        }
-        steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / world.model->opt.timestep);
+        TrialRecord rec = runPlannedTrial(config, in, footprint, data.get(), todo[i]);
+        mine.sim_s += rec.settle_s + rec.time_s;
+        mine.steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / in.world.model->opt.timestep);
         std::lock_guard<std::mutex> lock(mutex);
         pending.push_back(std::move(rec));
         if (pending.size() >= kBatch) wake.notify_one();
       }
       std::lock_guard<std::mutex> lock(mutex);
-      sim_s_total += sim_s;
+      totals.sim_s += mine.sim_s, totals.steps += mine.steps;
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
       if (!failure) failure = std::current_exception();
@@ -341,12 +408,53 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   for (std::thread& t : pool) t.join();
   if (store_failure) std::rethrow_exception(store_failure);
   if (failure) std::rethrow_exception(failure);
+  return totals;
+}
 
-  summary.sim_steps = steps.load();
-  summary.sim_s = sim_s_total;
+}  // namespace
+
+std::int64_t plannedTrialCount(const CampaignConfig& config) {
+  validateConfig(config);
+  const CampaignInputs in = loadInputs(config);
+  return planTrials(config, in.world, in.grid).planned;
+}
+
+CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir, bool resume,
+                            const std::function<void(const CampaignProgress&)>& progress,
+                            const std::atomic<bool>* cancel) {
+  validateConfig(config);
+  const auto t_start = Clock::now();
+  const CampaignInputs in = loadInputs(config);
+  const TrialPlan plan = planTrials(config, in.world, in.grid);
+
+  ensureWritableDir(dir);
+  const DirLock lock(dir);
+  const json ident = identity(config, in.robot, in.terrain_hash);
+  TrialStore store = openOrResumeStore(dir, resume, ident, in.robot.name, plan.planned);
+  const std::set<std::int64_t> finished = store.finishedIds();
+  std::vector<PlannedTrial> todo;
+  for (const PlannedTrial& t : plan.shard)
+    if (!finished.count(t.id)) todo.push_back(t);
+  json manifest = startManifest(config, in, ident, plan);
+  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+
+  CampaignSummary summary;
+  summary.dir = dir;
+  summary.candidates = plan.candidates;
+  summary.planned = plan.planned;
+  CampaignProgress& prog = summary.progress;
+  prog.total = static_cast<std::int64_t>(plan.shard.size());
+  prog.resumed = static_cast<std::int64_t>(plan.shard.size() - todo.size());
+  prog.done = prog.resumed;
+  for (const TrialRecord& r : store.all()) ++prog.outcomes[r.outcome];
+
+  const RunTotals totals = runTrialsParallel(config, in, todo, store, prog, progress, cancel);
+
+  summary.sim_steps = totals.steps;
+  summary.sim_s = totals.sim_s;
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const auto records = store.all();
-  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), robot.name, footprint, records);
+  writeTrialsCsv((fs::path(dir) / "trials.csv").string(), in.robot.name, sim::footprintOf(in.robot), records);
   json counts;
   for (const auto& [o, n] : prog.outcomes) counts[sim::outcomeName(o)] = n;
   manifest["summary"] = {{"trials_in_store", records.size()},
@@ -393,7 +501,10 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
     } else if (ident != common) {
       throw CampaignError(d + " is a shard of a different campaign (" + describeMismatch(common, ident) + ")");
     }
-    if (!shards.insert(shard).second) throw CampaignError(d + ": shard " + shard + " is given twice");
+    if (!shards.insert(shard).second)
+      throw CampaignError(shard == "1/1" ? d + " and another directory both hold the whole campaign (shard 1/1): merge joins "
+                                           "the shards of one campaign run with --shard K/N, not two campaigns"
+                                         : d + ": shard " + shard + " is given twice");
     for (TrialRecord& r : store.all()) {
       if (auto it = owner.find(r.id); it != owner.end())
         throw CampaignError("trial " + std::to_string(r.id) + " is in both " + it->second + " and " + d);

@@ -72,11 +72,17 @@ void validateConfig(const CampaignConfig& config);
 
 /// Runs (or with `resume`, continues) a campaign into `dir`. Throws CampaignError when the directory
 /// is unusable, already holds a campaign and resume is off, or holds one with another robot, terrain
-/// or config; terrain::TerrainError / sim::RobotError for bad inputs. `cancel` (may be null) stops
+/// or config, or another run holds the directory (DIR/campaign.lock); terrain::TerrainError /
+/// sim::RobotError for bad inputs. `cancel` (may be null) stops
 /// the workers after their current trial; everything finished is kept.
 CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir, bool resume,
                             const std::function<void(const CampaignProgress&)>& progress = {},
                             const std::atomic<bool>* cancel = nullptr);
+
+/// The number of trials the config plans (whole plan, all shards): loads the terrain and the robot and
+/// runs the planning stage only. Throws as runCampaign does, e.g. when --trials exceeds the transitions
+/// the terrain offers. For checking a request before queueing it.
+std::int64_t plannedTrialCount(const CampaignConfig& config);
 
 /// Rewrites DIR/trials.csv from DIR/trials.sqlite; returns the number of trials.
 std::int64_t exportCampaign(const std::string& dir);

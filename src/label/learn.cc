@@ -415,7 +415,21 @@ const char* modelKindName(ModelKind k) {
   return "?";
 }
 
+void validateTrainParams(const TrainParams& p) {
+  // OpenCV's MLP refuses a hidden layer of one neuron with a raw error deep in training.
+  if (p.kind == ModelKind::Mlp && !(p.hidden >= 2 && p.hidden <= 10000))
+    throw CampaignError("--hidden must be in [2, 10000] neurons, got " + std::to_string(p.hidden));
+  if (p.kind != ModelKind::Mlp && !(p.max_depth >= 1 && p.max_depth <= 64))
+    throw CampaignError("--max-depth must be in [1, 64], got " + std::to_string(p.max_depth));
+  if (p.min_samples < 1) throw CampaignError("min_samples must be at least 1, got " + std::to_string(p.min_samples));
+  if (p.mlp_iterations < 1) throw CampaignError("MLP iterations must be at least 1");
+  if (p.forest_trees < 1) throw CampaignError("a forest needs at least one tree");
+  if (p.calibration_folds != 0 && !(p.calibration_folds >= 2 && p.calibration_folds <= 100))
+    throw CampaignError("--calibration-folds must be 0 or in [2, 100], got " + std::to_string(p.calibration_folds));
+}
+
 Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int repeats, double test_fraction) {
+  validateTrainParams(params);
   if (repeats < 1) throw CampaignError("--repeats must be at least 1");
   if (!(test_fraction > 0 && test_fraction < 1)) throw CampaignError("--test-fraction must be in (0, 1)");
   const size_t n = data.x.size();
@@ -492,6 +506,7 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
 }
 
 Model trainModel(const Dataset& data, const TrainParams& params, const Evaluation& evaluation) {
+  validateTrainParams(params);
   Model m;
   m.robot = data.robot;
   m.footprint = data.footprint;

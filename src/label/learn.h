@@ -101,6 +101,10 @@ struct Model {
   std::vector<double> predictRaw(const std::vector<std::vector<double>>& rows) const;
 };
 
+/// Throws CampaignError naming the flag for parameters a model cannot be trained with (an MLP hidden
+/// layer under 2 neurons, depth outside [1, 64], ...). evaluateBySplits and trainModel call it.
+void validateTrainParams(const TrainParams& params);
+
 /// Mean ± std of the metrics over `repeats` seeded random splits (test_fraction held out).
 Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int repeats, double test_fraction);
 

@@ -19,9 +19,11 @@
 #include <unistd.h>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -110,10 +112,10 @@ class Fields {
   std::string where_;
 };
 
-json parseBody(const httplib::Request& req) {
-  if (req.body.empty()) throw HttpError(400, "empty body: expected a JSON object");
+json parseBody(const std::string& text) {
+  if (text.empty()) throw HttpError(400, "empty body: expected a JSON object");
   try {
-    return json::parse(req.body);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw HttpError(400, std::string("malformed JSON: ") + e.what());
   }
@@ -136,6 +138,92 @@ std::string contentType(const std::string& name) {
   if (ext == ".tif") return "image/tiff";
   if (ext == ".png") return "image/png";
   return "application/octet-stream";
+}
+
+// One thread per connection, up to a cap; beyond it connections wait in line. httplib's pool of 8
+// threads let 8 idle sockets hold every handler until their read timeout: a denial of service for the
+// price of a few connect() calls.
+class ConnectionThreads : public httplib::TaskQueue {
+ public:
+  explicit ConnectionThreads(size_t max_threads) : max_(std::max<size_t>(1, max_threads)) {}
+  ~ConnectionThreads() override { shutdown(); }
+
+  void enqueue(std::function<void()> fn) override {
+    std::lock_guard lock(mutex_);
+    reapFinished();
+    if (threads_.size() >= max_) {
+      waiting_.push_back(std::move(fn));
+      return;
+    }
+    std::thread t([this, fn = std::move(fn)]() mutable { serve(std::move(fn)); });
+    const auto id = t.get_id();
+    threads_.emplace(id, std::move(t));
+  }
+
+  void shutdown() override {
+    std::map<std::thread::id, std::thread> all;
+    {
+      std::unique_lock lock(mutex_);
+      idle_.wait(lock, [&] { return finished_.size() == threads_.size(); });
+      all.swap(threads_);
+      finished_.clear();
+    }
+    for (auto& [_, t] : all) t.join();
+  }
+
+ private:
+  void serve(std::function<void()> fn) {
+    for (;;) {
+      fn();
+      std::lock_guard lock(mutex_);
+      if (waiting_.empty()) {
+        finished_.push_back(std::this_thread::get_id());
+        idle_.notify_all();
+        return;
+      }
+      fn = std::move(waiting_.front());
+      waiting_.pop_front();
+    }
+  }
+  void reapFinished() {  // with mutex_ held
+    for (const auto id : finished_) {
+      auto it = threads_.find(id);
+      it->second.join();
+      threads_.erase(it);
+    }
+    finished_.clear();
+  }
+
+  const size_t max_;
+  std::mutex mutex_;
+  std::condition_variable idle_;
+  std::map<std::thread::id, std::thread> threads_;
+  std::vector<std::thread::id> finished_;
+  std::deque<std::function<void()>> waiting_;
+};
+
+// The body, read through httplib's content reader so the limit holds while reading for every transfer
+// encoding: httplib checks Content-Length only, so a chunked upload was read whole before any check.
+// Up to another `limit` bytes past it are read and dropped, so a client that sends its whole body before
+// reading the answer gets the 413 rather than a reset; beyond that the connection is cut.
+std::string readBody(const httplib::Request& req, const httplib::ContentReader& reader, size_t limit) {
+  const std::string too_large = "request body too large (the limit is " + std::to_string(limit) + " bytes)";
+  const size_t give_up = limit > std::numeric_limits<size_t>::max() / 2 ? limit : 2 * limit;
+  if (req.has_header("Content-Length")) {
+    const std::string n = req.get_header_value("Content-Length");
+    if (n.size() > 18 || std::stoull("0" + n) > give_up) throw HttpError(413, too_large);
+  }
+  std::string body;
+  size_t received = 0;
+  const bool ok = reader([&](const char* data, size_t n) {
+    received += n;
+    if (received <= limit) body.append(data, n);
+    else std::string().swap(body);
+    return received <= give_up;
+  });
+  if (received > limit) throw HttpError(413, too_large);
+  if (!ok) throw HttpError(400, "the request body could not be read (truncated or malformed transfer encoding)");
+  return body;
 }
 
 }  // namespace
@@ -170,6 +258,7 @@ struct Service::Impl {
   JobStore store;
   httplib::Server http;
   int bound_port = 0;
+  int listen_fd = -1;  ///< httplib's listening socket, to widen its backlog of 5
 
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
@@ -183,9 +272,10 @@ struct Service::Impl {
       : config(std::move(c)), dir(prepareDir(config.data_dir)), lock_fd(lockDataDir(dir)), store((dir / "service.sqlite").string()) {
     // httplib's default sets SO_REUSEPORT, which lets a second server share the port and the kernel split
     // connections between them (a tokenless one next to a protected one): bind exclusively.
-    http.set_socket_options([](socket_t sock) {
+    http.set_socket_options([this](socket_t sock) {
       int yes = 1;
       ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+      listen_fd = sock;
     });
     // A job left running was interrupted (killed server): run it again; campaigns resume.
     for (Job j : store.all())
@@ -211,7 +301,13 @@ struct Service::Impl {
 
   // ---------------------------------------------------------------- HTTP
   void routes() {
-    http.set_payload_max_length(config.max_body_bytes);
+    // No payload limit in httplib itself: it would drain an oversized Content-Length body whole; readBody
+    // enforces config.max_body_bytes instead.
+    http.new_task_queue = [n = config.max_connections] { return new ConnectionThreads(static_cast<size_t>(n)); };
+    const auto timeout = std::chrono::duration<double>(config.read_timeout_s);
+    http.set_read_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+    http.set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+    http.set_keep_alive_timeout(std::max<time_t>(1, static_cast<time_t>(config.read_timeout_s)));
     // Headers and body go out in separate writes: with Nagle on, each response waits for the
     // client's delayed ACK (40 ms on Linux).
     http.set_tcp_nodelay(true);
@@ -233,14 +329,14 @@ struct Service::Impl {
       else if (res.status == 413) sendError(res, 413, "request body too large");
       else sendError(res, res.status, "request failed");
     });
-    auto guard = [](auto handler) {
-      return [handler](const httplib::Request& req, httplib::Response& res) {
+    auto guard = [this](auto handler) {
+      return [this, handler](const httplib::Request& req, httplib::Response& res) {
         try {
           handler(req, res);
         } catch (const HttpError& e) {
-          sendError(res, e.status, e.what());
+          sendError(res, e.status, scrub(e.what()));
         } catch (const std::exception& e) {
-          sendError(res, 500, std::string("internal error: ") + e.what());
+          sendError(res, 500, "internal error: " + scrub(e.what()));
         }
       };
     };
@@ -258,13 +354,29 @@ struct Service::Impl {
       }
       sendJson(res, 200, {{"robots", list}});
     }));
-    http.Post("/v1/terrains", guard([this](const httplib::Request& req, httplib::Response& res) { postTerrain(req, res); }));
+    // POST bodies go through readBody (the limit holds while reading), hence the content-reader form.
+    auto guardBody = [this](auto handler) {
+      return [this, handler](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+        try {
+          handler(req, readBody(req, reader, config.max_body_bytes), res);
+        } catch (const HttpError& e) {
+          sendError(res, e.status, scrub(e.what()));
+        } catch (const std::exception& e) {
+          sendError(res, 500, "internal error: " + scrub(e.what()));
+        }
+      };
+    };
+    http.Post("/v1/terrains", guardBody([this](const httplib::Request& req, const std::string& b, httplib::Response& res) {
+      postTerrain(req, b, res);
+    }));
     http.Get(R"(/v1/terrains/([A-Za-z0-9_-]+))", guard([this](const httplib::Request& req, httplib::Response& res) {
       const auto t = store.terrain(req.matches[1]);
       if (!t) throw HttpError(404, "unknown terrain '" + std::string(req.matches[1]) + "'");
       sendJson(res, 200, terrainJson(*t));
     }));
-    http.Post("/v1/jobs", guard([this](const httplib::Request& req, httplib::Response& res) { postJob(req, res); }));
+    http.Post("/v1/jobs", guardBody([this](const httplib::Request&, const std::string& b, httplib::Response& res) {
+      postJob(b, res);
+    }));
     http.Get("/v1/jobs", guard([this](const httplib::Request&, httplib::Response& res) {
       json list = json::array();
       for (const Job& j : store.all()) list.push_back(j.toJson());
@@ -320,13 +432,53 @@ struct Service::Impl {
     return {{"id", t.id}, {"rows", t.rows}, {"cols", t.cols}, {"resolution_m", t.resolution_m}, {"source", t.source}};
   }
 
-  void postTerrain(const httplib::Request& req, httplib::Response& res) {
+  // Messages go to clients, who need not know where the server keeps its files: absolute paths become
+  // file names, the upload's temporary name "the upload", and CLI flags the API's parameters.
+  static std::string scrub(std::string msg) {
+    static const std::regex upload(R"(\S*\.upload-[0-9]+\.tif)");
+    static const std::regex absolute(R"((^|[\s'"(])/(?!v1/)(?:[^\s:'"()]*/)?([^\s:'"()/]+))");
+    static const std::pair<const char*, const char*> flags[] = {
+        {"--input-resolution-m", "the resolution_m query parameter"},
+        {"--height-scale", "the height_scale_m query parameter"},
+        {"--nodata", "the nodata query parameter"},
+    };
+    msg = std::regex_replace(msg, upload, "the upload");
+    msg = std::regex_replace(msg, absolute, "$1$2");
+    for (const auto& [flag, param] : flags)
+      for (size_t at; (at = msg.find(flag)) != std::string::npos;) msg.replace(at, std::strlen(flag), param);
+    return msg;
+  }
+
+  // Raw uploads: GDAL reads the bytes; rasters without georeferencing (PNG) take the load options as
+  // query parameters, e.g. POST /v1/terrains?resolution_m=0.05&height_scale_m=0.001.
+  static terrain::RasterLoadOptions uploadOptions(const httplib::Request& req) {
+    terrain::RasterLoadOptions o;
+    auto number = [&](const char* name) -> std::optional<double> {
+      if (!req.has_param(name)) return std::nullopt;
+      const std::string text = req.get_param_value(name);
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw HttpError(400, std::string(name) + ": '" + text + "' is not a finite number");
+      return v;
+    };
+    for (const auto& [k, _] : req.params)
+      if (k != "resolution_m" && k != "height_scale_m" && k != "nodata")
+        throw HttpError(400, k + ": unknown query parameter (known: height_scale_m, nodata, resolution_m)");
+    o.resolution_m = number("resolution_m");
+    o.height_scale_m = number("height_scale_m");
+    o.nodata = number("nodata");
+    return o;
+  }
+
+  void postTerrain(const httplib::Request& req, const std::string& body_text, httplib::Response& res) {
     const std::string type = req.get_header_value("Content-Type");
     terrain::Heightmap map;
     std::string source;
     const fs::path tmp = dir / "terrains" / (".upload-" + std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) + ".tif");
     if (type.rfind("application/json", 0) == 0) {
-      const json body = parseBody(req);
+      if (!req.params.empty()) throw HttpError(400, "query parameters apply to raw raster uploads, not to generator specs");
+      const json body = parseBody(body_text);
       const Fields f(body, "");
       f.only({"kind", "size_m", "resolution_m", "seed"});
       terrain::GeneratorParams p;
@@ -350,14 +502,15 @@ struct Service::Impl {
       source = terrain::describeGenerator(p);
       terrain::writeHeightmap(tmp.string(), map);
     } else {
-      if (req.body.empty()) throw HttpError(400, "empty body: send a GeoTIFF (Content-Type: image/tiff) or a generator spec (application/json)");
+      if (body_text.empty()) throw HttpError(400, "empty body: send a GeoTIFF (Content-Type: image/tiff) or a generator spec (application/json)");
+      const terrain::RasterLoadOptions options = uploadOptions(req);
       {
         std::ofstream out(tmp, std::ios::binary);
-        out.write(req.body.data(), static_cast<std::streamsize>(req.body.size()));
+        out.write(body_text.data(), static_cast<std::streamsize>(body_text.size()));
         if (!out) throw HttpError(507, "cannot store the upload");
       }
       try {
-        map = terrain::loadRaster(tmp.string());
+        map = terrain::loadRaster(tmp.string(), options);
       } catch (const std::exception& e) {
         fs::remove(tmp);
         throw HttpError(400, std::string("not a usable terrain raster: ") + e.what());
@@ -387,8 +540,8 @@ struct Service::Impl {
 
   // Validates a job request up front and fills in every default, so the stored parameters are the
   // ones the job runs with.
-  void postJob(const httplib::Request& req, httplib::Response& res) {
-    const json body = parseBody(req);
+  void postJob(const std::string& body_text, httplib::Response& res) {
+    const json body = parseBody(body_text);
     const Fields f(body, "");
     f.only({"kind", "robot", "terrain", "parameters"});
     Job j;
@@ -406,7 +559,7 @@ struct Service::Impl {
       out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
       label::CampaignConfig c = campaignConfig(j.robot, j.terrain, out);
       try {
-        label::validateConfig(c);
+        label::plannedTrialCount(c);  // trials beyond the terrain's transitions fail here, not in the queue
       } catch (const std::exception& e) {
         throw HttpError(400, std::string("parameters: ") + e.what());
       }
@@ -427,7 +580,7 @@ struct Service::Impl {
       }
       out["model"] = model;
       out["repeats"] = p.integer("repeats", 10, 1, 1000);
-      out["hidden"] = p.integer("hidden", 10, 1, 500);
+      out["hidden"] = p.integer("hidden", 10, 2, 500);  // OpenCV's MLP needs 2 or more
       out["max_depth"] = p.integer("max_depth", 8, 1, 100);
       out["seed"] = p.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max());
       out["tile_m"] = p.number("tile_m", campaign.parameters.value("tile_m", 0.65), 0.05, 100);
@@ -691,6 +844,8 @@ int Service::start() {
                          " (address in use by another program, or not an address of this machine)");
     s.bound_port = s.config.port;
   }
+  // httplib listens with a backlog of 5; a burst of connects beyond it would wait on SYN retries.
+  if (s.listen_fd >= 0) ::listen(s.listen_fd, SOMAXCONN);
   {
     std::ofstream out(s.dir / "service.json");
     out << json{{"host", s.config.host}, {"port", s.bound_port}, {"pid", static_cast<long long>(::getpid())}}.dump() << "\n";

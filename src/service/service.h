@@ -36,6 +36,11 @@ struct ServiceConfig {
   std::int64_t max_trials = 200000;
   int max_threads_per_job = 64;
   std::int64_t max_terrain_cells = 16LL << 20;  ///< uploads and generators beyond this get 400
+  /// Connections served at once, one thread each; more wait in line. Sized so that hundreds of idle
+  /// sockets cannot take every handler (httplib's own pool has 8).
+  int max_connections = 1024;
+  /// A connection that sends nothing for this long is closed (also the keep-alive idle limit).
+  double read_timeout_s = 5.0;
 };
 
 /// Owns the store, the workers and the HTTP server.

@@ -123,7 +123,7 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
   double gt[6];
   if (ds->GetGeoTransform(gt) != CE_None) {
     if (!options.resolution_m) {
-      fail(path, "raster has no geotransform, so its cell size is unknown: give it (--resolution-m)");
+      fail(path, "raster has no geotransform, so its cell size is unknown: give it (--input-resolution-m)");
     }
     if (!(*options.resolution_m > 0 && std::isfinite(*options.resolution_m))) {
       fail(path, "resolution must be a positive number of metres");

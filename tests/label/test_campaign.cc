@@ -196,11 +196,15 @@ TEST(Campaign, ResumeRefusesAnotherCampaignAndReRunRefusesWithoutResume) {
 
 TEST(Campaign, InstabilityIsRecordedAndTheCampaignGoesOn) {
   const auto dir = scratchDir("campaign_unstable");
+  // TRADR at 50 ms, the largest step a campaign accepts: some settles blow up (2 of these 6).
   CampaignConfig c = smallConfig(2, 6);
-  c.timestep_s = 0.5;
+  c.robot = "tradr";
+  c.timestep_s = 0.05;
   const auto s = runCampaign(c, (dir / "c").string(), false);
   EXPECT_EQ(s.progress.done, 6);
-  EXPECT_EQ(s.progress.outcomes.at(sim::Outcome::SimError), 6);
+  ASSERT_TRUE(s.progress.outcomes.count(sim::Outcome::SimError));
+  EXPECT_GE(s.progress.outcomes.at(sim::Outcome::SimError), 1);
+  EXPECT_LT(s.progress.outcomes.at(sim::Outcome::SimError), 6);
 }
 
 TEST(CampaignBadInputs, ClearErrorsAndExitTwo) {

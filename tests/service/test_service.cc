@@ -4,12 +4,18 @@
 #include "service/service.h"
 #include "test_util.h"
 
+#include <arpa/inet.h>
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
+#include <iostream>
 #include <cstdlib>
 #include <thread>
 #include <unistd.h>
@@ -320,6 +326,148 @@ TEST(ServiceHardening, ASecondServerOnTheSamePortOrDataDirectoryIsRefused) {
   auto res = first.client().Get("/v1/health");
   ASSERT_TRUE(res);
   EXPECT_EQ(res->status, 200);
+}
+
+}  // namespace
+}  // namespace travsim::service
+
+namespace travsim::service {
+namespace {
+
+// A raw loopback TCP connection to the service (no HTTP client: the tests control every byte).
+int connectTo(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+TEST(ServiceHardening, TwoHundredIdleConnectionsDoNotBlockHealthOrStatus) {
+  const auto dir = testing::scratchDir("service_idle");
+  RunningService s(configIn(dir));
+  std::vector<int> idle;
+  for (int i = 0; i < 200; ++i) {
+    const int fd = connectTo(s.port);
+    ASSERT_GE(fd, 0) << "connection " << i << " refused";
+    idle.push_back(fd);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // every idle socket is accepted and waiting
+  httplib::Client c("127.0.0.1", s.port);
+  c.set_connection_timeout(3, 0);
+  c.set_read_timeout(3, 0);
+  for (const char* path : {"/v1/health", "/v1/jobs", "/v1/health"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = c.Get(path);
+    const double took = secondsSince(t0);
+    ASSERT_TRUE(r) << path << " got no answer with 200 idle connections open";
+    EXPECT_EQ(r->status, 200) << path;
+    // Before the fix the answer came only when idle sockets timed out (5 s each, 8 at a time). The
+    // bound says "served concurrently", not how fast: the figure goes to the log.
+    EXPECT_LT(took, 2.0) << path;
+    std::cout << path << " answered in " << took * 1000 << " ms beside 200 idle connections\n";
+  }
+  for (const int fd : idle) ::close(fd);
+}
+
+TEST(ServiceHardening, AChunkedUploadIsCutAtTheLimitWithA413) {
+  const auto dir = testing::scratchDir("service_chunked");
+  ServiceConfig cfg = configIn(dir);
+  cfg.max_body_bytes = 1 << 20;
+  RunningService s(cfg);
+  const int fd = connectTo(s.port);
+  ASSERT_GE(fd, 0);
+  timeval tv{20, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const std::string head = "POST /v1/terrains HTTP/1.1\r\nHost: localhost\r\nContent-Type: image/tiff\r\n"
+                           "Transfer-Encoding: chunked\r\n\r\n";
+  ASSERT_EQ(::send(fd, head.data(), head.size(), MSG_NOSIGNAL), static_cast<ssize_t>(head.size()));
+  // An endless chunked body: only a server that enforces the limit while reading ever answers.
+  std::atomic<bool> stop{false};
+  std::atomic<std::int64_t> sent{0};
+  std::thread sender([&] {
+    const std::string chunk = "10000\r\n" + std::string(0x10000, 'x') + "\r\n";
+    while (!stop) {
+      const ssize_t n = ::send(fd, chunk.data(), chunk.size(), MSG_NOSIGNAL);
+      if (n <= 0) break;
+      sent += n;
+    }
+  });
+  std::string reply;
+  char buf[4096];
+  const auto t0 = std::chrono::steady_clock::now();
+  while (reply.find("\r\n\r\n") == std::string::npos && secondsSince(t0) < 20) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    reply.append(buf, static_cast<size_t>(n));
+  }
+  stop = true;
+  ::shutdown(fd, SHUT_RDWR);
+  sender.join();
+  ::close(fd);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 413", 0), 0u) << "reply: " << reply.substr(0, 200) << " after " << sent << " bytes";
+  EXPECT_LT(sent.load(), 64 << 20) << "the server read far past its 1 MiB limit";
+  auto res = s.client().Get("/v1/health");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
+TEST(ServiceHardening, SubmissionChecksAndMessagesWithoutServerPaths) {
+  const auto dir = testing::scratchDir("service_submission");
+  RunningService s(configIn(dir));
+  auto c = s.client();
+  const std::string data_dir = fs::absolute(dir).string();
+  auto expect = [&](const httplib::Result& r, int status, const std::string& text) {
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, status) << r->body;
+    const std::string error = body(r).value("error", "");
+    EXPECT_NE(error.find(text), std::string::npos) << error;
+    EXPECT_EQ(error.find(data_dir), std::string::npos) << "leaks the server's path: " << error;
+    EXPECT_EQ(error.find(".upload-"), std::string::npos) << error;
+  };
+  expect(c.Post("/v1/terrains", std::string(1000, 'x'), "image/tiff"), 400, "not a usable terrain raster");
+
+  // A 16-bit PNG heightmap: no georeferencing, so the API takes the cell size and scale as query
+  // parameters, and its message names those, not CLI flags.
+  const fs::path png = dir / "h.png";
+  {
+    GDALAllRegister();
+    GDALDataset* mem = GetGDALDriverManager()->GetDriverByName("MEM")->Create("", 40, 40, 1, GDT_UInt16, nullptr);
+    std::vector<std::uint16_t> v(1600, 1000);
+    ASSERT_EQ(mem->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 40, 40, v.data(), 40, 40, GDT_UInt16, 0, 0, nullptr), CE_None);
+    GDALClose(GetGDALDriverManager()->GetDriverByName("PNG")->CreateCopy(png.c_str(), mem, FALSE, nullptr, nullptr, nullptr));
+    GDALClose(mem);
+  }
+  const std::string png_bytes = testing::slurp(png);
+  ASSERT_GT(png_bytes.size(), 8u);
+  expect(c.Post("/v1/terrains", png_bytes, "image/png"), 400, "height_scale_m query parameter");
+  expect(c.Post("/v1/terrains?height_scale_m=0.001", png_bytes, "image/png"), 400, "resolution_m query parameter");
+  expect(c.Post("/v1/terrains?resolution_m=abc", png_bytes, "image/png"), 400, "resolution_m: 'abc' is not a finite number");
+  expect(c.Post("/v1/terrains?cell=1", png_bytes, "image/png"), 400, "cell: unknown query parameter");
+  const auto ok = c.Post("/v1/terrains?resolution_m=0.1&height_scale_m=0.001", png_bytes, "image/png");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 201) << ok->body;
+  EXPECT_DOUBLE_EQ(body(ok).value("resolution_m", 0.0), 0.1);
+
+  // Refused at submission, not accepted and failed later.
+  const std::string terrain = postJson(c, "/v1/terrains", {{"kind", "flat"}, {"size_m", {4, 4}}}, 201, "terrain");
+  expect(c.Post("/v1/jobs", json{{"kind", "campaign"}, {"robot", "summit_xl"}, {"terrain", terrain},
+                                 {"parameters", {{"trials", 100000}}}}.dump(), "application/json"),
+         400, "exceeds the");
+  const std::string campaign = postJson(c, "/v1/jobs", {{"kind", "campaign"}, {"robot", "summit_xl"}, {"terrain", terrain},
+                                                        {"parameters", {{"trials", 2}}}}, 201, "campaign");
+  expect(c.Post("/v1/jobs", json{{"kind", "map"}, {"terrain", terrain},
+                                 {"parameters", {{"campaign_job", campaign}, {"hidden", 1}}}}.dump(), "application/json"),
+         400, "parameters.hidden: 1 is outside [2, 500]");
 }
 
 }  // namespace
