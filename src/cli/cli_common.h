@@ -29,9 +29,16 @@ class NoPathError : public std::runtime_error {
 /// "A,B" -> two finite numbers; throws UsageError naming the flag.
 std::array<double, 2> parsePair(const std::string& flag, const std::string& text);
 
+/// "ROW,COL" -> two tile indices; throws UsageError for non-integers or values no grid has.
+std::array<int, 2> parseTile(const std::string& text);
+
 /// Adds --nodata, --height-scale, --height-offset-m, --input-resolution-m, --band to a command
 /// that reads a terrain file.
 void addRasterLoadOptions(CLI::App& cmd, terrain::RasterLoadOptions& options);
+
+/// Every numeric flag of `app` and its subcommands refuses NaN, infinities, negative or overflowing
+/// unsigned values (CLI11 would take them silently). Call once all commands are registered.
+void addNumberChecks(CLI::App& app);
 
 /// Registers `travsim terrain ...`.
 void registerTerrainCommands(CLI::App& app);

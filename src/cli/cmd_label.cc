@@ -19,12 +19,6 @@
 namespace travsim::cli {
 namespace {
 
-std::array<int, 2> parseTile(const std::string& text) {
-  const auto p = parsePair("--tile", text);
-  if (p[0] != std::floor(p[0]) || p[1] != std::floor(p[1]))
-    throw UsageError("--tile expects integer ROW,COL; got '" + text + "'");
-  return {static_cast<int>(p[0]), static_cast<int>(p[1])};
-}
 
 struct TrialArgs {
   std::string robot, terrain, tile, dir;

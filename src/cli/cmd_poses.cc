@@ -73,7 +73,8 @@ void registerPoseCommands(CLI::App& app) {
   CLI::App* settle = app.add_subcommand("settle", "Resting pose (roll, pitch, height, support) of a robot placed on every sampled cell");
   settle->add_option("--robot", s->config.robot, "Built-in robot name or model directory")->required();
   settle->add_option("--terrain", s->config.terrain_path, "Terrain raster")->required();
-  settle->add_option("--stride-m", s->config.stride_m, "Sample spacing in m (default: every cell)");
+  settle->add_option("--stride-m", s->config.stride_m, "Sample spacing in m (default: every cell)")
+      ->check(CLI::PositiveNumber);
   settle->add_option("--headings", s->config.headings, "1 (east), 4 or 8 headings per sample")->capture_default_str();
   settle->add_option("--method", s->method, "physics (drop and simulate) or quasi-static (energy minimum, no dynamics)")
       ->capture_default_str();

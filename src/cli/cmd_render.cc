@@ -30,11 +30,10 @@ void runScene(const SceneArgs& a) {
   double x = 0.5 * map.geometry.widthM(), y = 0.5 * map.geometry.heightM(), yaw = 0;
   if (!a.tile.empty() && !a.pose.empty()) throw UsageError("render scene: give --tile/--dir or --pose, not both");
   if (!a.tile.empty()) {
-    const auto t = parsePair("--tile", a.tile);
+    const auto t = parseTile(a.tile);
     const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, a.tile_m);
-    if (!grid.contains(static_cast<int>(t[0]), static_cast<int>(t[1])))
-      throw UsageError("--tile " + a.tile + " is outside the tile grid");
-    x = grid.centerX(static_cast<int>(t[1])), y = grid.centerY(static_cast<int>(t[0]));
+    if (!grid.contains(t[0], t[1])) throw UsageError("--tile " + a.tile + " is outside the tile grid");
+    x = grid.centerX(t[1]), y = grid.centerY(t[0]);
     if (!a.dir.empty()) yaw = terrain::directionYawRad(terrain::parseDirection(a.dir));
   } else if (!a.pose.empty()) {
     std::stringstream ss(a.pose);
@@ -106,8 +105,8 @@ void registerRenderCommands(CLI::App& app) {
   s->add_option("--azimuth-deg", sa->azimuth_deg, "free camera: azimuth (MuJoCo's, deg)")->capture_default_str();
   s->add_option("--elevation-deg", sa->elevation_deg, "free camera: elevation (deg, negative looks down)")->capture_default_str();
   s->add_option("--quality", sa->quality, "figure (shadows, reflections, anti-aliasing) or fast")->capture_default_str();
-  s->add_option("--width", sa->width, "Image width (px)")->capture_default_str();
-  s->add_option("--height", sa->height, "Image height (px)")->capture_default_str();
+  s->add_option("--width", sa->width, "Image width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
+  s->add_option("--height", sa->height, "Image height (px)")->capture_default_str()->check(CLI::Range(16, 4096));
   s->add_option("-o,--output", sa->out, "PNG file")->required();
   addRasterLoadOptions(*s, sa->load);
   s->callback([sa] { runScene(*sa); });

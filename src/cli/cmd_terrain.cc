@@ -151,6 +151,9 @@ void runFeatures(const FileArgs& a) {
     whose = a.robot + "'s";
   } else if (!a.footprint.empty()) {
     const auto lw = parsePair("--footprint-m", a.footprint);
+    // The rule robot.json follows: a footprint is a robot's, and no robot here is over 20 m.
+    if (!(lw[0] > 0 && lw[0] <= 20 && lw[1] > 0 && lw[1] <= 20))
+      throw UsageError("--footprint-m: each side must be in (0, 20] m; got '" + a.footprint + "'");
     fp = {lw[0], lw[1]};
     whose = "the given";
   }

@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   registerServeCommands(app);
   registerImportCommands(app);
   registerPoseCommands(app);
+  addNumberChecks(app);
   setCommandLine(argc, argv);
 
   try {

@@ -680,8 +680,22 @@ Model loadModel(const std::string& path) {
   }
   if (m.mean.size() != m.feature_names.size() || m.scale.size() != m.feature_names.size())
     throw CampaignError(path + ": normalisation does not match the feature list");
+  // Numbers a trained model cannot hold: they gave non-finite inputs, on which evaluate never ended and
+  // map wrote a constant map. Features are metres and radians, so |mean| and scale stay far below 1e6.
+  for (size_t i = 0; i < m.mean.size(); ++i) {
+    const std::string where = path + ": normalisation of feature " + m.feature_names[i] + ": ";
+    if (!(std::isfinite(m.mean[i]) && std::abs(m.mean[i]) <= 1e6))
+      throw CampaignError(where + "mean " + std::to_string(m.mean[i]) + " is not a finite number within +-1e6");
+    if (!(std::isfinite(m.scale[i]) && m.scale[i] >= 1e-12 && m.scale[i] <= 1e6))
+      throw CampaignError(where + "scale " + std::to_string(m.scale[i]) + " is outside [1e-12, 1e6]");
+  }
+  if (m.feature_names.empty()) throw CampaignError(path + ": the model has no features");
   try {
     deserialise(m.opencv_model, m.kind);
+    // One prediction at the training mean: a model whose layers do not fit its features, or whose
+    // weights are not numbers, fails here and not in the middle of a map.
+    const double p = m.predictRaw({m.mean}).at(0);
+    if (!(p >= 0 && p <= 1)) throw CampaignError(path + ": the stored model predicts " + std::to_string(p) + " at the mean input");
   } catch (const cv::Exception& e) {
     throw CampaignError(path + ": the stored OpenCV model is corrupt: " + e.what());
   }

@@ -148,6 +148,32 @@ void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
   terrain::writeGeoTiff(path, maps.geometry, bands, meta);
 }
 
+// A maps file that lies (P > 1 sent Dijkstra into unbounded allocation and RRT* into a crash; a
+// resampled file planned a different path with exit 0) is refused, naming the first bad value.
+void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
+  std::ostringstream m;
+  m << path << ": ";
+  if (!(std::isfinite(maps.tile_m) && maps.tile_m > 0 && maps.tile_m <= 1000)) {
+    m << "TRAVSIM_TILE_M " << maps.tile_m << " is not a tile size in metres";
+    throw CampaignError(m.str());
+  }
+  const double cell = maps.geometry.resolution_m;
+  if (std::abs(cell - maps.tile_m) > 1e-6 * maps.tile_m) {
+    m << "the pixel size " << cell << " m differs from the tile size " << maps.tile_m
+      << " m in its metadata (resampled after travsim wrote it?): make the maps again with travsim map";
+    throw CampaignError(m.str());
+  }
+  for (int b = 0; b < terrain::kDirectionCount; ++b)
+    for (int r = 0; r < maps.p[b].rows(); ++r)
+      for (int c = 0; c < maps.p[b].cols(); ++c) {
+        const float v = maps.p[b](r, c);
+        if (std::isnan(v) || (v >= 0 && v <= 1)) continue;
+        m << "band " << terrain::directionName(terrain::kDirections[b]) << ", tile row " << r << " col " << c << ": P(success) "
+          << v << " is outside [0, 1] (a probability, or NaN for unknown)";
+        throw CampaignError(m.str());
+      }
+}
+
 TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CampaignError(path + ": no such file");
   GDALAllRegister();
@@ -174,6 +200,7 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
     if (b == 0) maps.geometry = band.geometry;
     maps.p[b] = std::move(band.elevation_m);
   }
+  checkMaps(maps, path);
   return maps;
 }
 

@@ -33,7 +33,12 @@ void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
                       const std::map<std::string, std::string>& metadata = {});
 
 /// Reads maps written by writeMapsGeoTiff (8 bands, band names checked). Throws CampaignError.
+/// Throws CampaignError naming the file, band and tile for a value outside [0, 1] (NaN is unknown), a
+/// tile size that is not finite and positive, or a pixel size other than the tile size.
 TraversabilityMaps loadMapsGeoTiff(const std::string& path);
+
+/// The checks loadMapsGeoTiff applies, for maps from elsewhere (`where` names them in the message).
+void checkMaps(const TraversabilityMaps& maps, const std::string& where);
 
 /// The 8 maps as a 3 x 3 compass (N at the top, E right) around a hillshade of the terrain, red (0)
 /// to green (1), grey = unknown, with a colour bar. Throws CampaignError if the PNG cannot be written.

@@ -138,7 +138,8 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
     throw;
   }
   fs::remove(tmp);
-  if (!m) throw SimError(robot.mjcf_path + ": MJCF does not compile: " + error);
+  // The robot's own files are the user's input: a bad MJCF is bad input (exit 2), not a failure.
+  if (!m) throw RobotError(robot.mjcf_path + ": MJCF does not compile: " + error);
   w.model.reset(m);
   m->opt.timestep = options.timestep_s.value_or(robot.timestep_s);
 
@@ -148,7 +149,7 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
       w.root_joint = j;
       break;
     }
-  if (w.root_joint < 0) throw SimError(robot.mjcf_path + ": the robot has no free joint at its base");
+  if (w.root_joint < 0) throw RobotError(robot.mjcf_path + ": the robot has no free joint at its base (add <freejoint/> to its root body)");
   w.root_qpos = m->jnt_qposadr[w.root_joint];
   w.root_dof = m->jnt_dofadr[w.root_joint];
   w.base_body = m->jnt_bodyid[w.root_joint];

@@ -63,7 +63,8 @@ struct World {
   bool insideTerrain(double x_m, double y_m) const;
 };
 
-/// Compiles the world. Throws SimError when the robot MJCF does not compile or names missing actuators.
+/// Compiles the world. Throws RobotError (bad input) when the robot MJCF does not compile, has no free
+/// joint or names missing actuators; SimError for a terrain MuJoCo cannot take.
 World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, const WorldOptions& options = {});
 
 /// Writes the terrain's heights into an already compiled model (same grid shape) — effective on the next step.

@@ -112,8 +112,16 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
                  "(--height-scale)");
     }
   }
-  if (options.height_scale_m && !(*options.height_scale_m > 0 && std::isfinite(*options.height_scale_m))) {
-    fail(path, "height scale must be a positive number of metres per unit");
+  // Checked before any height is read, so a bad option is not blamed on a valid raw height.
+  if (options.height_scale_m && !(*options.height_scale_m > 0 && *options.height_scale_m <= 1e4)) {
+    std::ostringstream m;
+    m << "height scale " << *options.height_scale_m << " is not a number of metres per unit in (0, 1e4] (--height-scale)";
+    fail(path, m.str());
+  }
+  if (!(std::abs(options.height_offset_m) <= 1e4)) {
+    std::ostringstream m;
+    m << "height offset " << options.height_offset_m << " m is outside [-1e4, 1e4] m (--height-offset-m)";
+    fail(path, m.str());
   }
 
   // Geometry: north-up, square pixels, metric CRS.
@@ -295,6 +303,15 @@ void writeGeoTiff(const std::string& path, const GridGeometry& geometry,
 }
 
 void writeHeightmap(const std::string& path, const Heightmap& map) {
+  // Never write what loadRaster refuses: a resample or generator too coarse for its extent.
+  const GridGeometry& g = map.geometry;
+  if (g.rows < 3 || g.cols < 3) {
+    std::ostringstream m;
+    m << "refusing to write a heightmap of " << g.rows << " x " << g.cols << " cells at " << g.resolution_m
+      << " m: travsim reads rasters of at least 3 x 3 cells; choose a smaller resolution";
+    fail(path, m.str());
+  }
+  if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0)) fail(path, "refusing to write a heightmap without a positive cell size");
   std::vector<RasterBand> bands{{"elevation_m", &map.elevation_m}};
   for (const auto& [name, grid] : map.layers) bands.push_back({name, &grid});
   writeGeoTiff(path, map.geometry, bands, map.metadata);
