@@ -329,8 +329,8 @@ struct Service::Impl {
       else if (res.status == 413) sendError(res, 413, "request body too large");
       else sendError(res, res.status, "request failed");
     });
-    auto guard = [this](auto handler) {
-      return [this, handler](const httplib::Request& req, httplib::Response& res) {
+    auto guard = [](auto handler) {
+      return [handler](const httplib::Request& req, httplib::Response& res) {
         try {
           handler(req, res);
         } catch (const HttpError& e) {

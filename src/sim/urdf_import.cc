@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <assimp/Exporter.hpp>
+#include <assimp/config.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -96,7 +97,12 @@ class Importer {
     if (!in) throw UrdfImportError(urdf_path_ + ": no such file");
     std::stringstream s;
     s << in.rdbuf();
-    const std::string text = s.str();
+    // Decided outside comments: expanded URDFs often keep commented-out macro calls.
+    std::string text = s.str();
+    for (size_t open; (open = text.find("<!--")) != std::string::npos;) {
+      const size_t close = text.find("-->", open + 4);
+      text.erase(open, close == std::string::npos ? std::string::npos : close + 3 - open);
+    }
     if (fs::path(urdf_path_).extension() == ".xacro" || text.find("xmlns:xacro") != std::string::npos ||
         text.find("<xacro:") != std::string::npos)
       throw UrdfImportError(urdf_path_ + ": this is a xacro file; expand it first: xacro " + urdf_path_ + " > robot.urdf");
@@ -151,10 +157,22 @@ class Importer {
     Assimp::Importer importer;
     // ROS meshes are in the robot's frame: no Y-up conversion of COLLADA files (units still apply).
     importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-    const aiScene* scene = importer.ReadFile(source, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                         aiProcess_PreTransformVertices);
+    // Only triangles may reach the STL: COLLADA files carry <lines> (and points) beside their
+    // triangles, which assimp's STL writer counts in the header but does not write.
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    const aiScene* scene = importer.ReadFile(source, aiProcess_Triangulate | aiProcess_SortByPType |
+                                                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+    const std::string why = importer.GetErrorString();
+    if (!scene && why.find("No meshes remaining") == std::string::npos)
+      throw UrdfImportError(urdf_path_ + ": link '" + link + "': cannot read mesh " + source + " (" + why + ")");
     if (!scene || scene->mNumMeshes == 0)
-      throw UrdfImportError(urdf_path_ + ": link '" + link + "': cannot read mesh " + source + " (" + importer.GetErrorString() + ")");
+      throw UrdfImportError(urdf_path_ + ": link '" + link + "': mesh " + source + " has no triangles (only lines or points)");
+    unsigned triangles = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i)
+      for (unsigned f = 0; f < scene->mMeshes[i]->mNumFaces; ++f)
+        if (scene->mMeshes[i]->mFaces[f].mNumIndices == 3) ++triangles;
+    if (triangles == 0)
+      throw UrdfImportError(urdf_path_ + ": link '" + link + "': mesh " + source + " has no triangles (only lines or points)");
     ConvertedMesh m;
     m.name = safeName(link) + "_" + role + std::to_string(meshes_.size());
     m.file = "meshes/" + m.name + ".stl";
@@ -164,8 +182,16 @@ class Importer {
         m.vertices.emplace_back(p.x, p.y, p.z);
       }
     Assimp::Exporter exporter;
-    if (exporter.Export(scene, "stlb", (fs::path(out_dir_) / m.file).string()) != AI_SUCCESS)
-      throw RobotError(out_dir_ + ": cannot write " + m.file + " (" + exporter.GetErrorString() + ")");
+    const fs::path stl = fs::path(out_dir_) / m.file;
+    if (exporter.Export(scene, "stlb", stl.string()) != AI_SUCCESS)
+      throw std::runtime_error(out_dir_ + ": cannot write " + m.file + " (" + exporter.GetErrorString() + ")");
+    // Binary STL: 84-byte header and count, 50 bytes a triangle. Anything else is the importer's
+    // defect (exit 1), named by mesh, not the user's input.
+    const std::uintmax_t expected = 84 + 50ull * triangles;
+    if (fs::file_size(stl) != expected)
+      throw std::runtime_error("import-urdf: " + m.file + " (from " + source + ") was written with " +
+                               std::to_string(fs::file_size(stl)) + " bytes, a binary STL of " + std::to_string(triangles) +
+                               " triangles has " + std::to_string(expected) + ": an importer defect, please report it");
     ++report_.meshes;
     const ConvertedMesh& stored = meshes_.emplace(key, std::move(m)).first->second;
     if (role == "c") collision_mesh_.emplace(link, &stored);
@@ -218,12 +244,10 @@ class Importer {
       xml << pad << "<inertial pos=\"" << vec(t.translation()) << "\" mass=\"" << num(in.mass) << "\" fullinertia=\""
           << num(I(0, 0)) << " " << num(I(1, 1)) << " " << num(I(2, 2)) << " " << num(I(0, 1)) << " " << num(I(0, 2)) << " "
           << num(I(1, 2)) << "\"/>\n";
-    } else if (link->collision_array.empty()) {
-      // MuJoCo refuses moving bodies without mass; a massless URDF link gets a token 1 g.
-      xml << pad << "<inertial pos=\"0 0 0\" mass=\"0.001\" diaginertia=\"1e-6 1e-6 1e-6\"/>\n";
-      report_.notes.push_back("link '" + link->name + "' has no inertial: given 1 g");
     } else {
-      report_.notes.push_back("link '" + link->name + "' has no inertial: mass from its collision geometry at 1000 kg/m^3");
+      // URDF: no <inertial>, no mass. The compiler's boundmass/boundinertia (writeMjcf) give it the
+      // 1 g MuJoCo needs on a moving body; geoms add nothing (inertiafromgeom="false").
+      report_.notes.push_back("link '" + link->name + "' has no inertial: massless, as in the URDF (MuJoCo's bound: 1 g)");
     }
     for (const auto& c : link->collision_array)
       if (c && c->geometry) emitGeometry(xml, indent, link->name, c->geometry, c->origin, true, "");
@@ -371,7 +395,10 @@ class Importer {
         << "     robot.json says which actuators drive which side. Robot geoms touch the terrain only\n"
         << "     (contype 2, conaffinity 1); visual geoms touch nothing and weigh nothing. -->\n"
         << "<mujoco model=\"" << report_.name << "\">\n"
-        << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
+        << "  <!-- Masses and inertias are the URDF's <inertial> only (inertiafromgeom false: a link without one\n"
+        << "       is massless, as URDF says); boundmass/boundinertia lift a massless moving body to the\n"
+        << "       1 g / 1e-6 kg m^2 MuJoCo needs. -->\n"
+        << "  <compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"false\" boundmass=\"0.001\" boundinertia=\"1e-6\"/>\n"
         << "  <option timestep=\"0.002\" integrator=\"implicit\"/>\n"
         << "  <default>\n"
         << "    <default class=\"collision\"><geom contype=\"2\" conaffinity=\"1\" condim=\"3\" friction=\"1.0 0.005 0.0001\" group=\"0\"/></default>\n"
@@ -406,7 +433,7 @@ class Importer {
     installMujocoHandlers();
     char error[1024] = "";
     ModelPtr m(mj_loadXML(mjcf.c_str(), nullptr, error, sizeof error));
-    if (!m) throw UrdfImportError(urdf_path_ + ": the generated MJCF does not compile: " + error);
+    if (!m) throw std::runtime_error("import-urdf: the MJCF it generated from " + urdf_path_ + " does not compile (an importer defect): " + error);
     DataPtr d(mj_makeData(m.get()));
     mj_forward(m.get(), d.get());
     Vector3d lo = Vector3d::Constant(1e18), hi = Vector3d::Constant(-1e18);
@@ -485,7 +512,15 @@ class Importer {
 }  // namespace
 
 UrdfImportReport importUrdf(const std::string& urdf_path, const std::string& out_dir, const UrdfImportOptions& options) {
-  return Importer(urdf_path, out_dir, options).run();
+  // A failed import leaves no half-written model folder behind (one that was there is left alone).
+  const bool created_here = !fs::exists(out_dir);
+  try {
+    return Importer(urdf_path, out_dir, options).run();
+  } catch (...) {
+    std::error_code ec;
+    if (created_here) fs::remove_all(out_dir, ec);
+    throw;
+  }
 }
 
 ImportCheck checkImportedRobot(const std::string& model_dir) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <fstream>
 #include <regex>
 #include <set>
 
@@ -95,6 +97,81 @@ TEST(UrdfImport, BadUrdfsGetClearErrors) {
   std::ofstream(dir / "garbage.urdf") << "<robot name=\"x\"><link name=\"a\"><inertial>";
   expect((dir / "garbage.urdf").string(), "not a valid URDF");
   expect(variant(dir, "nopkg.urdf", "package://demo_bot/", "package://other_pkg/"), "--package-root other_pkg=DIR");
+}
+
+
+// Issue 22, item 1: a COLLADA mesh with <lines> beside its <triangles> was written as an STL whose
+// header counted the lines too, and the MJCF did not compile.
+TEST(UrdfImportDefects, ColladaLinePrimitivesNeverReachTheStl) {
+  const fs::path dir = testing::scratchDir("urdf_lines");
+  fs::copy(kDemoBot, dir / "demo_bot", fs::copy_options::recursive);
+  const fs::path dae = dir / "demo_bot" / "meshes" / "wheel.dae";
+  std::string text = testing::slurp(dae);
+  const std::string lines = "<lines count=\"22\"><input semantic=\"VERTEX\" source=\"#mesh-vertices\" offset=\"0\"/><p>";
+  std::string p;
+  for (int i = 0; i < 22; ++i) p += std::to_string(i) + " " + std::to_string(i + 1) + " ";
+  const auto at = text.find("</triangles>") + std::string("</triangles>").size();
+  text.insert(at, lines + p + "</p></lines>");
+  std::ofstream(dae) << text;
+  const std::string urdf = (dir / "demo_bot" / "urdf" / "demo_bot.urdf").string();
+  const fs::path out = dir / "out";
+  const auto r = testing::runTravsim("import-urdf '" + urdf + "' -o '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const auto& e : fs::directory_iterator(out / "meshes")) {
+    const std::string stl = testing::slurp(e.path());
+    ASSERT_GE(stl.size(), 84u);
+    std::uint32_t n = 0;
+    std::memcpy(&n, stl.data() + 80, 4);
+    EXPECT_EQ(stl.size(), 84 + 50ull * n) << e.path();  // header count = triangles written
+  }
+}
+
+// A mesh of lines only has nothing to collide with: refused naming it, and no half-written folder.
+TEST(UrdfImportDefects, AMeshWithoutTrianglesIsRefusedAndLeavesNoFolder) {
+  const fs::path dir = testing::scratchDir("urdf_only_lines");
+  fs::copy(kDemoBot, dir / "demo_bot", fs::copy_options::recursive);
+  const fs::path dae = dir / "demo_bot" / "meshes" / "wheel.dae";
+  std::string text = testing::slurp(dae);
+  text = std::regex_replace(text, std::regex("<triangles count=\"96\">"), "<lines count=\"144\">");
+  text = std::regex_replace(text, std::regex("</triangles>"), "</lines>");
+  std::ofstream(dae) << text;
+  const fs::path out = dir / "out";
+  const auto r = testing::runTravsim("import-urdf '" + (dir / "demo_bot" / "urdf" / "demo_bot.urdf").string() + "' -o '" +
+                                     out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("wheel.dae has no triangles"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Item 2: an expanded URDF that keeps a commented-out macro call is not a xacro file.
+TEST(UrdfImportDefects, XacroInsideCommentsIsNotXacro) {
+  const fs::path dir = testing::scratchDir("urdf_xacro_comment");
+  const std::string urdf = variant(dir, "expanded.urdf", "<link name=\"mast\">",
+                                   "<!-- <xacro:sensor_mast parent=\"base_link\"/> -->\n  <link name=\"mast\">");
+  UrdfImportOptions o;
+  o.package_roots["demo_bot"] = kDemoBot.string();
+  EXPECT_NO_THROW(importUrdf(urdf, (dir / "out").string(), o));
+  // A real macro call outside comments still is.
+  const std::string xacro = variant(dir, "macro.urdf", "<link name=\"mast\">", "<xacro:sensor_mast parent=\"base_link\"/>\n  <link name=\"mast\">");
+  EXPECT_THROW(importUrdf(xacro, (dir / "out2").string(), o), UrdfImportError);
+}
+
+// Item 3: a link without <inertial> is massless in URDF; it was given its collision box's volume at
+// 1000 kg/m^3 (a 56.6 kg robot came out at 175.8 kg).
+TEST(UrdfImportDefects, LinksWithoutInertialAreMassless) {
+  const fs::path dir = testing::scratchDir("urdf_massless");
+  // The mast loses its inertial and gains a large collision box (0.4 x 0.4 x 1 m: 160 kg at 1000 kg/m^3).
+  const std::string urdf = variant(
+      dir, "massless.urdf",
+      "<inertial><origin xyz=\"0 0 0.05\"/><mass value=\"0.4\"/><inertia ixx=\"0.001\" iyy=\"0.001\" izz=\"0.0005\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>",
+      "<collision><origin xyz=\"0 0 0.6\"/><geometry><box size=\"0.4 0.4 1.0\"/></geometry></collision>");
+  UrdfImportOptions o;
+  o.package_roots["demo_bot"] = kDemoBot.string();
+  const UrdfImportReport r = importUrdf(urdf, (dir / "out").string(), o);
+  EXPECT_NEAR(r.mass_kg, 10.0, 0.01);  // 8 + 4 x 0.5, plus MuJoCo's 1 g bound on the massless mast
+  bool noted = false;
+  for (const std::string& n : r.notes) noted |= n.find("link 'mast' has no inertial: massless") != std::string::npos;
+  EXPECT_TRUE(noted);
 }
 
 }  // namespace
