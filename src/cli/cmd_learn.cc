@@ -148,6 +148,7 @@ void runMap(const MapArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const label::Model model = label::loadModel(a.model);
   const terrain::Heightmap map = terrain::loadRaster(a.terrain, a.load);
+  if (const auto warning = label::resolutionMismatch(model, map)) std::cerr << "map: warning: " << *warning << "\n";
   const label::TraversabilityMaps maps = label::computeMaps(model, map, a.tile_m);
   label::writeMapsGeoTiff(a.out, maps, {{"TRAVSIM_MODEL", a.model}, {"TRAVSIM_MODEL_KIND", label::modelKindName(model.kind)}});
   if (!a.png.empty()) label::writeMapsPng(a.png, maps, &map);

@@ -103,7 +103,7 @@ void runGenerate(CLI::App& cmd, GenerateArgs& a) {
   const terrain::Heightmap map = terrain::generateTerrain(p);
   terrain::writeHeightmap(a.out, map);
   if (!a.preview.empty()) label::writeHillshadePng(a.preview, map);
-  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.rows() << " x " << map.cols() << " cells at "
+  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.cols() << " x " << map.rows() << " cells (width x height) at "
             << map.resolution() << " m (" << map.geometry.widthM() << " x " << map.geometry.heightM()
             << " m); " << map.metadata.at("TRAVSIM_GENERATOR") << "\n";
 }
@@ -176,7 +176,9 @@ void runLabels(const FileArgs& a) {
                            std::to_string(a.labels.traversable_rad) +
                            " untraversable_rad=" + std::to_string(a.labels.untraversable_rad) +
                            "; 1 traversable, 0 not, NaN unknown";
-  terrain::writeGeoTiff(a.out, map.geometry, {{"label", &labels.label}}, meta);
+  terrain::GridGeometry geometry = map.geometry;
+  geometry.crs_wkt = terrain::horizontalCrs(geometry.crs_wkt);  // class codes have no vertical unit
+  terrain::writeGeoTiff(a.out, geometry, {{"label", &labels.label}}, meta);
   std::int64_t yes = 0, no = 0, unknown = 0;
   for (Eigen::Index i = 0; i < labels.label.size(); ++i) {
     const float v = labels.label.data()[i];
@@ -195,7 +197,7 @@ void runConvert(const FileArgs& a) {
   if (a.resolution_m) map = terrain::resample(map, *a.resolution_m);
   terrain::writeHeightmap(a.out, map);
   if (!a.preview.empty()) label::writeHillshadePng(a.preview, map);
-  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.rows() << " x " << map.cols() << " cells at "
+  std::cout << "wrote " << a.out << (a.preview.empty() ? "" : " and " + a.preview) << ": " << map.cols() << " x " << map.rows() << " cells (width x height) at "
             << map.resolution() << " m\n";
 }
 

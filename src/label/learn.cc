@@ -351,7 +351,38 @@ std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction
   return in;
 }
 
+Dataset loadDatasetFiles(const std::string& dir_or_csv);
+
+namespace {
+// The campaign's terrain cell size from the manifest.json next to its store or CSV (0 when absent).
+double manifestResolution(const fs::path& dir) {
+  std::ifstream in(dir / "manifest.json");
+  if (!in) return 0;
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("terrain") || !j["terrain"].is_object()) return 0;
+  const json& r = j["terrain"].value("resolution_m", json(0.0));
+  return r.is_number() ? r.get<double>() : 0;
+}
+}  // namespace
+
 Dataset loadDataset(const std::string& dir_or_csv) {
+  Dataset d = loadDatasetFiles(dir_or_csv);
+  d.terrain_resolution_m = manifestResolution(fs::is_directory(dir_or_csv) ? fs::path(dir_or_csv) : fs::path(dir_or_csv).parent_path());
+  return d;
+}
+
+std::optional<std::string> resolutionMismatch(const Model& model, const terrain::Heightmap& terrain) {
+  const double trained = model.terrain_resolution_m, now = terrain.geometry.resolution_m;
+  if (!(trained > 0) || std::abs(now - trained) <= 0.01 * trained) return std::nullopt;
+  std::ostringstream m;
+  m << "the model was trained on a terrain of " << trained << " m cells, this one has " << now
+    << " m cells: features such as roughness and step height depend on the cell size, so its predictions "
+       "may not carry over (resample with terrain convert --resolution-m "
+    << trained << ", or train on this resolution)";
+  return m.str();
+}
+
+Dataset loadDatasetFiles(const std::string& dir_or_csv) {
   std::error_code ec;
   if (!fs::exists(dir_or_csv, ec)) throw CampaignError(dir_or_csv + ": no such file or directory");
   if (fs::is_directory(dir_or_csv)) {
@@ -515,6 +546,7 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
   m.params = params;
   m.evaluation = evaluation;
   m.data_source = data.source;
+  m.terrain_resolution_m = data.terrain_resolution_m;
   m.data_rows = static_cast<std::int64_t>(data.x.size());
   m.data_positives = data.positives();
   m.data_excluded_sim_error = data.excluded_sim_error;
@@ -619,6 +651,7 @@ void saveModel(const Model& m, const std::string& path) {
                {"sweep", sweep},
                {"data",
                 {{"source", m.data_source}, {"rows", m.data_rows}, {"positives", m.data_positives},
+                 {"terrain_resolution_m", m.terrain_resolution_m},
                  {"excluded_sim_error", m.data_excluded_sim_error}, {"excluded_invalid", m.data_excluded_invalid}}},
                {"calibration",
                 m.calibration.empty()
@@ -661,6 +694,7 @@ Model loadModel(const std::string& path) {
     m.params.seed = p.at("seed").get<std::uint64_t>();
     m.evaluation = evaluationFrom(j.at("metrics"));
     m.data_source = j.at("data").at("source").get<std::string>();
+    m.terrain_resolution_m = j.at("data").value("terrain_resolution_m", 0.0);
     m.data_rows = j.at("data").at("rows").get<std::int64_t>();
     m.opencv_model = j.at("opencv_model").get<std::string>();
     if (j.contains("calibration") && !j["calibration"].is_null()) {

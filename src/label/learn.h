@@ -26,6 +26,8 @@ struct Dataset {
   std::vector<int> y;                      ///< 1 success, 0 failure
   std::int64_t excluded_sim_error = 0;     ///< sim_error rows, never learned from
   std::int64_t excluded_invalid = 0;       ///< rows whose features are unknown (NaN)
+  /// Cell size of the campaign's terrain (from its manifest.json; 0: unknown, e.g. a CSV alone).
+  double terrain_resolution_m = 0;
   std::int64_t positives() const;
 };
 
@@ -85,6 +87,7 @@ struct Model {
   TrainParams params;
   Evaluation evaluation;            ///< of the training campaign, over repeated splits
   std::string data_source;
+  double terrain_resolution_m = 0;  ///< of the training campaign's terrain (0: unknown)
   std::int64_t data_rows = 0, data_positives = 0, data_excluded_sim_error = 0, data_excluded_invalid = 0;
   std::string opencv_model;         ///< the OpenCV model, serialised (YAML)
   std::vector<std::pair<int, Evaluation>> sweep;  ///< setting -> evaluation, when swept
@@ -117,6 +120,10 @@ std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams&
 /// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws CampaignError when the model
 /// was made for another robot or other features.
 Evaluation evaluateModel(const Model& model, const Dataset& data);
+
+/// A warning when `terrain`'s cell size differs by more than 1 % from the one the model's campaign ran
+/// on (features depend on it); nothing when they match or the model does not record it.
+std::optional<std::string> resolutionMismatch(const Model& model, const terrain::Heightmap& terrain);
 
 /// JSON model file (see README). Throws CampaignError on unreadable, corrupt or incomplete files.
 void saveModel(const Model& model, const std::string& path);

@@ -145,7 +145,9 @@ void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
   meta["TRAVSIM_ROBOT"] = maps.robot;
   meta["TRAVSIM_TILE_M"] = std::to_string(maps.tile_m);
   meta["TRAVSIM_TERRAIN_HEIGHT_M"] = std::to_string(maps.terrain_height_m);
-  terrain::writeGeoTiff(path, maps.geometry, bands, meta);
+  terrain::GridGeometry geometry = maps.geometry;
+  geometry.crs_wkt = terrain::horizontalCrs(geometry.crs_wkt);  // probabilities have no vertical unit
+  terrain::writeGeoTiff(path, geometry, bands, meta);
 }
 
 // A maps file that lies (P > 1 sent Dijkstra into unbounded allocation and RRT* into a crash; a

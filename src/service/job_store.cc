@@ -129,7 +129,7 @@ void JobStore::write(const Job& j) {
                     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)", path_);
   st.integer(1, j.seq);
   st.text(2, j.id), st.text(3, j.kind), st.text(4, j.robot), st.text(5, j.terrain);
-  st.text(6, j.parameters.dump());
+  st.text(6, j.parameters.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   st.text(7, jobStateName(j.state));
   st.real(8, j.progress);
   st.integer(9, j.done), st.integer(10, j.total);

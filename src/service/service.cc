@@ -46,7 +46,9 @@ double unixNow() {
 
 void sendJson(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(2) + "\n", "application/json");
+  // Replace, not throw, on invalid UTF-8: messages quote the client's path and fields, and a throw from
+  // the error handler (outside every route's guard) ended the server (found by fuzz_service).
+  res.set_content(body.dump(2, ' ', false, json::error_handler_t::replace) + "\n", "application/json");
 }
 
 void sendError(httplib::Response& res, int status, const std::string& msg) { sendJson(res, status, {{"error", msg}}); }

@@ -70,8 +70,14 @@ std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x, dou
   double n = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0, sh = 0, suh = 0, svh = 0;
   thread_local std::vector<std::array<double, 3>> samples;
   samples.clear();
-  for (double u = -hl; u <= hl + 1e-9; u += 0.05)
-    for (double v = -hw; v <= hw + 1e-9; v += 0.05) {
+  // One sample per raster cell (bilinear samples finer than a cell add little to the fit), never finer
+  // than 5 cm, at most ~64 along a side, and at least 3 along the shorter side so the plane is defined:
+  // a 2 m DEM with 4 m tiles took 97 s at a fixed 5 cm. Every built-in robot on a 5 cm raster keeps the
+  // 5 cm grid, so its features are unchanged.
+  const double step = std::min(std::max({0.05, map.geometry.resolution_m, std::max(footprint.length_m, footprint.width_m) / 64.0}),
+                               0.5 * std::min(footprint.length_m, footprint.width_m));
+  for (double u = -hl; u <= hl + 1e-9; u += step)
+    for (double v = -hw; v <= hw + 1e-9; v += step) {
       const double h = heightAt(map, x + c * u - s * v, y + s * u + c * v);
       if (std::isnan(h)) continue;
       n += 1, su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
@@ -128,7 +134,8 @@ TileGrid makeTileGrid(const GridGeometry& geometry, double tile_m) {
   }
   if (tile_m < 2 * res - 1e-12) {
     msg << "tile of " << tile_m << " m spans fewer than 2 cells of " << res
-        << " m; no plane can be fitted";
+        << " m; no plane can be fitted: use --tile-m " << 2 * res << " or larger, or resample the terrain finer "
+        << "(terrain convert --resolution-m " << 0.5 * tile_m << ")";
     throw TerrainError(msg.str());
   }
   TileGrid grid;

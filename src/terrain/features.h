@@ -28,8 +28,8 @@
 //                     plane, whatever the direction: where a placed robot can roll over before it moves)
 // Footprint extras — the ground under the robot itself, which is larger than a tile (asguard 0.90 m on
 // 0.65 m tiles) and rests partly on tiles the per-tile features do not see. footprintPlane() fits a
-// least-squares plane to the heights under the robot's footprint rectangle (samples every 5 cm,
-// length along the heading u) at a centre, heading u:
+// least-squares plane to the heights under the robot's footprint rectangle (samples every raster cell,
+// at least 5 cm apart, at most ~64 and at least 3 along a side; length along the heading u) at a centre, heading u:
 //   footprint_start_{pitch,roll}_rad, footprint_start_rise_m     at A's centre
 //   footprint_target_{pitch,roll}_rad, footprint_target_rise_m   at B's centre
 //   footprint_path_{pitch,roll}_rad, footprint_path_rise_m       the largest |pitch|, |roll|, rise of the

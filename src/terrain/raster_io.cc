@@ -317,15 +317,43 @@ void writeHeightmap(const std::string& path, const Heightmap& map) {
   writeGeoTiff(path, map.geometry, bands, map.metadata);
 }
 
+namespace {
+std::string nameWithCode(const char* name, const char* auth, const char* code) {
+  std::string out = name ? name : "unnamed";
+  if (auth && code) out += std::string(" (") + auth + ":" + code + ")";
+  return out;
+}
+}  // namespace
+
 std::string crsName(const std::string& crs_wkt) {
   if (crs_wkt.empty()) return "local";
   OGRSpatialReference srs;
   if (srs.importFromWkt(crs_wkt.c_str()) != OGRERR_NONE) return "unknown";
-  const char* name = srs.GetName();
-  std::string out = name ? name : "unnamed";
-  const char* auth = srs.GetAuthorityName(nullptr);
-  const char* code = srs.GetAuthorityCode(nullptr);
-  if (auth && code) out += std::string(" (") + auth + ":" + code + ")";
+  if (srs.IsCompound()) {
+    // Projected + vertical (a DTM in ETRS89 / UTM with heights in DHHN2016): name both parts.
+    OGRSpatialReference horizontal(srs);
+    horizontal.StripVertical();
+    const std::string h = nameWithCode(horizontal.GetName(), horizontal.GetAuthorityName(nullptr),
+                                       horizontal.GetAuthorityCode(nullptr));
+    const std::string v = nameWithCode(srs.GetAttrValue("VERT_CS"), srs.GetAuthorityName("VERT_CS"),
+                                       srs.GetAuthorityCode("VERT_CS"));
+    return h + ", heights " + v;
+  }
+  return nameWithCode(srs.GetName(), srs.GetAuthorityName(nullptr), srs.GetAuthorityCode(nullptr));
+}
+
+std::string horizontalCrs(const std::string& crs_wkt) {
+  if (crs_wkt.empty()) return crs_wkt;
+  OGRSpatialReference srs;
+  if (srs.importFromWkt(crs_wkt.c_str()) != OGRERR_NONE || !srs.IsCompound()) return crs_wkt;
+  srs.StripVertical();
+  char* wkt = nullptr;
+  if (srs.exportToWkt(&wkt) != OGRERR_NONE) {
+    CPLFree(wkt);
+    return crs_wkt;
+  }
+  std::string out = wkt;
+  CPLFree(wkt);
   return out;
 }
 

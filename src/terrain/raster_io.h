@@ -49,4 +49,8 @@ void writeHeightmap(const std::string& path, const Heightmap& map);
 /// Human-readable name of a CRS given as WKT ("local" when empty).
 std::string crsName(const std::string& crs_wkt);
 
+/// The horizontal part of a compound (projected + vertical) CRS as WKT; other CRSs unchanged. For
+/// rasters whose values are not heights (labels, maps): they must not claim a vertical unit.
+std::string horizontalCrs(const std::string& crs_wkt);
+
 }  // namespace travsim::terrain

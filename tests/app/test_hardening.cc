@@ -246,5 +246,25 @@ TEST_F(Hardening, ASecondRunOnABusyCampaignDirectoryIsRefused) {
   EXPECT_EQ(label::loadDataset(c.string()).x.size(), 150u);
 }
 
+
+// Issue 22, item 6: map warns when the terrain's cells differ from the ones the model was trained on.
+using RealTerrainMessages = Hardening;
+TEST_F(RealTerrainMessages, MapWarnsWhenTheCellSizeDiffersFromTraining) {
+  EXPECT_DOUBLE_EQ(json::parse(slurp(input("model.json")))["data"].value("terrain_resolution_m", 0.0), 0.05);
+  const auto same = runTravsim("map --model " + q(input("model.json")) + " --terrain " + q(input("t.tif")) + " -o " +
+                               q(path("same.tif")));
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_EQ(same.output.find("warning"), std::string::npos) << same.output;
+  const auto coarse = runTravsim("terrain convert " + q(input("t.tif")) + " " + q(path("t10.tif")) + " --resolution-m 0.1");
+  ASSERT_EQ(coarse.exit_code, 0) << coarse.output;
+  EXPECT_NE(coarse.output.find("120 x 120 cells (width x height) at 0.1 m"), std::string::npos) << coarse.output;
+  const auto other = runTravsim("map --model " + q(input("model.json")) + " --terrain " + q(path("t10.tif")) + " -o " +
+                                q(path("other.tif")));
+  ASSERT_EQ(other.exit_code, 0) << other.output;
+  EXPECT_NE(other.output.find("map: warning: the model was trained on a terrain of 0.05 m cells, this one has 0.1 m"),
+            std::string::npos)
+      << other.output;
+}
+
 }  // namespace
 }  // namespace travsim

@@ -470,5 +470,28 @@ TEST(ServiceHardening, SubmissionChecksAndMessagesWithoutServerPaths) {
          400, "parameters.hidden: 1 is outside [2, 500]");
 }
 
+
+// Found by fuzz_service: a path that is not UTF-8 made the 404 message's JSON serialisation throw from
+// httplib's error handler, which ended the server.
+TEST(ServiceHardening, APathThatIsNotUtf8GetsA404AndTheServerLives) {
+  const auto dir = testing::scratchDir("service_utf8");
+  RunningService s(configIn(dir));
+  const int fd = connectTo(s.port);
+  ASSERT_GE(fd, 0);
+  timeval tv{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const std::string request = "GET /v1/\xcf\xdf\xa4\xcc HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n";
+  ASSERT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
+  std::string reply;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) reply.append(buf, static_cast<size_t>(n));
+  ::close(fd);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 404", 0), 0u) << reply;
+  EXPECT_NE(reply.find("no such endpoint"), std::string::npos) << reply;
+  auto res = s.client().Get("/v1/health");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
 }  // namespace
 }  // namespace travsim::service

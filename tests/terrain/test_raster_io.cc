@@ -1,7 +1,9 @@
+#include "terrain/features.h"
 #include "terrain/raster_io.h"
 #include "test_util.h"
 
 #include <gdal_priv.h>
+#include <ogr_spatialref.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -282,6 +284,44 @@ TEST(BadInputs, WritingIntoAFileAsDirectoryFails) {
   m.geometry = localGeometry(3, 3, 1.0);
   m.elevation_m = Grid::Zero(3, 3);
   EXPECT_THROW(writeHeightmap(blocker + "/sub/out.tif", m), TerrainError);
+}
+
+}  // namespace
+}  // namespace travsim::terrain
+
+namespace travsim::terrain {
+namespace {
+
+// Issue 22, item 6: a compound CRS (projected + vertical) was reported as "unknown"; labels and maps
+// inherited a vertical unit they do not have.
+TEST(RasterCrs, ACompoundCrsNamesItsHorizontalAndVerticalParts) {
+  OGRSpatialReference srs;
+  ASSERT_EQ(srs.SetFromUserInput("EPSG:25832+7837"), OGRERR_NONE);
+  char* wkt = nullptr;
+  ASSERT_EQ(srs.exportToWkt(&wkt), OGRERR_NONE);
+  const std::string compound = wkt;
+  CPLFree(wkt);
+  const std::string name = crsName(compound);
+  EXPECT_NE(name.find("ETRS89 / UTM zone 32N (EPSG:25832)"), std::string::npos) << name;
+  EXPECT_NE(name.find("heights DHHN2016 height (EPSG:7837)"), std::string::npos) << name;
+  const std::string horizontal = horizontalCrs(compound);
+  OGRSpatialReference h;
+  ASSERT_EQ(h.importFromWkt(horizontal.c_str()), OGRERR_NONE);
+  EXPECT_FALSE(h.IsCompound());
+  EXPECT_TRUE(h.IsProjected());
+  EXPECT_EQ(std::string(h.GetAuthorityCode(nullptr)), "25832");
+  EXPECT_EQ(horizontalCrs(horizontal), horizontal);  // not compound: unchanged
+}
+
+TEST(RasterCrs, ATileTooSmallForTheCellsSaysHowToProceed) {
+  GridGeometry g = localGeometry(40, 40, 0.5);
+  try {
+    makeTileGrid(g, 0.65);
+    FAIL() << "a 0.65 m tile on 0.5 m cells was accepted";
+  } catch (const TerrainError& e) {
+    EXPECT_NE(std::string(e.what()).find("--tile-m 1 or larger"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("terrain convert --resolution-m 0.325"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
