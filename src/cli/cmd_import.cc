@@ -42,6 +42,11 @@ void runImport(const ImportArgs& a) {
   std::cout << std::fixed << std::setprecision(3) << "check: settled " << (c.settled ? "yes" : "no") << " in " << c.settle_s
             << " s (base " << c.base_height_m << " m above flat ground); drove " << c.distance_m << " m in " << c.time_s
             << " s toward a goal 1 m ahead: " << c.detail << "\n";
+  if (c.settled)
+    std::cout << "mini-envelope: flat speed " << c.flat_speed_mps << " m/s (nominal " << a.speed_mps << "), turn "
+              << c.turn_rate_radps << " rad/s on the spot, 10 deg ramp " << (c.ramp10_passed ? "climbed" : "failed: " + c.ramp10_detail)
+              << "\n  compare with the real robot's datasheet; `travsim envelope --robot " << r.model_dir
+              << "` measures ramps, steps and ditches (README: Importing a real robot)\n";
   if (!c.settled || !c.drove)
     throw std::runtime_error("the imported robot did not pass its check run (files are kept in " + r.model_dir +
                              "; see the numbers above and adjust robot.json)");

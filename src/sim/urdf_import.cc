@@ -2,6 +2,7 @@
 
 #include "sim/controller.h"
 #include "sim/drive.h"
+#include "sim/envelope.h"
 #include "sim/world.h"
 #include "terrain/generators.h"
 
@@ -334,6 +335,7 @@ class Importer {
       w.radius_m = r;
       w.x_m = pose.translation().x(), w.y_m = pose.translation().y(), w.z_m = pose.translation().z();
       w.left = w.y_m > 0;
+      if (j->limits) w.effort_limit_nm = std::max(0.0, j->limits->effort), w.velocity_limit_radps = std::max(0.0, j->limits->velocity);
       const Vector3d axis_base = pose.rotation() * Vector3d(j->axis.x, j->axis.y, j->axis.z);
       wheel_forward_sign_[w.joint] = axis_base.y() >= 0 ? 1 : -1;  // +spin rolls forward when the axis points left
       report_.wheels.push_back(w);
@@ -386,10 +388,19 @@ class Importer {
     const double r = wheelRadiusMean();
     const double n = static_cast<double>(wheels.size());
     // Gains scaled to the robot (the Summit-XL's hand-tuned servos follow the same rule): a velocity
-    // servo stiff enough to hold the commanded speed, a torque that lifts twice its share of weight.
+    // servo stiff enough to hold the commanded speed. Torque and speed: the URDF's <limit effort
+    // velocity> where every driven wheel has one; otherwise twice the traction limit (mu m g r shared
+    // by the driven wheels, mu = 1: the wheels can always slip) and 1.5 x the nominal speed.
     const double kv = std::max(0.05, 120.0 * mass * r * r / n);
-    const double torque = std::max(0.1, 2.0 * mass * 9.81 * r / n);
-    max_wheel_speed_ = 1.5 * opt_.nominal_speed_mps / r;
+    double urdf_effort = 1e300, urdf_velocity = 1e300;
+    for (const auto* w : wheels)
+      urdf_effort = std::min(urdf_effort, w->effort_limit_nm), urdf_velocity = std::min(urdf_velocity, w->velocity_limit_radps);
+    const bool effort_from_urdf = urdf_effort > 0 && urdf_effort < 1e300;
+    const bool velocity_from_urdf = urdf_velocity > 0 && urdf_velocity < 1e300;
+    const double torque = effort_from_urdf ? urdf_effort : std::max(0.1, 2.0 * mass * 9.81 * r / n);
+    max_wheel_speed_ = velocity_from_urdf ? urdf_velocity : 1.5 * opt_.nominal_speed_mps / r;
+    torque_source_ = effort_from_urdf ? "the URDF's effort limit" : "2 x the traction limit mu m g r / wheels, mu 1";
+    speed_source_ = velocity_from_urdf ? "the URDF's velocity limit" : "1.5 x --speed-mps / r";
     std::ofstream out(fs::path(out_dir_) / (report_.name + ".xml"));
     out << "<!-- Imported from " << fs::path(urdf_path_).filename().string() << " by travsim import-urdf. Edit freely:\n"
         << "     robot.json says which actuators drive which side. Robot geoms touch the terrain only\n"
@@ -423,8 +434,8 @@ class Importer {
     }
     out << "  </actuator>\n</mujoco>\n";
     if (!out) throw RobotError(out_dir_ + ": cannot write " + report_.name + ".xml");
-    report_.notes.push_back("wheel servos: kv " + num(kv) + " N m s/rad, torque limit " + num(torque) + " N m, speed limit " +
-                            num(max_wheel_speed_) + " rad/s");
+    report_.notes.push_back("wheel servos: kv " + num(kv) + " N m s/rad, torque limit " + num(torque) + " N m (" + torque_source_ +
+                            "), speed limit " + num(max_wheel_speed_) + " rad/s (" + speed_source_ + ")");
   }
 
   // Footprint and resting height from the compiled model's collision geoms at qpos0.
@@ -507,6 +518,7 @@ class Importer {
   std::vector<urdf::JointConstSharedPtr> continuous_, held_;
   std::map<std::string, int> wheel_forward_sign_;
   double max_wheel_speed_ = 0;
+  std::string torque_source_, speed_source_;
 };
 
 }  // namespace
@@ -547,6 +559,10 @@ ImportCheck checkImportedRobot(const std::string& model_dir) {
   c.distance_m = r.end.x - 2.0;
   c.time_s = r.time_s;
   c.detail = std::string(outcomeName(r.outcome)) + (r.detail.empty() ? "" : ": " + r.detail);
+  measureFlat(robot, &c.flat_speed_mps, &c.turn_rate_radps);
+  const ProbeResult ramp = runProbe(robot, ProbeFamily::Ramp, 10.0);
+  c.ramp10_passed = ramp.drive.outcome == Outcome::Success;
+  c.ramp10_detail = std::string(outcomeName(ramp.drive.outcome)) + (ramp.drive.detail.empty() ? "" : ": " + ramp.drive.detail);
   return c;
 }
 

@@ -38,6 +38,8 @@ struct ImportedWheel {
   double x_m = 0, y_m = 0, z_m = 0;  ///< position in the base frame
   bool driven = false;
   bool left = false;
+  double effort_limit_nm = 0;      ///< URDF <limit effort>, 0 when absent
+  double velocity_limit_radps = 0;  ///< URDF <limit velocity>, 0 when absent
 };
 
 struct UrdfImportReport {
@@ -53,10 +55,15 @@ struct UrdfImportReport {
 UrdfImportReport importUrdf(const std::string& urdf_path, const std::string& out_dir, const UrdfImportOptions& options);
 
 /// The check run: the robot settles on flat ground and drives 1 m ahead.
+/// Then a mini-envelope, so a user sees at once whether the robot is plausible: flat speed and
+/// on-the-spot turn rate (as `travsim envelope` measures them) and a 10 degree ramp.
 struct ImportCheck {
   bool settled = false, drove = false;
   double settle_s = 0, base_height_m = 0, distance_m = 0, time_s = 0;
   std::string detail;
+  double flat_speed_mps = 0, turn_rate_radps = 0;
+  bool ramp10_passed = false;
+  std::string ramp10_detail;
 };
 ImportCheck checkImportedRobot(const std::string& model_dir);
 

@@ -174,5 +174,37 @@ TEST(UrdfImportDefects, LinksWithoutInertialAreMassless) {
   EXPECT_TRUE(noted);
 }
 
+
+// Item 4: the URDF's <limit effort velocity> sets the wheel servos; the check run prints a mini-envelope.
+TEST(UrdfImportDefects, WheelLimitsComeFromTheUrdfAndTheCheckMeasuresAMiniEnvelope) {
+  const fs::path dir = testing::scratchDir("urdf_limits");
+  std::string text = testing::slurp(kUrdf);
+  text = std::regex_replace(text, std::regex("(<joint name=\"wheel_[a-z]+_joint\" type=\"continuous\">)"),
+                            "$1<limit effort=\"3\" velocity=\"5\"/>");
+  const fs::path urdf = dir / "limits.urdf";
+  std::ofstream(urdf) << text;
+  const auto r = testing::runTravsim("import-urdf '" + urdf.string() + "' --package-root demo_bot='" + kDemoBot.string() +
+                                     "' -o '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("torque limit 3 N m (the URDF's effort limit), speed limit 5 rad/s (the URDF's velocity limit)"),
+            std::string::npos)
+      << r.output;
+  const std::string xml = testing::slurp(dir / "out" / "demo_bot.xml");
+  EXPECT_NE(xml.find("ctrlrange=\"-5 5\" forcelimited=\"true\" forcerange=\"-3 3\""), std::string::npos) << xml;
+  EXPECT_NE(r.output.find("mini-envelope: flat speed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("10 deg ramp climbed"), std::string::npos) << r.output;
+  // Without limits: the traction rule, said so.
+  UrdfImportOptions o;
+  o.package_roots["demo_bot"] = kDemoBot.string();
+  const UrdfImportReport plain = importUrdf(kUrdf, (dir / "plain").string(), o);
+  bool traction = false;
+  for (const std::string& n : plain.notes) traction |= n.find("2 x the traction limit") != std::string::npos;
+  EXPECT_TRUE(traction);
+  const ImportCheck c = checkImportedRobot((dir / "plain").string());
+  EXPECT_GT(c.flat_speed_mps, 0.3);  // nominal 0.5 m/s
+  EXPECT_GT(c.turn_rate_radps, 0.3);
+  EXPECT_TRUE(c.ramp10_passed) << c.ramp10_detail;
+}
+
 }  // namespace
 }  // namespace travsim::sim
