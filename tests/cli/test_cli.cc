@@ -124,7 +124,7 @@ TEST(Cli, BadTerrainFilesAreExitTwo) {
   expectBadInput("terrain features " + tif + " --tile-m 0 -o " + (dir / "f.csv").string(), "tile size");
   expectBadInput("terrain features " + tif + " --tile-m 5 -o " + (dir / "f.csv").string(), "larger than");
   expectBadInput("terrain features " + tif + " --footprint-m 0,0.4 -o " + (dir / "f.csv").string(),
-                 "footprint must be positive");
+                 "--footprint-m: each side must be in (0, 20] m");
   expectBadInput("terrain features " + tif + " --footprint-m 0.9 -o " + (dir / "f.csv").string(), "two numbers");
   expectBadInput("terrain features " + tif + " --robot nosuchbot -o " + (dir / "f.csv").string(), "nosuchbot");
   expectBadInput("terrain labels " + tif + " --traversable-rad 1 --untraversable-rad 0.5 -o " +
