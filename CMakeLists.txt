@@ -30,6 +30,7 @@ if(TRAVSIM_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+add_subdirectory(src/common)
 add_subdirectory(src/terrain)
 add_subdirectory(src/sim)
 add_subdirectory(src/label)

@@ -1,4 +1,5 @@
 #include "app/pipeline.h"
+#include "common/files.h"
 
 #include "app/validate.h"
 #include "label/label.h"
@@ -252,7 +253,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
     if (old != identity)
       throw PipelineError(dir + " holds a pipeline run with another config; choose another directory (or delete it)");
   }
-  terrain::writeFileAtomically(config_file.string(), pipelineConfigJson(c) + "\n");
+  writeFileAtomically(config_file.string(), pipelineConfigJson(c) + "\n");
 
   std::vector<std::pair<std::string, double>> timings;
   auto stage = [&](const std::string& name, const std::function<void()>& fn) {
@@ -389,7 +390,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   stage("figures", [&] { label::writePathsPng((root / "paths.png").string(), target, figure_paths); });
 
   // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
-  terrain::writeFileAtomically((root / "summary.json").string(),
+  writeFileAtomically((root / "summary.json").string(),
                                json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
   const auto [headline, vtable] = robotVerdicts(robots);
   std::ostringstream md;
@@ -422,7 +423,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   double total = 0;
   for (const auto& [name, s] : timings) md << "| " << name << " | " << fixed(s, 1) << " |\n", total += s;
   md << "| total | " << fixed(total, 1) << " |\n";
-  terrain::writeFileAtomically((root / "report.md").string(), md.str());
+  writeFileAtomically((root / "report.md").string(), md.str());
 
   // HTML: the same content, tables and images, no external assets.
   std::ostringstream html;
@@ -452,7 +453,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   }
   if (in_table) html << "</table>\n";
   html << "</body></html>\n";
-  terrain::writeFileAtomically((root / "report.html").string(), html.str());
+  writeFileAtomically((root / "report.html").string(), html.str());
   say("report: " + (root / "report.md").string() + ", " + (root / "report.html").string());
   return (root / "report.md").string();
 }

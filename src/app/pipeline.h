@@ -7,6 +7,8 @@
 // the config; a DIR made with another config is refused.
 #pragma once
 
+#include "common/errors.h"
+
 #include <array>
 #include <functional>
 #include <optional>
@@ -17,9 +19,9 @@
 namespace travsim::app {
 
 /// Bad pipeline config (unknown key, wrong type, value out of range), naming the field: exit code 2.
-class PipelineError : public std::runtime_error {
+class PipelineError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 struct TerrainSource {

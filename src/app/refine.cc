@@ -1,4 +1,5 @@
 #include "app/refine.h"
+#include "common/files.h"
 
 #include "label/campaign.h"
 #include "label/maps.h"
@@ -82,9 +83,9 @@ void writeReport(const std::string& dir, const RefineConfig& cfg, const std::vec
     else
       md << "- | - | - | - |\n";
   }
-  terrain::writeFileAtomically((fs::path(dir) / "refine.json").string(),
+  writeFileAtomically((fs::path(dir) / "refine.json").string(),
                                json{{"robot", cfg.robot}, {"seed", cfg.paths.seed}, {"rounds", rows}}.dump(2) + "\n");
-  terrain::writeFileAtomically((fs::path(dir) / "refine.md").string(), md.str());
+  writeFileAtomically((fs::path(dir) / "refine.md").string(), md.str());
 }
 
 }  // namespace

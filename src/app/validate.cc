@@ -1,5 +1,8 @@
 #include "app/validate.h"
 
+#include "common/parallel.h"
+#include "common/files.h"
+
 #include "plan/continuous.h"
 #include "plan/graph.h"
 #include "sim/sim.h"
@@ -100,13 +103,11 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
     p.goal_m = {frame.centerX(p.goal.col), frame.centerY(p.goal.row)};
   }
 
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> done{0};
   std::mutex mutex;
-  std::exception_ptr failure;
-  auto work = [&] {
-    for (int k; (k = next++) < cfg.pairs;) {
-      if (cancel && cancel->load()) return;
-      PairResult& p = result.pairs[k];
+  // Each pair plans, then drives in its own mjData (replayRoute makes one): any worker may take it.
+  auto driveOne = [&](int, std::int64_t k) {
+      PairResult& p = result.pairs[static_cast<size_t>(k)];
       try {
         plan::RouteRequest req;
         req.from = p.start_m;
@@ -136,23 +137,14 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
         }
       } catch (const plan::PlanInputError& e) {
         p.why_not = e.what();
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = cfg.pairs;
-        return;
       }
       const int n = ++done;
       if (progress) {
         std::lock_guard lock(mutex);
         progress(n, cfg.pairs);
       }
-    }
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::min(cfg.threads, cfg.pairs); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  parallelFor(cfg.pairs, cfg.threads, driveOne, cancel);
   if (cancel && cancel->load()) throw std::runtime_error("validate: cancelled");
 
   ValidateSummary& s = result.summary;
@@ -238,8 +230,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         << "," << fdir << "," << fp << "," << fixed(p.fail_x_m, 4) << "," << fixed(p.fail_y_m, 4)
         << "," << fixed(p.sim_time_s, 3) << "," << detail << "\n";
   }
-  terrain::writeFileAtomically((root / "pairs.csv").string(), csv.str());
-  terrain::writeFileAtomically((root / "validate.json").string(), validationSummaryJson(result, cfg));
+  writeFileAtomically((root / "pairs.csv").string(), csv.str());
+  writeFileAtomically((root / "validate.json").string(), validationSummaryJson(result, cfg));
 
   std::ostringstream md;
   md << "# Closed-loop validation: " << title << "\n\n"
@@ -266,7 +258,7 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
          << fixed(p.fail_x_m, 2) << ", " << fixed(p.fail_y_m, 2) << ") m" << (p.detail.empty() ? "" : ": " + p.detail) << "\n";
     }
   if (failures == 0) md << "none\n";
-  terrain::writeFileAtomically((root / "validate.md").string(), md.str());
+  writeFileAtomically((root / "validate.md").string(), md.str());
 
   std::vector<label::FigurePath> figure;
   for (const PairResult& p : result.pairs) {

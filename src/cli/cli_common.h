@@ -1,6 +1,8 @@
 // Shared pieces of the travsim command line: exit codes, errors, parsing helpers.
 #pragma once
 
+#include "common/errors.h"
+
 #include "terrain/raster_io.h"
 
 #include <CLI/CLI.hpp>
@@ -15,9 +17,9 @@ namespace travsim::cli {
 enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitNoPath = 3 };
 
 /// Bad usage found after parsing (conflicting or inapplicable flags, malformed values): exit 2.
-class UsageError : public std::runtime_error {
+class UsageError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// No path between start and goal: exit code 3.

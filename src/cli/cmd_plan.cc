@@ -1,5 +1,6 @@
 // travsim plan | compare | replay
 #include "cli/cli_common.h"
+#include "common/files.h"
 #include "label/label.h"
 #include "plan/plan.h"
 #include "terrain/terrain.h"
@@ -131,9 +132,9 @@ void runCompare(const CompareArgs& a) {
   const std::string header = "# Robot comparison on " + a.terrain + "\n\nFrom (" + a.from + ") to (" + a.to +
                              ") m, planner " + a.planner + ", cost = distance + " + std::to_string(a.cost.lambda) +
                              " m x -ln p, edges with p < " + std::to_string(a.cost.min_probability) + " impassable.\n\n";
-  terrain::writeFileAtomically((fs::path(a.out) / "compare.md").string(), header + md.str());
-  terrain::writeFileAtomically((fs::path(a.out) / "compare.csv").string(), csv.str());
-  terrain::writeFileAtomically((fs::path(a.out) / "compare.json").string(),
+  writeFileAtomically((fs::path(a.out) / "compare.md").string(), header + md.str());
+  writeFileAtomically((fs::path(a.out) / "compare.csv").string(), csv.str());
+  writeFileAtomically((fs::path(a.out) / "compare.json").string(),
                                nlohmann::json{{"terrain", a.terrain}, {"from", from}, {"to", to}, {"planner", a.planner},
                                               {"lambda", a.cost.lambda}, {"min_probability", a.cost.min_probability},
                                               {"robots", rows}}

@@ -1,5 +1,6 @@
 // travsim robots | envelope
 #include "cli/cli_common.h"
+#include "common/files.h"
 #include "sim/sim.h"
 #include "terrain/features.h"
 
@@ -116,7 +117,7 @@ void runEnvelopeCmd(const EnvelopeArgs& a) {
                            {"sim_s", env.sim_s},
                            {"wall_s", env.wall_s},
                            {"probes", probes}};
-  if (!a.out.empty()) terrain::writeFileAtomically(a.out, doc.dump(2) + "\n");
+  if (!a.out.empty()) writeFileAtomically(a.out, doc.dump(2) + "\n");
   if (a.json) {
     std::cout << doc.dump(2) << "\n";
     return;

@@ -40,13 +40,8 @@ void checkCommandWords(CLI::App& app, int argc, char** argv) {
 }
 
 // The exceptions that mean "the input or the usage is wrong" (exit 2); anything else is exit 1.
-bool isBadInput(const std::exception& e) {
-  using namespace travsim;
-  return dynamic_cast<const cli::UsageError*>(&e) || dynamic_cast<const terrain::TerrainError*>(&e) ||
-         dynamic_cast<const sim::RobotError*>(&e) || dynamic_cast<const label::CampaignError*>(&e) ||
-         dynamic_cast<const plan::PlanInputError*>(&e) || dynamic_cast<const app::PipelineError*>(&e) ||
-         dynamic_cast<const service::ServiceError*>(&e);
-}
+// Every module's bad-input error derives from travsim::InputError (common/errors.h).
+bool isBadInput(const std::exception& e) { return dynamic_cast<const travsim::InputError*>(&e) != nullptr; }
 
 }  // namespace
 

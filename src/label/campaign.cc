@@ -1,5 +1,10 @@
 #include "label/campaign.h"
 
+#include "common/units.h"
+#include "common/files.h"
+
+#include "common/hash.h"
+#include "common/parallel.h"
 #include "sim/sim.h"
 
 #include <nlohmann/json.hpp>
@@ -32,12 +37,6 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kStoreName = "trials.sqlite";
 constexpr size_t kBatch = 32;        // rows per transaction
 constexpr double kCommitEveryS = 0.5;
-
-std::uint64_t fnv1a(const void* data, size_t n, std::uint64_t h = 1469598103934665603ULL) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
-  return h;
-}
 
 std::string hex(std::uint64_t v) {
   std::ostringstream s;
@@ -307,7 +306,7 @@ TrialRecord runPlannedTrial(const CampaignConfig& config, const CampaignInputs& 
   sim::TrialSpec spec;
   spec.row = t.row, spec.col = t.col, spec.dir = t.dir;
   spec.seed = sim::trialSeed(config.seed, static_cast<std::uint64_t>(t.id));
-  spec.jitter_m = config.jitter_m, spec.jitter_rad = config.jitter_deg * M_PI / 180.0;
+  spec.jitter_m = config.jitter_m, spec.jitter_rad = degToRad(config.jitter_deg);
   TrialRecord rec;
   rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
   rec.features = terrain::transitionFeatures(in.map, in.grid, in.stats, t.row, t.col, t.dir, footprint).values();
@@ -331,8 +330,9 @@ struct RunTotals {
   double sim_s = 0;
 };
 
-// Workers (one mjData each, one shared World) run `todo`; results flow to this thread, the only writer
-// of the store, which commits them in batches and reports progress.
+// Workers (one mjData each, one shared World) run `todo` through parallelFor on a thread of their own;
+// results flow to this thread, the only writer of the store, which commits them in batches and reports
+// progress.
 RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& in, const std::vector<PlannedTrial>& todo,
                             TrialStore& store, CampaignProgress& prog,
                             const std::function<void(const CampaignProgress&)>& progress,
@@ -341,35 +341,34 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
   std::condition_variable wake;
   std::vector<TrialRecord> pending;
   std::exception_ptr failure;
-  std::atomic<size_t> next{0};
-  std::atomic<int> running{config.threads};
+  bool running = true;
+  std::atomic<bool> stop{false};  // cancel, or the store failed
   RunTotals totals;
   const terrain::Footprint footprint = sim::footprintOf(in.robot);
-  auto worker = [&] {
+  std::vector<sim::DataPtr> data(static_cast<size_t>(config.threads));
+  auto trialOne = [&](int worker, std::int64_t i) {
+    if (cancel && cancel->load()) stop = true;
+    if (stop) return;
+    if (!data[worker]) data[worker] = sim::makeData(in.world);
+    TrialRecord rec = runPlannedTrial(config, in, footprint, data[worker].get(), todo[static_cast<size_t>(i)]);
+    std::lock_guard<std::mutex> lock(mutex);
+    totals.sim_s += rec.settle_s + rec.time_s;
+    totals.steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / in.world.model->opt.timestep);
+    pending.push_back(std::move(rec));
+    if (pending.size() >= kBatch) wake.notify_one();
+  };
+  const auto t_run = Clock::now();
+  std::thread runner([&] {
     try {
-      sim::DataPtr data = sim::makeData(in.world);
-      RunTotals mine;
-      for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
-        if (cancel && cancel->load()) break;
-        TrialRecord rec = runPlannedTrial(config, in, footprint, data.get(), todo[i]);
-        mine.sim_s += rec.settle_s + rec.time_s;
-        mine.steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / in.world.model->opt.timestep);
-        std::lock_guard<std::mutex> lock(mutex);
-        pending.push_back(std::move(rec));
-        if (pending.size() >= kBatch) wake.notify_one();
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      totals.sim_s += mine.sim_s, totals.steps += mine.steps;
+      parallelFor(static_cast<std::int64_t>(todo.size()), config.threads, trialOne, &stop);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!failure) failure = std::current_exception();
+      failure = std::current_exception();
     }
-    --running;
+    std::lock_guard<std::mutex> lock(mutex);
+    running = false;
     wake.notify_one();
-  };
-  std::vector<std::thread> pool;
-  const auto t_run = Clock::now();
-  for (int i = 0; i < config.threads; ++i) pool.emplace_back(worker);
+  });
 
   auto report = [&] {
     prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
@@ -379,15 +378,13 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
     if (progress) progress(prog);
   };
   std::exception_ptr store_failure;
-  while (true) {
+  for (bool finished_all = false; !finished_all;) {
     std::vector<TrialRecord> batch;
-    bool finished_all;
     {
       std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_for(lock, std::chrono::duration<double>(kCommitEveryS),
-                    [&] { return pending.size() >= kBatch || running.load() == 0; });
+      wake.wait_for(lock, std::chrono::duration<double>(kCommitEveryS), [&] { return pending.size() >= kBatch || !running; });
       batch.swap(pending);
-      finished_all = running.load() == 0;
+      finished_all = !running;
     }
     if (!batch.empty() && !store_failure) {
       try {
@@ -396,16 +393,12 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
         prog.done += static_cast<std::int64_t>(batch.size());
       } catch (...) {  // disk full or similar: stop the workers, keep what is committed
         store_failure = std::current_exception();
-        next.store(todo.size());
+        stop = true;
       }
     }
     report();
-    if (finished_all) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (pending.empty()) break;
-    }
   }
-  for (std::thread& t : pool) t.join();
+  runner.join();
   if (store_failure) std::rethrow_exception(store_failure);
   if (failure) std::rethrow_exception(failure);
   return totals;
@@ -436,7 +429,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   for (const PlannedTrial& t : plan.shard)
     if (!finished.count(t.id)) todo.push_back(t);
   json manifest = startManifest(config, in, ident, plan);
-  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+  writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
 
   CampaignSummary summary;
   summary.dir = dir;
@@ -463,7 +456,7 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
                          {"wall_s_last_run", summary.wall_s},
                          {"trials_per_s_last_run", prog.trials_per_s},
                          {"finished_utc", utcNow()}};
-  terrain::writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+  writeFileAtomically((fs::path(dir) / "manifest.json").string(), manifest.dump(2) + "\n");
   return summary;
 }
 
@@ -525,7 +518,7 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
   writeTrialsCsv((fs::path(out_dir) / "trials.csv").string(), robot, footprint, all);
   json manifest{{"travsim_version", TRAVSIM_VERSION}, {"merged_from", dirs}, {"config", common},
                 {"trials", all.size()}, {"merged_utc", utcNow()}};
-  terrain::writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+  writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
   return static_cast<std::int64_t>(all.size());
 }
 

@@ -1,5 +1,8 @@
 #include "label/learn.h"
 
+#include "common/parallel.h"
+#include "common/files.h"
+
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
@@ -502,10 +505,6 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
     acc[rep] = s.accuracy, sens[rep] = s.sensitivity, spec[rep] = s.specificity, auc[rep] = s.auc;
   };
   const int threads = std::clamp(params.threads, 1, 256);
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  std::vector<std::thread> pool;
   // glibc trims freed memory eagerly outside the main thread; OpenCV's training then spends most of its
   // time in page faults (measured 5x slower). Process-wide, once: keep freed memory for reuse.
   static std::once_flag malloc_tuned;
@@ -513,20 +512,7 @@ Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int 
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
   });
-  for (int t = 0; t < std::min(threads, repeats); ++t)
-    pool.emplace_back([&] {
-      for (int rep; (rep = next++) < repeats;) {
-        try {
-          one(rep);
-        } catch (...) {
-          std::lock_guard lock(failure_mutex);
-          if (!failure) failure = std::current_exception();
-          next = repeats;
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  parallelFor(repeats, threads, [&](int, std::int64_t rep) { one(static_cast<int>(rep)); });
   Evaluation e;
   e.accuracy = summarise(acc), e.sensitivity = summarise(sens), e.specificity = summarise(spec);
   e.auc = summarise(auc);
@@ -659,7 +645,7 @@ void saveModel(const Model& m, const std::string& path) {
                     : json{{"method", "platt"}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
                            {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece}}},
                {"opencv_model", m.opencv_model}};
-  terrain::writeFileAtomically(path, j.dump(2) + "\n");
+  writeFileAtomically(path, j.dump(2) + "\n");
 }
 
 Model loadModel(const std::string& path) {

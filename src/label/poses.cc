@@ -1,5 +1,8 @@
 #include "label/poses.h"
 
+#include "common/parallel.h"
+#include "common/units.h"
+
 #include "label/campaign.h"
 
 #include "sim/controller.h"
@@ -25,7 +28,6 @@ namespace fs = std::filesystem;
 namespace travsim::label {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -186,50 +188,42 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
 
   const sim::SupportGeometry support =
       config.method == PoseMethod::QuasiStatic ? sim::supportGeometry(world) : sim::SupportGeometry{};
-  std::atomic<size_t> next{0};
   std::mutex mutex;
   std::vector<PoseSample> pending;
   std::int64_t finished = summary.resumed;
-  std::exception_ptr failure;
   auto flush = [&](bool force) {
     if (pending.empty() || (!force && pending.size() < 256)) return;
     store.insert(pending);
     pending.clear();
   };
-  auto worker = [&] {
-    try {
-      sim::DataPtr d = config.method == PoseMethod::Physics ? sim::makeData(world) : nullptr;
-      for (size_t i; (i = next++) < todo.size();) {
-        if (cancel && cancel->load()) break;
-        PoseSample s = todo[i];
-        const double yaw = s.heading_deg * kPi / 180;
-        if (config.method == PoseMethod::Physics) {
-          // A fresh controller per placement: no state carries from one sample to the next.
-          auto controller = sim::makeController(world);
-          s.pose = sim::settlePhysics(world, d.get(), *controller, s.x_m, s.y_m, yaw, config.max_time_s);
-        } else {
-          s.pose = sim::settleQuasiStatic(world, support, s.x_m, s.y_m, yaw);
-        }
-        std::lock_guard lock(mutex);
-        pending.push_back(s);
-        ++finished;
-        flush(false);
-        if (progress && (finished % 512 == 0 || finished == total)) {
-          const double el = since(t0), rate = (finished - summary.resumed) / std::max(el, 1e-9);
-          progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
-        }
-      }
-    } catch (...) {
-      std::lock_guard lock(mutex);
-      if (!failure) failure = std::current_exception();
-      next = todo.size();
+  std::vector<sim::DataPtr> data(static_cast<size_t>(config.threads));  // one mjData per worker
+  auto settleOne = [&](int worker, std::int64_t i) {
+    PoseSample s = todo[static_cast<size_t>(i)];
+    const double yaw = degToRad(s.heading_deg);
+    if (config.method == PoseMethod::Physics) {
+      if (!data[worker]) data[worker] = sim::makeData(world);
+      // A fresh controller per placement: no state carries from one sample to the next.
+      auto controller = sim::makeController(world);
+      s.pose = sim::settlePhysics(world, data[worker].get(), *controller, s.x_m, s.y_m, yaw, config.max_time_s);
+    } else {
+      s.pose = sim::settleQuasiStatic(world, support, s.x_m, s.y_m, yaw);
+    }
+    std::lock_guard lock(mutex);
+    pending.push_back(s);
+    ++finished;
+    flush(false);
+    if (progress && (finished % 512 == 0 || finished == total)) {
+      const double el = since(t0), rate = (finished - summary.resumed) / std::max(el, 1e-9);
+      progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
     }
   };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < config.threads; ++t) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  try {
+    parallelFor(static_cast<std::int64_t>(todo.size()), config.threads, settleOne, cancel);
+  } catch (...) {
+    flush(true);  // keep what finished
+    throw;
+  }
   flush(true);
-  if (failure) std::rethrow_exception(failure);
   if (cancel && cancel->load()) {
     summary.wall_s = since(t0);
     return summary;

@@ -1,4 +1,5 @@
 #include "label/store.h"
+#include "common/files.h"
 
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
@@ -225,7 +226,7 @@ void writeTrialsCsv(const std::string& path, const std::string& robot, const ter
     for (char c : r.detail) out += c == '"' ? std::string("\"\"") : std::string(1, c);
     out += "\"\n";
   }
-  terrain::writeFileAtomically(path, out);
+  writeFileAtomically(path, out);
 }
 
 }  // namespace travsim::label

@@ -6,6 +6,8 @@
 // committed row, and never leaves a half-written one.
 #pragma once
 
+#include "common/errors.h"
+
 #include "sim/trial.h"
 #include "terrain/features.h"
 
@@ -24,9 +26,9 @@ namespace travsim::label {
 
 /// Bad campaign input or an unusable store (unwritable directory, mismatched resume, corrupt file).
 /// The CLI maps it to exit code 2.
-class CampaignError : public std::runtime_error {
+class CampaignError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// A trial as stored: where, which seed, its features and its result.

@@ -1,4 +1,5 @@
 #include "plan/route.h"
+#include "common/files.h"
 
 #include "sim/sim.h"
 #include "terrain/features.h"
@@ -169,7 +170,7 @@ void writeRoute(const std::string& path, const label::TraversabilityMaps& maps, 
                  {"success_probability", route.success_probability}, {"planning_time_s", route.time_s},
                  {"tile_m", maps.tile_m},
                  {"crs", terrain::crsName(maps.geometry.crs_wkt)}}}};
-  terrain::writeFileAtomically(path, feature.dump(2) + "\n");
+  writeFileAtomically(path, feature.dump(2) + "\n");
   std::string csv = "step,row,col,x_m,y_m\n";
   char buf[128];
   for (size_t i = 0; i < route.tiles.size(); ++i) {
@@ -181,7 +182,7 @@ void writeRoute(const std::string& path, const label::TraversabilityMaps& maps, 
   std::string csv_path = path;
   const auto dot = csv_path.rfind('.');
   csv_path = (dot == std::string::npos ? csv_path : csv_path.substr(0, dot)) + ".csv";
-  terrain::writeFileAtomically(csv_path, csv);
+  writeFileAtomically(csv_path, csv);
 }
 
 std::optional<double> readRouteTileSize(const std::string& path) {

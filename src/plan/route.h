@@ -1,6 +1,8 @@
 // Routes for users: start/goal handling, path files, robot comparison and replay in simulation.
 #pragma once
 
+#include "common/errors.h"
+
 #include "plan/continuous.h"
 #include "plan/graph.h"
 #include "sim/drive.h"
@@ -14,9 +16,9 @@
 namespace travsim::plan {
 
 /// Start or goal unusable (outside the map, on a blocked tile): exit code 2.
-class PlanInputError : public std::runtime_error {
+class PlanInputError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 enum class Planner { Dijkstra, AStar, RrtStar, PrmStar, InformedRrtStar, BitStar };

@@ -13,6 +13,8 @@
 // The API is described in docs/openapi.yaml.
 #pragma once
 
+#include "common/errors.h"
+
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -20,9 +22,9 @@
 
 namespace travsim::service {
 
-class ServiceError : public std::runtime_error {
+class ServiceError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 struct ServiceConfig {

@@ -1,5 +1,7 @@
 #include "sim/controller.h"
 
+#include "common/units.h"
+
 #include "sim/tracks.h"
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 namespace travsim::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double wrapAngle(double a) { return std::remainder(a, 2 * kPi); }
 

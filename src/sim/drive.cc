@@ -1,5 +1,7 @@
 #include "sim/drive.h"
 
+#include "common/units.h"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -44,8 +46,8 @@ bool RestDetector::atRest(const World& w, const mjData* d) {
   const auto& c = window_.back();
   const double move = std::hypot(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
   const double turn = std::max({std::abs(c[3] - a[3]), std::abs(c[4] - a[4]),
-                                std::abs(std::remainder(c[5] - a[5], 2 * M_PI))});
-  return move < 0.002 && turn < 0.3 * M_PI / 180;
+                                std::abs(std::remainder(c[5] - a[5], 2 * kPi))});
+  return move < 0.002 && turn < 0.3 * kPi / 180;
 }
 
 bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,

@@ -1,5 +1,7 @@
 #include "sim/envelope.h"
 
+#include "common/units.h"
+
 #include "terrain/generators.h"
 
 #include <chrono>
@@ -62,7 +64,7 @@ ProbeCourse makeProbeCourse(const RobotSpec& robot, ProbeFamily family, double v
   c.terrain = terrain::generateTerrain(p);
   // Path length along the surface, so steep ramps get the time they need.
   double path = c.goal_x_m - c.start_x_m;
-  if (family == ProbeFamily::Ramp) path += feature_len * (1.0 / std::cos(value * M_PI / 180) - 1.0);
+  if (family == ProbeFamily::Ramp) path += feature_len * (1.0 / std::cos(value * kPi / 180) - 1.0);
   c.time_limit_s = 3.0 * path / robot.nominal_speed_mps + 2.0;
   return c;
 }

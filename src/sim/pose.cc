@@ -1,5 +1,7 @@
 #include "sim/pose.h"
 
+#include "common/units.h"
+
 #include "sim/controller.h"
 #include "sim/drive.h"
 #include "terrain/generators.h"
@@ -16,7 +18,6 @@
 namespace travsim::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;

@@ -1,5 +1,7 @@
 #include "sim/renderer.h"
 
+#include "common/units.h"
+
 #include <GL/osmesa.h>
 #include <gdal_priv.h>
 
@@ -82,7 +84,7 @@ Image Renderer::render(mjData* d, const CameraSpec& spec) {
   mjvCamera cam;
   mjv_defaultCamera(&cam);
   cam.type = mjCAMERA_FREE;
-  const double yaw_deg = s.yaw * 180.0 / M_PI;
+  const double yaw_deg = s.yaw * 180.0 / kPi;
   const double scale = std::max(r.world.robot.footprint_m[0], 0.5);
   switch (spec.kind) {
     case CameraKind::Chase:  // behind and above the robot, looking along its heading
@@ -96,7 +98,7 @@ Image Renderer::render(mjData* d, const CameraSpec& spec) {
     case CameraKind::Top: {
       const auto& g = r.world.terrain.geometry;
       cam.lookat[0] = 0.5 * g.widthM(), cam.lookat[1] = 0.5 * g.heightM(), cam.lookat[2] = m->geom_pos[3 * r.world.terrain_geom + 2];
-      cam.distance = 1.1 * std::max(g.widthM(), g.heightM() * r.width / r.height) / (2 * std::tan(m->vis.global.fovy * M_PI / 360));
+      cam.distance = 1.1 * std::max(g.widthM(), g.heightM() * r.width / r.height) / (2 * std::tan(m->vis.global.fovy * kPi / 360));
       cam.azimuth = 90, cam.elevation = -90;
       break;
     }

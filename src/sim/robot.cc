@@ -1,5 +1,8 @@
 #include "sim/robot.h"
 
+#include "common/files.h"
+#include "common/hash.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -15,16 +18,11 @@ namespace travsim::sim {
 namespace {
 
 std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RobotError(path.string() + ": cannot be read");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665603ULL) {
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
-  return h;
+  try {
+    return travsim::readFile(path.string());
+  } catch (const InputError& e) {
+    throw RobotError(e.what());  // a robot's file: the robot's error type
+  }
 }
 
 // Typed access to the sidecar with errors that name the file and the JSON path of the field.

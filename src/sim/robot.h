@@ -1,6 +1,8 @@
 // Robot descriptions: an MJCF model plus a JSON sidecar (models/<name>/robot.json).
 #pragma once
 
+#include "common/errors.h"
+
 #include "terrain/features.h"
 
 #include <array>
@@ -13,9 +15,9 @@ namespace travsim::sim {
 
 /// Bad robot input: unknown name, missing or malformed sidecar/MJCF. The message names the file and
 /// the field; the CLI maps it to exit code 2.
-class RobotError : public std::runtime_error {
+class RobotError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// How the drive actuators map to motion; selects the controller.

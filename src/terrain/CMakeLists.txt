@@ -8,5 +8,5 @@ add_library(travsim_terrain
 )
 target_include_directories(travsim_terrain PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_terrain
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen travsim_common
   PRIVATE GDAL::GDAL Threads::Threads travsim_warnings)

@@ -1,5 +1,7 @@
 #include "terrain/features.h"
 
+#include "common/parallel.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -37,27 +39,6 @@ void checkFootprint(const Footprint& fp) {
   }
 }
 
-// fn(0) ... fn(n - 1) on up to hardware_concurrency() threads (at most 8); rethrows the first failure.
-void parallelFor(int n, const std::function<void(int)>& fn) {
-  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, std::min(8, std::max(n, 1)));
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&] {
-    try {
-      for (int i; (i = next.fetch_add(1)) < n;) fn(i);
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next = n;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-}
 
 }  // namespace
 
@@ -302,7 +283,7 @@ class CentrePlanes {
       : map_(map), grid_(grid), fp_(fp) {
     if (!cache) return;
     planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
-    parallelFor(grid.rows, [&](int r) {  // each row fills only its own slots
+    parallelFor(grid.rows, defaultThreads(), [&](int, std::int64_t r) {  // each row fills only its own slots
       for (int c = 0; c < grid.cols; ++c)
         for (Direction d : kDirections) planes_[index(r, c, d)] = fit(r, c, d);
     });
@@ -417,7 +398,7 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
   const auto col_tile = tileIndexOfCells(grid.col_begin, grid.cols, map.cols());
   // Every tile row writes only its own slot: the result does not depend on the thread count.
   std::vector<std::vector<TransitionFeatures>> by_row(grid.rows);
-  parallelFor(grid.rows, [&](int r) {
+  parallelFor(grid.rows, defaultThreads(), [&](int, std::int64_t r) {
     by_row[r].reserve(static_cast<size_t>(grid.cols) * kDirectionCount);
     for (int c = 0; c < grid.cols; ++c)
       for (Direction d : kDirections) {
@@ -430,34 +411,6 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
   out.reserve(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
   for (auto& row : by_row) out.insert(out.end(), row.begin(), row.end());
   return out;
-}
-
-void writeFileAtomically(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path target(path);
-  if (target.has_parent_path()) {
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw TerrainError(path + ": cannot create the output directory: " + ec.message());
-  }
-  if (fs::is_directory(target, ec)) throw TerrainError(path + ": is a directory");
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out) throw TerrainError(path + ": cannot open for writing");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(partial, ec);
-      throw TerrainError(path + ": writing failed (disk full?)");
-    }
-  }
-  fs::rename(partial, target, ec);
-  if (ec) {
-    fs::remove(partial, ec);
-    throw TerrainError(path + ": cannot move the finished file into place: " + ec.message());
-  }
 }
 
 void writeFeaturesCsv(const std::string& path, const TileGrid& grid,

@@ -40,6 +40,8 @@
 // A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
 #pragma once
 
+#include "common/files.h"  // writeFileAtomically, used with the writers below
+
 #include "terrain/heightmap.h"
 
 #include <array>
@@ -147,7 +149,5 @@ std::vector<TransitionFeatures> computeAllTransitionFeatures(const Heightmap& ma
 void writeFeaturesCsv(const std::string& path, const TileGrid& grid,
                       const std::vector<TransitionFeatures>& features);
 
-/// Writes `content` to `path` through a temporary file and a rename; creates parent directories.
-void writeFileAtomically(const std::string& path, const std::string& content);
 
 }  // namespace travsim::terrain

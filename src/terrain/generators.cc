@@ -1,5 +1,7 @@
 #include "terrain/generators.h"
 
+#include "common/units.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -8,7 +10,6 @@
 namespace travsim::terrain {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // splitmix64: tiny, portable and well mixed; all randomness in terrains comes from it.
 std::uint64_t mix64(std::uint64_t z) {

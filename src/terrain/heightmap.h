@@ -13,6 +13,8 @@
 //    {0, res, 0, rows * res, 0, -res}, i.e. CRS coordinates equal the local frame.
 #pragma once
 
+#include "common/errors.h"
+
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -30,9 +32,9 @@ using Grid = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajo
 
 /// Bad terrain input (unreadable file, degenerate raster, invalid parameter). The message names the
 /// input and what is wrong; the CLI maps it to exit code 2.
-class TerrainError : public std::runtime_error {
+class TerrainError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// Largest grid any travsim function creates or loads (cells). 10^8 float cells = 400 MB a layer.
