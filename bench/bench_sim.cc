@@ -62,7 +62,8 @@ void BM_Drive(benchmark::State& state, const std::string& robot) {
 void saveWorlds(const std::string& dir) {
   for (const char* robot : {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5", "trx4"}) {
     const sim::World& w = world(robot);
-    mjModel* m = w.model.get();
+    const sim::ModelPtr copy = sim::copyModel(w);  // qpos0 is ours to change, not the world's
+    mjModel* m = copy.get();
     // testspeed starts from qpos0: put the robot in the middle of the terrain, just above it.
     m->qpos0[w.root_qpos + 0] = 6.4;
     m->qpos0[w.root_qpos + 1] = 6.4;

@@ -56,7 +56,7 @@ void runTrialCmd(const TrialArgs& a) {
     spec.observer = [&](const mjData* d) {
       if (d->time + 1e-9 < next_frame_t) return;
       next_frame_t += 1.0 / a.fps;
-      mj_copyData(scratch.get(), world.model.get(), d);
+      mj_copyData(scratch.get(), world.model(), d);
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05d.png", frame++);
       sim::writePng((std::filesystem::path(a.frames) / name).string(), renderer->render(scratch.get(), {}));

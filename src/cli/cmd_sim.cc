@@ -138,7 +138,8 @@ struct WorldArgs {
 void runWorldCmd(const WorldArgs& a) {
   const terrain::Heightmap map = terrain::loadRaster(a.terrain, a.load);
   const sim::World world = sim::buildWorld(map, sim::loadRobot(a.robot));
-  mjModel* m = world.model.get();
+  const sim::ModelPtr copy = sim::copyModel(world);  // qpos0 is ours to change, not the world's
+  mjModel* m = copy.get();
   // Start the robot in the middle of the terrain, resting height, so the file runs as it is.
   const double x = 0.5 * map.geometry.widthM(), y = 0.5 * map.geometry.heightM();
   m->qpos0[world.root_qpos + 0] = x;

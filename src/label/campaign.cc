@@ -353,7 +353,7 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
     TrialRecord rec = runPlannedTrial(config, in, footprint, data[worker].get(), todo[static_cast<size_t>(i)]);
     std::lock_guard<std::mutex> lock(mutex);
     totals.sim_s += rec.settle_s + rec.time_s;
-    totals.steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / in.world.model->opt.timestep);
+    totals.steps += rec.steps + static_cast<std::int64_t>(rec.settle_s / in.world.model()->opt.timestep);
     pending.push_back(std::move(rec));
     if (pending.size() >= kBatch) wake.notify_one();
   };

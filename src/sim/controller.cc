@@ -67,7 +67,7 @@ class SkidSteerController final : public Controller {
  public:
   explicit SkidSteerController(const World& w) : w_(w), spec_(w.robot) {
     if (spec_.locomotion == Locomotion::StarWheels) {
-      const mjModel* m = w.model.get();
+      const mjModel* m = w.model();
       for (const auto* side : {&w.left_actuators, &w.right_actuators})
         for (int act : *side) {
           const std::string name = mj_id2name(m, mjOBJ_ACTUATOR, act);
@@ -137,7 +137,7 @@ class SkidSteerController final : public Controller {
 class TrackedController final : public Controller {
  public:
   explicit TrackedController(const World& w) : w_(w), spec_(w.robot) {
-    const mjModel* m = w.model.get();
+    const mjModel* m = w.model();
     for (const auto& [names, ids] : {std::pair{&spec_.front_flippers, &front_}, std::pair{&spec_.rear_flippers, &rear_}})
       for (const std::string& n : *names) ids->push_back(mj_name2id(m, mjOBJ_ACTUATOR, n.c_str()));
     posture_ = spec_.flipper_mode == "auto" ? "flat" : spec_.flipper_mode;
@@ -263,7 +263,7 @@ class TrackedController final : public Controller {
 class LeggedController final : public Controller {
  public:
   explicit LeggedController(const World& w) : w_(w), spec_(w.robot) {
-    const mjModel* m = w.model.get();
+    const mjModel* m = w.model();
     for (const LegSpec& leg : spec_.legs) {
       const int a = mj_name2id(m, mjOBJ_ACTUATOR, leg.actuator_a.c_str());
       const double* hip = m->body_pos + 3 * m->jnt_bodyid[m->actuator_trnid[2 * a]];
@@ -395,7 +395,7 @@ class LeggedController final : public Controller {
 class AckermannController final : public Controller {
  public:
   explicit AckermannController(const World& w) : w_(w), spec_(w.robot) {
-    const mjModel* m = w.model.get();
+    const mjModel* m = w.model();
     steer_left_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[0].c_str());
     steer_right_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[1].c_str());
   }

@@ -52,7 +52,7 @@ bool RestDetector::atRest(const World& w, const mjData* d) {
 
 bool settle(const World& w, mjData* d, Controller& controller, double max_time_s, double* settle_time_s,
             const std::function<void(const mjData*)>& observer) {
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   controller.stop();
   const double t0 = d->time;
   RestDetector rest;
@@ -67,7 +67,7 @@ bool settle(const World& w, mjData* d, Controller& controller, double max_time_s
 }
 
 DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const DriveSpec& spec) {
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   DriveResult r;
   controller.setGoal(spec.goal_x_m, spec.goal_y_m);
   const double t0 = d->time;
@@ -75,7 +75,7 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
   double last_x = s.x, last_y = s.y, power_sum = 0;
   // Distance to the goal sampled every 0.1 s, to judge progress over the window.
   std::deque<std::pair<double, double>> history;
-  const double lo_z = w.terrain.geometry.rows > 0 ? w.model->geom_pos[3 * w.terrain_geom + 2] : 0;
+  const double lo_z = w.terrain.geometry.rows > 0 ? w.model()->geom_pos[3 * w.terrain_geom + 2] : 0;
   auto finish = [&](Outcome o, const std::string& detail) {
     r.outcome = o;
     r.detail = detail;
@@ -128,7 +128,7 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
 
 TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v, double yaw_rate,
                      double duration_s) {
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   controller.setTwist(v, yaw_rate);
   TwistResult r;
   const double t0 = d->time;

@@ -136,7 +136,7 @@ double spreadOf(const std::vector<std::array<double, 2>>& pts) {
 
 PoseResult settlePhysics(const World& w, mjData* d, Controller& controller, double x, double y, double yaw,
                          double max_time_s) {
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   placeRobotOnGround(w, d, x, y, yaw, 0.01);
   controller.stop();
   PoseResult r;
@@ -182,7 +182,7 @@ SupportGeometry supportGeometry(const World& world, double spacing_m) {
   DataPtr d = makeData(flat);
   auto controller = makeController(flat);
   settlePhysics(flat, d.get(), *controller, 0.5 * p.size_x_m, 0.5 * p.size_y_m, 0.0, 2.0);
-  const mjModel* m = flat.model.get();
+  const mjModel* m = flat.model();
   const int base = flat.base_body;
   const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> Rb(d->xmat + 9 * base);
   const Vector3d xb(d->xpos[3 * base], d->xpos[3 * base + 1], d->xpos[3 * base + 2]);

@@ -22,6 +22,7 @@ CameraKind parseCameraKind(const std::string& name) {
 
 struct Renderer::Impl {
   const World& world;
+  ModelPtr model;  // its own copy: the buffer size and samples it sets must not touch the shared model
   int width, height;
   Quality quality;
   OSMesaContext gl = nullptr;
@@ -30,7 +31,7 @@ struct Renderer::Impl {
   mjrContext context;
   mjvOption option;
 
-  Impl(const World& w, int wd, int ht, Quality q) : world(w), width(wd), height(ht), quality(q) {}
+  Impl(const World& w, int wd, int ht, Quality q) : world(w), model(copyModel(w)), width(wd), height(ht), quality(q) {}
 };
 
 Renderer::Renderer(const World& world, int width, int height, Quality quality)
@@ -45,7 +46,7 @@ Renderer::Renderer(const World& world, int width, int height, Quality quality)
     OSMesaDestroyContext(r.gl);
     throw SimError("cannot make the OSMesa context current");
   }
-  mjModel* m = world.model.get();
+  mjModel* m = r.model.get();
   // MuJoCo's off-screen buffer takes its size from the model; make it fit this renderer.
   m->vis.global.offwidth = std::max(m->vis.global.offwidth, width);
   m->vis.global.offheight = std::max(m->vis.global.offheight, height);
@@ -72,13 +73,20 @@ Renderer::~Renderer() {
 
 void Renderer::terrainChanged() {
   OSMesaMakeCurrent(impl_->gl, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->width, impl_->height);
-  mjr_uploadHField(impl_->world.model.get(), &impl_->context, 0);
+  // uploadTerrain changed the shared model's heights: bring the copy's along, then the GPU's.
+  mjModel* own = impl_->model.get();
+  const mjModel* shared = impl_->world.model();
+  std::copy(shared->hfield_data, shared->hfield_data + shared->nhfielddata, own->hfield_data);
+  std::copy(shared->geom_pos, shared->geom_pos + 3 * shared->ngeom, own->geom_pos);
+  std::copy(shared->geom_rbound, shared->geom_rbound + shared->ngeom, own->geom_rbound);
+  std::copy(shared->hfield_size, shared->hfield_size + 4 * shared->nhfield, own->hfield_size);
+  mjr_uploadHField(own, &impl_->context, 0);
 }
 
 Image Renderer::render(mjData* d, const CameraSpec& spec) {
   Impl& r = *impl_;
   OSMesaMakeCurrent(r.gl, r.buffer.data(), GL_UNSIGNED_BYTE, r.width, r.height);
-  const mjModel* m = r.world.model.get();
+  const mjModel* m = r.model.get();
   mj_forward(m, d);
   const BaseState s = baseState(r.world, d);
   mjvCamera cam;

@@ -140,7 +140,7 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   fs::remove(tmp);
   // The robot's own files are the user's input: a bad MJCF is bad input (exit 2), not a failure.
   if (!m) throw RobotError(robot.mjcf_path + ": MJCF does not compile: " + error);
-  w.model.reset(m);
+  w.model_.reset(m);
   m->opt.timestep = options.timestep_s.value_or(robot.timestep_s);
 
   w.root_joint = -1;
@@ -179,8 +179,14 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   return w;
 }
 
+ModelPtr copyModel(const World& world) {
+  mjModel* m = mj_copyModel(nullptr, world.model());
+  if (!m) throw SimError("mj_copyModel failed (out of memory?)");
+  return ModelPtr(m);
+}
+
 void uploadTerrain(World& w, const terrain::Heightmap& terrain) {
-  mjModel* m = w.model.get();
+  mjModel* m = w.model_.get();
   const auto& g = terrain.geometry;
   if (m->hfield_nrow[0] != g.rows || m->hfield_ncol[0] != g.cols)
     throw SimError("uploadTerrain: grid shape differs from the compiled hfield");
@@ -212,7 +218,7 @@ void uploadTerrain(World& w, const terrain::Heightmap& terrain) {
 }
 
 DataPtr makeData(const World& w) {
-  mjData* d = mj_makeData(w.model.get());
+  mjData* d = mj_makeData(w.model());
   if (!d) throw SimError("mj_makeData failed (out of memory?)");
   return DataPtr(d);
 }
@@ -240,7 +246,7 @@ void placeRobot(const World& w, mjData* d, double x, double y, double yaw, doubl
     msg << "cannot place the robot at (" << x << ", " << y << ") m: off the terrain or on unknown ground";
     throw SimError(msg.str());
   }
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   mj_resetData(m, d);
   mjtNum* q = d->qpos + w.root_qpos;
   q[0] = x, q[1] = y, q[2] = ground + w.robot.spawn_height_m + clearance_m;
@@ -268,7 +274,7 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
          std::max(0.0, plane->max_rise_m) + clearance_m;
   const Eigen::Quaterniond quat = orientationZYX(yaw, plane->pitch_rad, plane->roll_rad);
   q[3] = quat.w(), q[4] = quat.x(), q[5] = quat.y(), q[6] = quat.z();
-  mj_forward(w.model.get(), d);
+  mj_forward(w.model(), d);
 }
 
 // No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver
@@ -276,7 +282,7 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
 constexpr double kMaxBaseSpeedMps = 20.0;
 
 bool stepChecked(const World& w, mjData* d) {
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   mj_step(m, d);
   if (w.robot.locomotion == Locomotion::Tracks)
     updateBelts(m, d, BeltDrive{w.robot.belt_max_force_n, w.robot.belt_inertia_kg});

@@ -51,7 +51,9 @@ struct WorldOptions {
 struct World {
   RobotSpec robot;
   terrain::Heightmap terrain;
-  ModelPtr model;
+  /// The compiled model, read-only: threads step it at once. A tool that needs other settings (the
+  /// renderer's buffer size, an MJB's start pose) works on its own mj_copyModel.
+  const mjModel* model() const { return model_.get(); }
   int root_joint = -1, root_qpos = 0, root_dof = 0, base_body = -1;
   std::vector<int> left_actuators, right_actuators;  ///< actuator ids
   int terrain_geom = -1;
@@ -61,7 +63,15 @@ struct World {
   /// Highest ground under a robot footprint centred at (x, y) with heading yaw (m).
   double maxHeightUnder(double x_m, double y_m, double yaw_rad) const;
   bool insideTerrain(double x_m, double y_m) const;
+
+ private:
+  ModelPtr model_;
+  friend World buildWorld(const terrain::Heightmap&, const RobotSpec&, const WorldOptions&);
+  friend void uploadTerrain(World& world, const terrain::Heightmap& terrain);
 };
+
+/// A private copy of a world's model, for a tool that changes settings (mj_copyModel).
+ModelPtr copyModel(const World& world);
 
 /// Compiles the world. Throws RobotError (bad input) when the robot MJCF does not compile, has no free
 /// joint or names missing actuators; SimError for a terrain MuJoCo cannot take.

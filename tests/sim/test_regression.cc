@@ -52,13 +52,13 @@ TEST_P(RobotRegression, ReachesAGoalThreeMetresAheadAndHoldsStill) {
 
   // Stop: the base stays within 2 cm over 2 s once it has braked (0.5 s).
   controller->stop();
-  for (int i = 0; i < static_cast<int>(0.5 / w.model->opt.timestep); ++i) {
-    controller->update(w.model.get(), d.get());
+  for (int i = 0; i < static_cast<int>(0.5 / w.model()->opt.timestep); ++i) {
+    controller->update(w.model(), d.get());
     ASSERT_TRUE(stepChecked(w, d.get()));
   }
   const BaseState a = baseState(w, d.get());
-  for (int i = 0; i < static_cast<int>(2.0 / w.model->opt.timestep); ++i) {
-    controller->update(w.model.get(), d.get());
+  for (int i = 0; i < static_cast<int>(2.0 / w.model()->opt.timestep); ++i) {
+    controller->update(w.model(), d.get());
     ASSERT_TRUE(stepChecked(w, d.get()));
   }
   const BaseState b = baseState(w, d.get());
@@ -160,7 +160,7 @@ TEST(Bspl5, TrotsAtLeastThirtyCentimetresPerSecondAndHoldsItsHeadingOverFiveMetr
   BaseState s = start;
   const double t0 = d->time;
   while (std::hypot(s.x - start.x, s.y - start.y) < 5.0 && d->time - t0 < 30.0) {
-    controller->update(w.model.get(), d.get());
+    controller->update(w.model(), d.get());
     ASSERT_TRUE(stepChecked(w, d.get()));
     s = baseState(w, d.get());
     worst_heading = std::max(worst_heading, std::abs(std::remainder(s.yaw - start.yaw, 2 * M_PI)));
@@ -177,7 +177,7 @@ TEST(Bspl5, ItsFiveBarLegsStayClosedWhileTrotting) {
   const RobotSpec robot = loadRobot("bspl5");
   const ProbeCourse course = makeProbeCourse(robot, ProbeFamily::Flat, 4.0);
   const World w = buildWorld(course.terrain, robot);
-  const mjModel* m = w.model.get();
+  const mjModel* m = w.model();
   ASSERT_EQ(m->neq, 4);
   DataPtr d = makeData(w);
   auto controller = makeController(w);

@@ -26,7 +26,7 @@ double mujocoHeight(const World& w, mjData* d, double x, double y) {
   const mjtNum start[3] = {x, y, 100.0}, dir[3] = {0, 0, -1};
   mjtByte groups[mjNGROUP] = {1, 1, 1, 1, 1, 1};
   int geom = -1;
-  const mjtNum dist = mj_ray(w.model.get(), d, start, dir, groups, 1, w.base_body, &geom);
+  const mjtNum dist = mj_ray(w.model(), d, start, dir, groups, 1, w.base_body, &geom);
   EXPECT_EQ(geom, w.terrain_geom);
   return 100.0 - dist;
 }
@@ -36,7 +36,7 @@ TEST(World, HfieldMatchesTheHeightmapToTheMillimetre) {
   t.elevation_m(10, 30) += 0.3f;  // a bump, to check row order and position
   const World w = buildWorld(t, loadRobot("summit_xl"));
   DataPtr d = makeData(w);
-  mj_forward(w.model.get(), d.get());
+  mj_forward(w.model(), d.get());
   const auto& g = t.geometry;
   // Rays exactly on the hfield's outer edge (border cell centres) may miss; stay one cell inside.
   for (int r : {1, 10, 31, 58})
@@ -53,7 +53,7 @@ TEST(World, UploadedTerrainTakesEffectOnTheNextStep) {
   terrain::Heightmap higher = ramp(10);
   higher.elevation_m.array() += 0.5f;
   uploadTerrain(w, higher);
-  mj_forward(w.model.get(), d.get());
+  mj_forward(w.model(), d.get());
   const double x = higher.geometry.cellCenterX(40), y = higher.geometry.cellCenterY(20);
   EXPECT_NEAR(mujocoHeight(w, d.get(), x, y), higher.at(20, 40), 1e-3);
 }
@@ -137,12 +137,12 @@ TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   EXPECT_DOUBLE_EQ(s.mass_kg, 51.0);
   EXPECT_EQ(s.left_actuators.size(), 2u);
   const World w = buildWorld(ramp(0), s);
-  EXPECT_NEAR(mj_getTotalmass(w.model.get()), 51.0, 0.5);  // the MJCF agrees with ROBOTS.md
-  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("asguard")).model.get()), 10.0, 0.5);
-  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("tradr")).model.get()), 29.0, 0.5);
-  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("bspl5")).model.get()), 6.0, 0.1);
+  EXPECT_NEAR(mj_getTotalmass(w.model()), 51.0, 0.5);  // the MJCF agrees with ROBOTS.md
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("asguard")).model()), 10.0, 0.5);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("tradr")).model()), 29.0, 0.5);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("bspl5")).model()), 6.0, 0.1);
   EXPECT_EQ(loadRobot("bspl5").legs.size(), 4u);
-  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("trx4")).model.get()), 2.8, 0.05);
+  EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("trx4")).model()), 2.8, 0.05);
 }
 
 void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {
