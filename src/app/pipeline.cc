@@ -1,4 +1,6 @@
 #include "app/pipeline.h"
+
+#include "common/json_number.h"
 #include "common/files.h"
 
 #include "app/validate.h"
@@ -42,6 +44,10 @@ json terrainJson(const TerrainSource& t) {
 template <typename T>
 T get(const json& j, const std::string& key, const std::string& where, T fallback) {
   if (!j.contains(key)) return fallback;
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (const auto v = integerOf<T>(j.at(key))) return *v;
+    throw PipelineError(where + ": field '" + key + "' must be a whole number in range (" + j.at(key).dump() + ")");
+  }
   try {
     return j.at(key).get<T>();
   } catch (const json::exception&) {

@@ -1,5 +1,6 @@
 #include "label/learn.h"
 
+#include "common/json_number.h"
 #include "common/parallel.h"
 #include "common/files.h"
 
@@ -314,15 +315,23 @@ json evaluationJson(const Evaluation& e) {
           {"repeats", e.repeats}, {"test_fraction", e.test_fraction}, {"samples", e.samples}};
 }
 Metric metricFrom(const json& j) { return {j.at("mean").get<double>(), j.at("std").get<double>()}; }
+// An integer field; json::exception (turned into "incomplete model file" by loadModel) when it is
+// missing, not whole or out of range.
+template <typename T>
+T wholeAt(const json& j, const char* key) {
+  if (const auto v = integerOf<T>(j.at(key))) return *v;
+  throw json::other_error::create(501, std::string("field '") + key + "' must be a whole number in range, got " + j.at(key).dump(), &j);
+}
+
 Evaluation evaluationFrom(const json& j) {
   Evaluation e;
   e.accuracy = metricFrom(j.at("accuracy"));
   e.sensitivity = metricFrom(j.at("sensitivity"));
   e.specificity = metricFrom(j.at("specificity"));
   e.auc = metricFrom(j.at("roc_auc"));
-  e.repeats = j.at("repeats").get<int>();
+  e.repeats = wholeAt<int>(j, "repeats");
   e.test_fraction = j.at("test_fraction").get<double>();
-  e.samples = j.at("samples").get<std::int64_t>();
+  e.samples = wholeAt<std::int64_t>(j, "samples");
   return e;
 }
 
@@ -674,14 +683,14 @@ Model loadModel(const std::string& path) {
     m.scale = j.at("normalisation").at("scale").get<std::vector<double>>();
     const json& p = j.at("parameters");
     m.params.kind = m.kind;
-    m.params.hidden = p.at("hidden").get<int>();
-    m.params.max_depth = p.at("max_depth").get<int>();
-    m.params.min_samples = p.at("min_samples").get<int>();
-    m.params.seed = p.at("seed").get<std::uint64_t>();
+    m.params.hidden = wholeAt<int>(p, "hidden");
+    m.params.max_depth = wholeAt<int>(p, "max_depth");
+    m.params.min_samples = wholeAt<int>(p, "min_samples");
+    m.params.seed = wholeAt<std::uint64_t>(p, "seed");
     m.evaluation = evaluationFrom(j.at("metrics"));
     m.data_source = j.at("data").at("source").get<std::string>();
     m.terrain_resolution_m = j.at("data").value("terrain_resolution_m", 0.0);
-    m.data_rows = j.at("data").at("rows").get<std::int64_t>();
+    m.data_rows = wholeAt<std::int64_t>(j.at("data"), "rows");
     m.opencv_model = j.at("opencv_model").get<std::string>();
     if (j.contains("calibration") && !j["calibration"].is_null()) {
       const json& c = j["calibration"];
@@ -689,7 +698,7 @@ Model loadModel(const std::string& path) {
       m.calibration.a = c.at("a").get<double>();
       m.calibration.b = c.at("b").get<double>();
       m.calibration.fitted = true;
-      m.calibration_folds = c.value("folds", 0);
+      m.calibration_folds = c.contains("folds") ? wholeAt<int>(c, "folds") : 0;
       m.calibration_ece_raw = c.value("ece_raw", 0.0);
       m.calibration_ece = c.value("ece", 0.0);
       if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))

@@ -151,6 +151,11 @@ TEST_F(Hardening, ModelsWithImpossibleNumbersAreRefusedOnLoad) {
     expectBadInput("map --model " + q(model) + " --terrain " + q(input("t.tif")) + " -o " + q(path("x.tif")), fragment, 30);
   }
   expectBadInput("evaluate --model " + q(bad_layers) + " --data " + q(input("c")), "the stored OpenCV model is corrupt", 30);
+  // Found by fuzz_model: a float where an integer belongs was cast (undefined behaviour for 4e71).
+  const fs::path float_hidden = editedModel("float_hidden.json", [](json& m) { m["parameters"]["hidden"] = 4.02222e71; });
+  expectBadInput("evaluate --model " + q(float_hidden) + " --data " + q(input("c")), "'hidden' must be a whole number", 30);
+  std::ofstream(path("config.json")) << R"({"trials": 1e300})";
+  expectBadInput("pipeline --config " + q(path("config.json")) + " -o " + q(path("p")), "'trials' must be a whole number");
 }
 
 // Item 8: NaN and absurd flags ran to exit 0 (every trial sim_error), ran for minutes, saturated, or
