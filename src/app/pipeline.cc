@@ -236,13 +236,31 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
       .dump(2);
 }
 
-std::string runPipeline(const PipelineConfig& c, const std::string& dir, const std::function<void(const std::string&)>& log) {
-  auto say = [&](const std::string& line) {
-    if (log) log(line);
-  };
-  for (const std::string& r : c.robots) sim::loadRobot(r);  // unknown robots fail before any work
-  fs::create_directories(dir);
-  const fs::path root(dir);
+namespace {
+
+// Runs named stages, logs each one's wall time and keeps them for the report.
+class StageTimer {
+ public:
+  explicit StageTimer(std::function<void(const std::string&)> log) : log_(std::move(log)) {}
+  void run(const std::string& name, const std::function<void()>& fn) {
+    const auto t0 = Clock::now();
+    fn();
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    timings_.emplace_back(name, s);
+    say(name + ": " + fixed(s, 1) + " s");
+  }
+  void say(const std::string& line) const {
+    if (log_) log_(line);
+  }
+  const std::vector<std::pair<std::string, double>>& timings() const { return timings_; }
+
+ private:
+  std::function<void(const std::string&)> log_;
+  std::vector<std::pair<std::string, double>> timings_;
+};
+
+// A directory holds one pipeline config: a re-run resumes it, another config is refused.
+void checkOrRecordConfig(const PipelineConfig& c, const fs::path& root) {
   // Threads change speed, never results: they are not part of the identity.
   json identity = json::parse(pipelineConfigJson(c));
   identity.erase("threads");
@@ -257,147 +275,142 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
     }
     old.erase("threads");
     if (old != identity)
-      throw PipelineError(dir + " holds a pipeline run with another config; choose another directory (or delete it)");
+      throw PipelineError(root.string() + " holds a pipeline run with another config; choose another directory (or delete it)");
   }
   writeFileAtomically(config_file.string(), pipelineConfigJson(c) + "\n");
+}
 
-  std::vector<std::pair<std::string, double>> timings;
-  auto stage = [&](const std::string& name, const std::function<void()>& fn) {
-    const auto t0 = Clock::now();
-    fn();
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    timings.emplace_back(name, s);
-    say(name + ": " + fixed(s, 1) + " s");
-  };
+json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::path& root, const fs::path& rdir) {
+  label::CampaignConfig cc;
+  cc.robot = robot;
+  cc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
+  cc.trials = c.trials;
+  cc.seed = c.seed;
+  cc.threads = c.threads;
+  cc.tile_m = c.tile_m;
+  cc.command = "travsim pipeline";
+  const label::CampaignSummary s = label::runCampaign(cc, (rdir / "campaign").string(), true);  // resumes
+  json outcomes;
+  for (const auto& [o, n] : s.progress.outcomes) outcomes[sim::outcomeName(o)] = n;
+  return {{"trials", s.progress.done}, {"outcomes", outcomes}};
+}
 
-  terrain::Heightmap training, target;
-  stage("terrains", [&] {
-    training = materialise(c.training, (root / "training_terrain.tif").string());
-    target = materialise(c.target, (root / "target_terrain.tif").string());
-  });
-
-  json robots = json::array();
-  std::vector<label::FigurePath> figure_paths;
-  std::ostringstream table;
-  table << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) | replay |\n"
-           "|---|---|---|---|---|---|---|\n";
-  for (const std::string& robot : c.robots) {
-    const fs::path rdir = root / robot;
-    json r{{"robot", robot}};
-    // Campaign: resumes trial by trial.
-    stage(robot + " campaign", [&] {
-      label::CampaignConfig cc;
-      cc.robot = robot;
-      cc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
-      cc.trials = c.trials;
-      cc.seed = c.seed;
-      cc.threads = c.threads;
-      cc.tile_m = c.tile_m;
-      cc.command = "travsim pipeline";
-      const label::CampaignSummary s = label::runCampaign(cc, (rdir / "campaign").string(), true);
-      json outcomes;
-      for (const auto& [o, n] : s.progress.outcomes) outcomes[sim::outcomeName(o)] = n;
-      r["campaign"] = {{"trials", s.progress.done}, {"outcomes", outcomes}};
-    });
-    // Models.
-    label::Model mlp;
-    stage(robot + " models", [&] {
-      const label::Dataset data = label::loadDataset((rdir / "campaign").string());
-      for (const char* kind : {"mlp", "tree"}) {
-        const fs::path file = rdir / (std::string("model_") + kind + ".json");
-        if (!fs::exists(file)) {
-          label::TrainParams p;
-          p.kind = label::parseModelKind(kind);
-          p.hidden = c.hidden;
-          p.max_depth = c.max_depth;
-          p.seed = c.seed;
-          p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
-          const label::Evaluation e = label::evaluateBySplits(data, p, c.repeats, 0.2);
-          label::saveModel(label::trainModel(data, p, e), file.string());
-        }
-        const label::Model m = label::loadModel(file.string());
-        const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
-        r["models"][kind] = {{"accuracy", metric(m.evaluation.accuracy)}, {"sensitivity", metric(m.evaluation.sensitivity)},
-                             {"specificity", metric(m.evaluation.specificity)}, {"roc_auc", metric(m.evaluation.auc)}};
-        if (std::string(kind) == "mlp") mlp = m;
-      }
-    });
-    // Maps, path, replay, renders.
-    label::TraversabilityMaps maps;
-    stage(robot + " maps", [&] {
-      const fs::path file = rdir / "maps.tif";
-      if (fs::exists(file)) {
-        maps = label::loadMapsGeoTiff(file.string());
-      } else {
-        maps = label::computeMaps(mlp, target, c.tile_m);
-        label::writeMapsGeoTiff(file.string(), maps);
-      }
-      if (!fs::exists(rdir / "maps.png")) label::writeMapsPng((rdir / "maps.png").string(), maps, &target);
-    });
-    Route route;
-    stage(robot + " path", [&] {
-      RouteRequest req;
-      req.from = {c.start_m[0], c.start_m[1]};
-      req.to = {c.goal_m[0], c.goal_m[1]};
-      req.cost.lambda = c.lambda;
-      req.cost.min_probability = c.min_probability;
-      req.min_path_probability = c.min_path_probability;
-      try {
-        route = planRoute(maps, req);
-      } catch (const PlanInputError& e) {
-        r["path_error"] = e.what();
-      }
-      r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
-                   {"cost", route.cost}, {"success_probability", route.success_probability}};
-      if (route.found) {
-        writeRoute((rdir / "path.geojson").string(), maps, route);
-        label::FigurePath fp;
-        fp.label = robot;
-        for (const Waypoint& w : route.points) fp.points.push_back({w.x, w.y});
-        figure_paths.push_back(std::move(fp));
-      }
-    });
-    std::string replay_text = "-";
-    stage(robot + " replay", [&] {
-      if (!route.found) return;
-      plan::ReplayOptions options;
-      options.tile_m = c.tile_m;
-      const ReplayResult rr = replayRoute(robot, target, route.points, options);
-      r["replay"] = {{"reached", rr.reached}, {"outcome", sim::outcomeName(rr.outcome)}, {"failed_leg", rr.failed_leg},
-                     {"time_s", rr.time_s}};
-      replay_text = rr.reached ? "reached in " + fixed(rr.time_s, 1) + " s"
-                               : std::string(sim::outcomeName(rr.outcome)) + " on leg " + std::to_string(rr.failed_leg);
-    });
-    stage(robot + " validate", [&] {
-      if (c.validation_pairs < 1) return;
-      r["validation"] = validateOnTarget(c, robot, target, maps, rdir / "validation");
-    });
-    stage(robot + " render", [&] {
-      const fs::path png = rdir / "scene.png";
-      if (fs::exists(png)) return;
-      const sim::World world = sim::buildWorld(target, sim::loadRobot(robot));
-      sim::DataPtr d = sim::makeData(world);
-      const double x = route.found ? route.points.front().x : c.start_m[0];
-      const double y = route.found ? route.points.front().y : c.start_m[1];
-      const double yaw = route.found && route.points.size() > 1
-                             ? std::atan2(route.points[1].y - y, route.points[1].x - x)
-                             : 0.0;
-      sim::placeRobot(world, d.get(), x, y, yaw);
-      auto ctl = sim::makeController(world);
-      sim::settle(world, d.get(), *ctl, 2.0, nullptr);
-      sim::Renderer renderer(world, c.render_width, c.render_height);
-      sim::writePng(png.string(), renderer.render(d.get(), {}));
-    });
-    table << "| " << robot << " | " << (route.found ? std::to_string(route.tiles.size()) : "no path") << " | "
-          << fixed(route.length_m, 2) << " | " << fixed(route.cost, 2) << " | " << fixed(route.success_probability)
-          << " | " << fixed(route.time_s * 1000, 2) << " | " << replay_text << " |\n";
-    robots.push_back(r);
+// Trains (or reloads) the MLP and the tree; returns the MLP, which makes the maps.
+label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r) {
+  const label::Dataset data = label::loadDataset((rdir / "campaign").string());
+  label::Model mlp;
+  for (const char* kind : {"mlp", "tree"}) {
+    const fs::path file = rdir / (std::string("model_") + kind + ".json");
+    if (!fs::exists(file)) {
+      label::TrainParams p;
+      p.kind = label::parseModelKind(kind);
+      p.hidden = c.hidden;
+      p.max_depth = c.max_depth;
+      p.seed = c.seed;
+      p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
+      const label::Evaluation e = label::evaluateBySplits(data, p, c.repeats, 0.2);
+      label::saveModel(label::trainModel(data, p, e), file.string());
+    }
+    const label::Model m = label::loadModel(file.string());
+    const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
+    r["models"][kind] = {{"accuracy", metric(m.evaluation.accuracy)}, {"sensitivity", metric(m.evaluation.sensitivity)},
+                         {"specificity", metric(m.evaluation.specificity)}, {"roc_auc", metric(m.evaluation.auc)}};
+    if (std::string(kind) == "mlp") mlp = m;
   }
-  stage("figures", [&] { label::writePathsPng((root / "paths.png").string(), target, figure_paths); });
+  return mlp;
+}
 
-  // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
-  writeFileAtomically((root / "summary.json").string(),
-                               json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
+label::TraversabilityMaps mapsStage(const PipelineConfig& c, const label::Model& mlp, const terrain::Heightmap& target,
+                                    const fs::path& rdir) {
+  const fs::path file = rdir / "maps.tif";
+  label::TraversabilityMaps maps;
+  if (fs::exists(file)) {
+    maps = label::loadMapsGeoTiff(file.string());
+  } else {
+    maps = label::computeMaps(mlp, target, c.tile_m);
+    label::writeMapsGeoTiff(file.string(), maps);
+  }
+  if (!fs::exists(rdir / "maps.png")) label::writeMapsPng((rdir / "maps.png").string(), maps, &target);
+  return maps;
+}
+
+Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, const fs::path& rdir, json& r) {
+  RouteRequest req;
+  req.from = {c.start_m[0], c.start_m[1]};
+  req.to = {c.goal_m[0], c.goal_m[1]};
+  req.cost.lambda = c.lambda;
+  req.cost.min_probability = c.min_probability;
+  req.min_path_probability = c.min_path_probability;
+  Route route;
+  try {
+    route = planRoute(maps, req);
+  } catch (const PlanInputError& e) {
+    r["path_error"] = e.what();
+  }
+  r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
+               {"cost", route.cost}, {"success_probability", route.success_probability}};
+  if (route.found) writeRoute((rdir / "path.geojson").string(), maps, route);
+  return route;
+}
+
+// The demo path driven in MuJoCo; returns the report's replay cell.
+std::string replayStage(const PipelineConfig& c, const std::string& robot, const terrain::Heightmap& target,
+                        const Route& route, json& r) {
+  if (!route.found) return "-";
+  plan::ReplayOptions options;
+  options.tile_m = c.tile_m;
+  const ReplayResult rr = replayRoute(robot, target, route.points, options);
+  r["replay"] = {{"reached", rr.reached}, {"outcome", sim::outcomeName(rr.outcome)}, {"failed_leg", rr.failed_leg},
+                 {"time_s", rr.time_s}};
+  return rr.reached ? "reached in " + fixed(rr.time_s, 1) + " s"
+                    : std::string(sim::outcomeName(rr.outcome)) + " on leg " + std::to_string(rr.failed_leg);
+}
+
+void renderStage(const PipelineConfig& c, const std::string& robot, const terrain::Heightmap& target, const Route& route,
+                 const fs::path& rdir) {
+  const fs::path png = rdir / "scene.png";
+  if (fs::exists(png)) return;
+  const sim::World world = sim::buildWorld(target, sim::loadRobot(robot));
+  sim::DataPtr d = sim::makeData(world);
+  const double x = route.found ? route.points.front().x : c.start_m[0];
+  const double y = route.found ? route.points.front().y : c.start_m[1];
+  const double yaw = route.found && route.points.size() > 1 ? std::atan2(route.points[1].y - y, route.points[1].x - x) : 0.0;
+  sim::placeRobot(world, d.get(), x, y, yaw);
+  auto ctl = sim::makeController(world);
+  sim::settle(world, d.get(), *ctl, 2.0, nullptr);
+  sim::Renderer renderer(world, c.render_width, c.render_height);
+  sim::writePng(png.string(), renderer.render(d.get(), {}));
+}
+
+// One robot's stages, in order; each resumes from its files. Returns the robot's summary.json entry.
+struct RobotRun {
+  json summary;
+  Route route;
+  std::string replay_text;
+};
+
+RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::path& root, const terrain::Heightmap& target,
+                  StageTimer& stages) {
+  const fs::path rdir = root / robot;
+  RobotRun run;
+  json& r = run.summary;
+  r["robot"] = robot;
+  stages.run(robot + " campaign", [&] { r["campaign"] = campaignStage(c, robot, root, rdir); });
+  label::Model mlp;
+  stages.run(robot + " models", [&] { mlp = modelsStage(c, rdir, r); });
+  label::TraversabilityMaps maps;
+  stages.run(robot + " maps", [&] { maps = mapsStage(c, mlp, target, rdir); });
+  stages.run(robot + " path", [&] { run.route = pathStage(c, maps, rdir, r); });
+  stages.run(robot + " replay", [&] { run.replay_text = replayStage(c, robot, target, run.route, r); });
+  stages.run(robot + " validate", [&] {
+    if (c.validation_pairs >= 1) r["validation"] = validateOnTarget(c, robot, target, maps, rdir / "validation");
+  });
+  stages.run(robot + " render", [&] { renderStage(c, robot, target, run.route, rdir); });
+  return run;
+}
+
+std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison,
+                           const std::vector<std::pair<std::string, double>>& timings) {
   const auto [headline, vtable] = robotVerdicts(robots);
   std::ostringstream md;
   md << "# travsim pipeline report\n\n" << headline << "\n" << c.robots.size() << " robots; training terrain "
@@ -420,8 +433,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
      << " seeded start/goal pairs at least " << c.validation_min_distance_m
      << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
         "every failure).\n\n"
-     << vtable
-     << "\n## Comparison on the target terrain\n\n" << table.str() << "\n![all paths](paths.png)\n\n## Robots\n\n";
+     << vtable << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
   for (const std::string& robot : c.robots)
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot
        << "/maps.png)\n\n";
@@ -429,14 +441,16 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   double total = 0;
   for (const auto& [name, s] : timings) md << "| " << name << " | " << fixed(s, 1) << " |\n", total += s;
   md << "| total | " << fixed(total, 1) << " |\n";
-  writeFileAtomically((root / "report.md").string(), md.str());
+  return md.str();
+}
 
-  // HTML: the same content, tables and images, no external assets.
+// The report's markdown as one self-contained HTML page: tables and images, no external assets.
+std::string markdownToHtml(const std::string& markdown) {
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>travsim pipeline report</title><style>"
           "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
           "td,th{border:1px solid #bbb;padding:4px 8px}img{max-width:100%}</style></head><body>\n";
-  std::istringstream lines(md.str());
+  std::istringstream lines(markdown);
   bool in_table = false;
   for (std::string line; std::getline(lines, line);) {
     if (line.rfind("|", 0) == 0) {
@@ -459,8 +473,52 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   }
   if (in_table) html << "</table>\n";
   html << "</body></html>\n";
-  writeFileAtomically((root / "report.html").string(), html.str());
-  say("report: " + (root / "report.md").string() + ", " + (root / "report.html").string());
+  return html.str();
+}
+
+}  // namespace
+
+std::string runPipeline(const PipelineConfig& c, const std::string& dir, const std::function<void(const std::string&)>& log) {
+  for (const std::string& r : c.robots) sim::loadRobot(r);  // unknown robots fail before any work
+  fs::create_directories(dir);
+  const fs::path root(dir);
+  checkOrRecordConfig(c, root);
+  StageTimer stages(log);
+
+  terrain::Heightmap training, target;
+  stages.run("terrains", [&] {
+    training = materialise(c.training, (root / "training_terrain.tif").string());
+    target = materialise(c.target, (root / "target_terrain.tif").string());
+  });
+
+  json robots = json::array();
+  std::vector<label::FigurePath> figure_paths;
+  std::ostringstream comparison;
+  comparison << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) | replay |\n"
+                "|---|---|---|---|---|---|---|\n";
+  for (const std::string& robot : c.robots) {
+    const RobotRun run = runRobot(c, robot, root, target, stages);
+    const Route& route = run.route;
+    if (route.found) {
+      label::FigurePath fp;
+      fp.label = robot;
+      for (const Waypoint& w : route.points) fp.points.push_back({w.x, w.y});
+      figure_paths.push_back(std::move(fp));
+    }
+    comparison << "| " << robot << " | " << (route.found ? std::to_string(route.tiles.size()) : "no path") << " | "
+               << fixed(route.length_m, 2) << " | " << fixed(route.cost, 2) << " | " << fixed(route.success_probability)
+               << " | " << fixed(route.time_s * 1000, 2) << " | " << run.replay_text << " |\n";
+    robots.push_back(run.summary);
+  }
+  stages.run("figures", [&] { label::writePathsPng((root / "paths.png").string(), target, figure_paths); });
+
+  // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
+  writeFileAtomically((root / "summary.json").string(),
+                      json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
+  const std::string md = reportMarkdown(c, robots, comparison.str(), stages.timings());
+  writeFileAtomically((root / "report.md").string(), md);
+  writeFileAtomically((root / "report.html").string(), markdownToHtml(md));
+  stages.say("report: " + (root / "report.md").string() + ", " + (root / "report.html").string());
   return (root / "report.md").string();
 }
 

@@ -61,27 +61,15 @@ json reliabilityJson(const label::Reliability& r) {
 
 }  // namespace
 
-ValidateResult runValidation(const std::string& robot, const terrain::Heightmap& terrain,
-                             const label::TraversabilityMaps& maps, const ValidateConfig& cfg,
-                             const std::function<void(int, int)>& progress, const std::atomic<bool>* cancel) {
-  if (cfg.pairs < 1 || cfg.pairs > 100000) throw std::invalid_argument("--pairs must be in [1, 100000]");
-  if (!(cfg.min_distance_m >= 0)) throw std::invalid_argument("--min-distance-m must be >= 0");
-  if (cfg.threads < 1 || cfg.threads > 256) throw std::invalid_argument("--threads must be in [1, 256]");
-  if (!(cfg.min_path_probability >= 0 && cfg.min_path_probability <= 1))
-    throw std::invalid_argument("--min-path-p must be in [0, 1]");
-  const auto t0 = std::chrono::steady_clock::now();
-  const plan::MapFrame frame = plan::mapFrame(maps);
-  const plan::CostGrid grid = plan::makeCostGrid(maps, cfg.cost);
-  const std::vector<plan::Tile> usable = usableTiles(grid);
-  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(robot));
-  if (world.robot.name != maps.robot)
-    throw std::invalid_argument("the maps were made for '" + maps.robot + "', not for '" + robot + "'");
+namespace {
 
-  ValidateResult result;
-  result.pairs.resize(static_cast<size_t>(cfg.pairs));
-  // Pairs are drawn up front, each from its own seed: the same pairs whatever runs them.
+// Pairs are drawn up front, each from its own seed: the same pairs whatever runs them.
+std::vector<PairResult> drawPairs(const std::string& robot, const label::TraversabilityMaps& maps, const ValidateConfig& cfg) {
+  const plan::MapFrame frame = plan::mapFrame(maps);
+  const std::vector<plan::Tile> usable = usableTiles(plan::makeCostGrid(maps, cfg.cost));
+  std::vector<PairResult> pairs(static_cast<size_t>(cfg.pairs));
   for (int k = 0; k < cfg.pairs; ++k) {
-    PairResult& p = result.pairs[k];
+    PairResult& p = pairs[k];
     p.index = k;
     // Seeded like trial k of a campaign; mt19937_64's sequence is fixed by the standard.
     std::mt19937_64 rng(sim::trialSeed(cfg.seed, static_cast<std::uint64_t>(k)));
@@ -102,57 +90,52 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
     p.start_m = {frame.centerX(p.start.col), frame.centerY(p.start.row)};
     p.goal_m = {frame.centerX(p.goal.col), frame.centerY(p.goal.row)};
   }
+  return pairs;
+}
 
-  std::atomic<int> done{0};
-  std::mutex mutex;
-  // Each pair plans, then drives in its own mjData (replayRoute makes one): any worker may take it.
-  auto driveOne = [&](int, std::int64_t k) {
-      PairResult& p = result.pairs[static_cast<size_t>(k)];
-      try {
-        plan::RouteRequest req;
-        req.from = p.start_m;
-        req.to = p.goal_m;
-        req.cost = cfg.cost;
-        req.min_path_probability = cfg.min_path_probability;
-        const plan::Route route = plan::planRoute(maps, req);
-        p.planned = route.found;
-        p.best_p = route.best_success_probability;
-        if (!route.found) {
-          p.why_not = route.why_not;
-        } else {
-          p.predicted_p = route.success_probability;
-          p.length_m = route.length_m;
-          p.tiles = route.tiles;
-          p.edge_p = route.edge_p;
-          p.points = route.points;
-          plan::ReplayOptions options;
-          options.tile_m = maps.tile_m;
-          const plan::ReplayResult rr = plan::replayRoute(world, route.points, options);
-          p.reached = rr.reached;
-          p.outcome = sim::outcomeName(rr.outcome);
-          p.detail = rr.detail;
-          p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
-          p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
-          p.sim_time_s = rr.time_s;
-        }
-      } catch (const plan::PlanInputError& e) {
-        p.why_not = e.what();
-      }
-      const int n = ++done;
-      if (progress) {
-        std::lock_guard lock(mutex);
-        progress(n, cfg.pairs);
-      }
-  };
-  parallelFor(cfg.pairs, cfg.threads, driveOne, cancel);
-  if (cancel && cancel->load()) throw std::runtime_error("validate: cancelled");
+// Plans the pair on the maps, then drives the path in its own mjData (replayRoute makes one).
+void drivePair(const sim::World& world, const label::TraversabilityMaps& maps, const ValidateConfig& cfg, PairResult& p) {
+  try {
+    plan::RouteRequest req;
+    req.from = p.start_m;
+    req.to = p.goal_m;
+    req.cost = cfg.cost;
+    req.min_path_probability = cfg.min_path_probability;
+    const plan::Route route = plan::planRoute(maps, req);
+    p.planned = route.found;
+    p.best_p = route.best_success_probability;
+    if (!route.found) {
+      p.why_not = route.why_not;
+      return;
+    }
+    p.predicted_p = route.success_probability;
+    p.length_m = route.length_m;
+    p.tiles = route.tiles;
+    p.edge_p = route.edge_p;
+    p.points = route.points;
+    plan::ReplayOptions options;
+    options.tile_m = maps.tile_m;
+    const plan::ReplayResult rr = plan::replayRoute(world, route.points, options);
+    p.reached = rr.reached;
+    p.outcome = sim::outcomeName(rr.outcome);
+    p.detail = rr.detail;
+    p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
+    p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
+    p.sim_time_s = rr.time_s;
+  } catch (const plan::PlanInputError& e) {
+    p.why_not = e.what();
+  }
+}
 
-  ValidateSummary& s = result.summary;
+// Reach rate and reliability of paths and of the transitions each driven path crossed (a failed path's
+// transitions up to the failing one: those before it succeeded, that one failed).
+ValidateSummary summarise(const std::string& robot, const std::vector<PairResult>& pairs) {
+  ValidateSummary s;
   s.robot = robot;
-  s.pairs = cfg.pairs;
+  s.pairs = static_cast<int>(pairs.size());
   std::vector<double> path_p, edge_p;
   std::vector<int> path_y, edge_y;
-  for (const PairResult& p : result.pairs) {
+  for (const PairResult& p : pairs) {
     if (!p.planned) continue;
     ++s.planned;
     s.reached += p.reached;
@@ -169,7 +152,39 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   s.paths = label::reliability(path_p, path_y, 5);
   s.transitions = label::reliability(edge_p, edge_y, 10);
   s.mean_predicted_p = s.paths.mean_predicted;
-  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace
+
+ValidateResult runValidation(const std::string& robot, const terrain::Heightmap& terrain,
+                             const label::TraversabilityMaps& maps, const ValidateConfig& cfg,
+                             const std::function<void(int, int)>& progress, const std::atomic<bool>* cancel) {
+  if (cfg.pairs < 1 || cfg.pairs > 100000) throw std::invalid_argument("--pairs must be in [1, 100000]");
+  if (!(cfg.min_distance_m >= 0)) throw std::invalid_argument("--min-distance-m must be >= 0");
+  if (cfg.threads < 1 || cfg.threads > 256) throw std::invalid_argument("--threads must be in [1, 256]");
+  if (!(cfg.min_path_probability >= 0 && cfg.min_path_probability <= 1))
+    throw std::invalid_argument("--min-path-p must be in [0, 1]");
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(robot));
+  if (world.robot.name != maps.robot)
+    throw std::invalid_argument("the maps were made for '" + maps.robot + "', not for '" + robot + "'");
+
+  ValidateResult result;
+  result.pairs = drawPairs(robot, maps, cfg);
+  std::atomic<int> done{0};
+  std::mutex mutex;
+  parallelFor(cfg.pairs, cfg.threads, [&](int, std::int64_t k) {
+    drivePair(world, maps, cfg, result.pairs[static_cast<size_t>(k)]);
+    const int n = ++done;
+    if (progress) {
+      std::lock_guard lock(mutex);
+      progress(n, cfg.pairs);
+    }
+  }, cancel);
+  if (cancel && cancel->load()) throw std::runtime_error("validate: cancelled");
+  result.summary = summarise(robot, result.pairs);
+  result.summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

@@ -139,32 +139,14 @@ std::vector<float> patchAt(const terrain::Heightmap& t, double x, double y, doub
 
 }  // namespace
 
-PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
-                          const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (config.headings != 1 && config.headings != 4 && config.headings != 8)
-    throw CampaignError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
-  if (config.threads < 1 || config.threads > 256) throw CampaignError("--threads must be in [1, 256]");
-  if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw CampaignError("--max-time-s must be in (0, 60]");
-  const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
-  const double stride = config.stride_m > 0 ? config.stride_m : map.geometry.resolution_m;
-  if (stride < map.geometry.resolution_m * 0.999 || stride > std::min(map.geometry.widthM(), map.geometry.heightM()))
-    throw CampaignError("--stride-m " + std::to_string(stride) + " must be between the terrain's resolution and its size");
-  const sim::RobotSpec robot = sim::loadRobot(config.robot);
-  const sim::World world = sim::buildWorld(map, robot);
-  const int rows = static_cast<int>(map.geometry.heightM() / stride + 1e-9), cols = static_cast<int>(map.geometry.widthM() / stride + 1e-9);
-  if (static_cast<std::int64_t>(rows) * cols * config.headings > 50'000'000)
-    throw CampaignError("that is more than 50 million placements; use a larger --stride-m");
+namespace {
 
-  std::ostringstream ident;
-  ident << "robot=" << robot.name << "#" << robot.sidecar_hash << " terrain=" << terrainHash(map) << " stride_m=" << stride
-        << " headings=" << config.headings << " method=" << methodName(config.method) << " max_time_s=" << config.max_time_s;
-  PoseStore store(out_tif + ".sqlite", ident.str());
-  std::vector<PoseSample> done = store.all();
+// The sample grid: every cell centre at `stride`, at each heading, that the robot can be placed on;
+// samples already in the store count as resumed.
+std::vector<PoseSample> planSamples(const PoseMapConfig& config, const sim::World& world, const terrain::Heightmap& map,
+                                    double stride, int rows, int cols, const PoseStore& store, PoseMapSummary& summary) {
   std::set<std::tuple<int, int, int>> have;
-  for (const PoseSample& p : done) have.insert({p.row, p.col, static_cast<int>(std::lround(p.heading_deg))});
-
-  PoseMapSummary summary;
+  for (const PoseSample& p : store.all()) have.insert({p.row, p.col, static_cast<int>(std::lround(p.heading_deg))});
   summary.rows = rows, summary.cols = cols;
   std::vector<PoseSample> todo;
   for (int i = 0; i < rows; ++i)
@@ -174,7 +156,7 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
         s.row = i, s.col = j;
         s.x_m = (j + 0.5) * stride, s.y_m = map.geometry.heightM() - (i + 0.5) * stride;
         s.heading_deg = 360.0 / config.headings * k;
-        if (!placeable(world, s.x_m, s.y_m, s.heading_deg * kPi / 180)) {
+        if (!placeable(world, s.x_m, s.y_m, degToRad(s.heading_deg))) {
           ++summary.skipped;
           continue;
         }
@@ -184,13 +166,19 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
         }
         todo.push_back(s);
       }
-  const std::int64_t total = static_cast<std::int64_t>(todo.size()) + summary.resumed;
+  return todo;
+}
 
+// Settles every sample on the workers; finished ones go to the store in batches (kept on failure).
+void settleSamples(const PoseMapConfig& config, const sim::World& world, const std::vector<PoseSample>& todo,
+                   PoseStore& store, std::int64_t resumed, std::chrono::steady_clock::time_point t0,
+                   const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
+  const std::int64_t total = static_cast<std::int64_t>(todo.size()) + resumed;
   const sim::SupportGeometry support =
       config.method == PoseMethod::QuasiStatic ? sim::supportGeometry(world) : sim::SupportGeometry{};
   std::mutex mutex;
   std::vector<PoseSample> pending;
-  std::int64_t finished = summary.resumed;
+  std::int64_t finished = resumed;
   auto flush = [&](bool force) {
     if (pending.empty() || (!force && pending.size() < 256)) return;
     store.insert(pending);
@@ -213,7 +201,7 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
     ++finished;
     flush(false);
     if (progress && (finished % 512 == 0 || finished == total)) {
-      const double el = since(t0), rate = (finished - summary.resumed) / std::max(el, 1e-9);
+      const double el = since(t0), rate = (finished - resumed) / std::max(el, 1e-9);
       progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
     }
   };
@@ -224,11 +212,12 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
     throw;
   }
   flush(true);
-  if (cancel && cancel->load()) {
-    summary.wall_s = since(t0);
-    return summary;
-  }
+}
 
+// poses.tif (7 bands per heading) and the CSV, from the store: every sample, in row, col, heading order.
+void writePoseOutputs(const PoseMapConfig& config, const terrain::Heightmap& map, const sim::RobotSpec& robot,
+                      const std::string& ident, double stride, int rows, int cols, const PoseStore& store,
+                      const std::string& out_tif, std::string csv_path, PoseMapSummary& summary) {
   // Outputs from the store: every sample, in row, col, heading order.
   std::vector<PoseSample> all = store.all();
   std::sort(all.begin(), all.end(), [](const PoseSample& a, const PoseSample& b) {
@@ -266,8 +255,41 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
     }
   for (size_t i = 0; i < grids.size(); ++i) bands.push_back({names[i], &grids[i]});
   terrain::writeGeoTiff(out_tif, g, bands,
-                        {{"TRAVSIM_POSES", ident.str()}, {"TRAVSIM_ROBOT", robot.name}, {"TRAVSIM_METHOD", methodName(config.method)}});
+                        {{"TRAVSIM_POSES", ident}, {"TRAVSIM_ROBOT", robot.name}, {"TRAVSIM_METHOD", methodName(config.method)}});
   summary.samples = static_cast<std::int64_t>(all.size());
+}
+
+}  // namespace
+
+PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
+                          const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (config.headings != 1 && config.headings != 4 && config.headings != 8)
+    throw CampaignError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
+  if (config.threads < 1 || config.threads > 256) throw CampaignError("--threads must be in [1, 256]");
+  if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw CampaignError("--max-time-s must be in (0, 60]");
+  const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
+  const double stride = config.stride_m > 0 ? config.stride_m : map.geometry.resolution_m;
+  if (stride < map.geometry.resolution_m * 0.999 || stride > std::min(map.geometry.widthM(), map.geometry.heightM()))
+    throw CampaignError("--stride-m " + std::to_string(stride) + " must be between the terrain's resolution and its size");
+  const sim::RobotSpec robot = sim::loadRobot(config.robot);
+  const sim::World world = sim::buildWorld(map, robot);
+  const int rows = static_cast<int>(map.geometry.heightM() / stride + 1e-9), cols = static_cast<int>(map.geometry.widthM() / stride + 1e-9);
+  if (static_cast<std::int64_t>(rows) * cols * config.headings > 50'000'000)
+    throw CampaignError("that is more than 50 million placements; use a larger --stride-m");
+
+  std::ostringstream ident;
+  ident << "robot=" << robot.name << "#" << robot.sidecar_hash << " terrain=" << terrainHash(map) << " stride_m=" << stride
+        << " headings=" << config.headings << " method=" << methodName(config.method) << " max_time_s=" << config.max_time_s;
+  PoseStore store(out_tif + ".sqlite", ident.str());
+  PoseMapSummary summary;
+  const std::vector<PoseSample> todo = planSamples(config, world, map, stride, rows, cols, store, summary);
+  settleSamples(config, world, todo, store, summary.resumed, t0, progress, cancel);
+  if (cancel && cancel->load()) {
+    summary.wall_s = since(t0);
+    return summary;
+  }
+  writePoseOutputs(config, map, robot, ident.str(), stride, rows, cols, store, out_tif, csv_path, summary);
   summary.wall_s = since(t0);
   return summary;
 }
