@@ -74,13 +74,11 @@ std::string formatCell(int row, int col) {
 
 }  // namespace
 
-Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) {
-  checkReadableFile(path);
-  registerGdal();
-  QuietGdal quiet;
+namespace {
 
-  DatasetPtr ds(static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly)));
-  if (!ds) fail(path, "not a raster GDAL can read" + QuietGdal::lastMessage());
+// The band, its shape and the options, checked before any height is read (so a bad option is not
+// blamed on a valid raw height).
+GDALRasterBand* checkedBand(const std::string& path, GDALDataset* ds, const RasterLoadOptions& options, bool* is_png) {
   const std::string driver = ds->GetDriver() ? ds->GetDriver()->GetDescription() : "";
   const int cols = ds->GetRasterXSize(), rows = ds->GetRasterYSize(), bands = ds->GetRasterCount();
   if (bands < 1) fail(path, "raster has no bands");
@@ -97,9 +95,8 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
                    " cells exceeds the limit of " + std::to_string(kMaxCells) + " cells");
   }
   GDALRasterBand* band = ds->GetRasterBand(options.band);
-
-  const bool is_png = driver == "PNG";
-  if (is_png) {
+  *is_png = driver == "PNG";
+  if (*is_png) {
     if (bands != 1 || (band->GetRasterDataType() != GDT_UInt16 &&
                        band->GetRasterDataType() != GDT_Byte)) {
       fail(path, "PNG heightmaps must be single-band grayscale (16-bit); this one has " +
@@ -112,7 +109,6 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
                  "(--height-scale)");
     }
   }
-  // Checked before any height is read, so a bad option is not blamed on a valid raw height.
   if (options.height_scale_m && !(*options.height_scale_m > 0 && *options.height_scale_m <= 1e4)) {
     std::ostringstream m;
     m << "height scale " << *options.height_scale_m << " is not a number of metres per unit in (0, 1e4] (--height-scale)";
@@ -123,8 +119,14 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
     m << "height offset " << options.height_offset_m << " m is outside [-1e4, 1e4] m (--height-offset-m)";
     fail(path, m.str());
   }
+  return band;
+}
 
-  // Geometry: north-up, square pixels, metric CRS.
+// Geometry: north-up, square pixels, metric CRS. `flip_rows`/`flip_cols` say how to turn the stored
+// grid north-up.
+GridGeometry readGeometry(const std::string& path, GDALDataset* ds, const RasterLoadOptions& options, bool* flip_rows,
+                          bool* flip_cols) {
+  const int cols = ds->GetRasterXSize(), rows = ds->GetRasterYSize();
   GridGeometry g;
   g.rows = rows;
   g.cols = cols;
@@ -167,28 +169,26 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
     }
   }
   g.resolution_m = px * metres_per_unit;
-  const bool flip_rows = gt[5] > 0;  // south-up: row 0 is the south edge
-  const bool flip_cols = gt[1] < 0;
-  if (flip_rows) {
+  *flip_rows = gt[5] > 0;  // south-up: row 0 is the south edge
+  *flip_cols = gt[1] < 0;
+  if (*flip_rows) {
     gt[3] += rows * gt[5];
     gt[5] = -gt[5];
   }
-  if (flip_cols) {
+  if (*flip_cols) {
     gt[0] += cols * gt[1];
     gt[1] = -gt[1];
   }
   std::copy(gt, gt + 6, g.geotransform.begin());
 
-  Heightmap map;
-  map.geometry = g;
-  map.elevation_m.resize(rows, cols);
-  if (band->RasterIO(GF_Read, 0, 0, cols, rows, map.elevation_m.data(), cols, rows, GDT_Float32, 0,
-                     0, nullptr) != CE_None) {
-    fail(path, "cannot read the raster data (truncated or corrupt file?)" + QuietGdal::lastMessage());
-  }
-  if (flip_rows) map.elevation_m = map.elevation_m.colwise().reverse().eval();
-  if (flip_cols) map.elevation_m = map.elevation_m.rowwise().reverse().eval();
+  return g;
+}
 
+// Nodata and NaN become NaN, heights are scaled and offset; infinite heights and undeclared nodata
+// sentinels are refused naming the cell. Returns the number of valid heights.
+std::int64_t cleanHeights(const std::string& path, GDALRasterBand* band, const RasterLoadOptions& options, bool is_png,
+                          Grid& heights) {
+  const int rows = static_cast<int>(heights.rows()), cols = static_cast<int>(heights.cols());
   int has_nodata = 0;
   double nodata = band->GetNoDataValue(&has_nodata);
   if (options.nodata) {
@@ -202,7 +202,7 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
   std::int64_t valid = 0;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      float& v = map.elevation_m(r, c);
+      float& v = heights(r, c);
       // Huge sentinels (±3.4e38) are often declared with fewer digits than stored: compare relatively.
       const bool is_nodata =
           has_nodata && !nodata_is_nan &&
@@ -229,7 +229,31 @@ Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) 
       ++valid;
     }
   }
-  if (valid == 0) fail(path, "raster has no valid height (every cell is nodata)");
+  return valid;
+}
+
+}  // namespace
+
+Heightmap loadRaster(const std::string& path, const RasterLoadOptions& options) {
+  checkReadableFile(path);
+  registerGdal();
+  QuietGdal quiet;
+  DatasetPtr ds(static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly)));
+  if (!ds) fail(path, "not a raster GDAL can read" + QuietGdal::lastMessage());
+  bool is_png = false, flip_rows = false, flip_cols = false;
+  GDALRasterBand* band = checkedBand(path, ds.get(), options, &is_png);
+  Heightmap map;
+  map.geometry = readGeometry(path, ds.get(), options, &flip_rows, &flip_cols);
+  const int rows = map.geometry.rows, cols = map.geometry.cols;
+  map.elevation_m.resize(rows, cols);
+  if (band->RasterIO(GF_Read, 0, 0, cols, rows, map.elevation_m.data(), cols, rows, GDT_Float32, 0,
+                     0, nullptr) != CE_None) {
+    fail(path, "cannot read the raster data (truncated or corrupt file?)" + QuietGdal::lastMessage());
+  }
+  if (flip_rows) map.elevation_m = map.elevation_m.colwise().reverse().eval();
+  if (flip_cols) map.elevation_m = map.elevation_m.rowwise().reverse().eval();
+  if (cleanHeights(path, band, options, is_png, map.elevation_m) == 0)
+    fail(path, "raster has no valid height (every cell is nodata)");
   // Provenance written by travsim (generator, seed, labels) travels with the heights.
   for (char** item = ds->GetMetadata(); item && *item; ++item) {
     char* key = nullptr;
