@@ -2,6 +2,7 @@
 
 #include "common/files.h"
 #include "common/hash.h"
+#include "common/units.h"
 
 #include <nlohmann/json.hpp>
 
@@ -117,7 +118,10 @@ std::vector<std::string> listRobots() {
   return names;
 }
 
-RobotSpec loadRobot(const std::string& name_or_dir) {
+namespace {
+
+// A built-in name (a folder of modelsDir()) or a path to a model directory.
+fs::path robotDir(const std::string& name_or_dir) {
   fs::path dir;
   const bool is_path = name_or_dir.find('/') != std::string::npos || name_or_dir == "." ||
                        name_or_dir == "..";
@@ -133,6 +137,101 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
                        "; or give a model directory path)");
     }
   }
+  return dir;
+}
+
+void readSteering(const Sidecar& s, const std::string& file, RobotSpec& r) {
+  r.steer_actuators = s.strings("steering.actuators");
+  if (r.steer_actuators.size() != 2)
+    throw RobotError(file + ": field 'steering.actuators' must name the [left, right] steering servos");
+  r.wheelbase_m = s.number("steering.wheelbase_m", 0.01, 20);
+  r.max_steer_rad = s.number("steering.max_steer_deg", 1, 80) * kPi / 180.0;
+}
+
+void readTracks(const Sidecar& s, const std::string& file, RobotSpec& r) {
+  r.belt_max_force_n = s.number("drive.max_belt_force_n", 0.1, 1e6);
+  r.belt_inertia_kg = s.numberOr("drive.belt_inertia_kg", r.belt_inertia_kg, 0.1, 1e4);
+  r.front_flippers = s.strings("flippers.front_actuators");
+  r.rear_flippers = s.strings("flippers.rear_actuators");
+  const json& postures = s.node("flippers.postures_deg");
+  if (!postures.is_object() || postures.empty())
+    throw RobotError(file + ": field 'flippers.postures_deg' must be an object of [front, rear] angles");
+  for (const auto& [name, v] : postures.items()) {
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      throw RobotError(file + ": field 'flippers.postures_deg." + name + "' must be [front, rear] in degrees");
+    constexpr double kDeg = kPi / 180.0;
+    r.flipper_postures_rad[name] = {v[0].get<double>() * kDeg, v[1].get<double>() * kDeg};
+  }
+  for (const char* needed : {"flat", "approach", "climb", "descend"})
+    if (!r.flipper_postures_rad.count(needed))
+      throw RobotError(file + ": field 'flippers.postures_deg' lacks the posture '" + needed + "'");
+  r.flipper_mode = s.stringOr("flippers.mode", "auto");
+  if (r.flipper_mode != "auto" && !r.flipper_postures_rad.count(r.flipper_mode))
+    throw RobotError(file + ": field 'flippers.mode' = '" + r.flipper_mode + "' is neither auto nor a posture");
+  r.flipper_lookahead_m = s.numberOr("flippers.lookahead_m", r.flipper_lookahead_m, 0.05, 10);
+  r.flipper_step_trigger_m = s.numberOr("flippers.step_trigger_m", r.flipper_step_trigger_m, 0.005, 2);
+}
+
+void readLegs(const Sidecar& s, const std::string& file, RobotSpec& r) {
+  r.proximal_m = s.number("gait.proximal_m", 0.005, 5);
+  r.distal_m = s.number("gait.distal_m", 0.005, 5);
+  r.stance_extension_m = s.number("gait.stance_extension_m", 0.005, 10);
+  if (!(r.distal_m > r.proximal_m) || r.stance_extension_m <= r.distal_m - r.proximal_m ||
+      r.stance_extension_m >= r.distal_m + r.proximal_m)
+    throw RobotError(file + ": field 'gait.stance_extension_m' must lie strictly between "
+                     "distal_m - proximal_m and distal_m + proximal_m (distal longer than proximal)");
+  r.gait_frequency_hz = s.number("gait.frequency_hz", 0.1, 20);
+  r.swing_amplitude_rad = s.number("gait.swing_amplitude_rad", 0, 1.5);
+  r.lift_amplitude_rad = s.number("gait.lift_amplitude_rad", 0, 1.5);
+  r.posture_kp = s.numberOr("gait.posture_kp", r.posture_kp, 0, 10);
+  r.posture_kd = s.numberOr("gait.posture_kd", r.posture_kd, 0, 10);
+  const json& legs = s.node("gait.legs");
+  if (!legs.is_array() || legs.empty())
+    throw RobotError(file + ": field 'gait.legs' must be a non-empty array of legs");
+  for (size_t i = 0; i < legs.size(); ++i) {
+    const std::string at = "gait.legs[" + std::to_string(i) + "]";
+    const json& leg = legs[i];
+    const bool ok = leg.is_object() && leg.value("name", json()).is_string() &&
+                    leg.value("actuators", json()).is_array() && leg["actuators"].size() == 2 &&
+                    leg["actuators"][0].is_string() && leg["actuators"][1].is_string() &&
+                    leg.value("side", json()).is_string() && leg.value("phase_deg", json()).is_number();
+    if (!ok)
+      throw RobotError(file + ": field '" + at +
+                       "' must be {\"name\", \"actuators\": [a, b], \"side\": \"left\"|\"right\", \"phase_deg\"}");
+    LegSpec l;
+    l.name = leg["name"].get<std::string>();
+    l.actuator_a = leg["actuators"][0].get<std::string>();
+    l.actuator_b = leg["actuators"][1].get<std::string>();
+    const std::string side = leg["side"].get<std::string>();
+    if (side != "left" && side != "right")
+      throw RobotError(file + ": field '" + at + ".side' = '" + side + "' is neither left nor right");
+    l.side = side == "left" ? 1.0 : -1.0;
+    l.phase_rad = leg["phase_deg"].get<double>() * kPi / 180.0;
+    r.legs.push_back(l);
+  }
+}
+
+void readController(const Sidecar& s, const std::string& file, RobotSpec& r) {
+  r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
+  r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
+  r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);
+  r.phase_kp = s.numberOr("controller.phase_kp", r.phase_kp, 0, 1000);
+  const json& phases = s.node("controller.phase_offsets_deg", false);
+  if (!phases.is_null()) {
+    if (!phases.is_object()) throw RobotError(file + ": field 'controller.phase_offsets_deg' must be an object");
+    for (const auto& [act, v] : phases.items()) {
+      if (!v.is_number()) throw RobotError(file + ": field 'controller.phase_offsets_deg." + act + "' must be a number");
+      r.phase_offsets_rad[act] = v.get<double>() * kPi / 180.0;
+    }
+  }
+  if (r.locomotion == Locomotion::StarWheels && r.phase_offsets_rad.empty())
+    throw RobotError(file + ": star_wheels needs 'controller.phase_offsets_deg'");
+}
+
+}  // namespace
+
+RobotSpec loadRobot(const std::string& name_or_dir) {
+  const fs::path dir = robotDir(name_or_dir);
   const fs::path sidecar_path = dir / "robot.json";
   if (!fs::exists(sidecar_path)) throw RobotError(sidecar_path.string() + ": no such file");
   const std::string text = readFile(sidecar_path);
@@ -143,7 +242,7 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
     throw RobotError(sidecar_path.string() + ": malformed JSON: " + e.what());
   }
   const Sidecar s(sidecar_path.string(), root);
-
+  const std::string file = sidecar_path.string();
   RobotSpec r;
   r.name = s.string("name");
   r.description = s.stringOr("description", "");
@@ -181,88 +280,10 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
     r.left_actuators = s.strings("drive.left_actuators");
     r.right_actuators = s.strings("drive.right_actuators");
   }
-  if (r.locomotion == Locomotion::Ackermann) {
-    r.steer_actuators = s.strings("steering.actuators");
-    if (r.steer_actuators.size() != 2)
-      throw RobotError(sidecar_path.string() + ": field 'steering.actuators' must name the [left, right] steering servos");
-    r.wheelbase_m = s.number("steering.wheelbase_m", 0.01, 20);
-    r.max_steer_rad = s.number("steering.max_steer_deg", 1, 80) * 3.14159265358979323846 / 180.0;
-  }
-  if (r.locomotion == Locomotion::Tracks) {
-    r.belt_max_force_n = s.number("drive.max_belt_force_n", 0.1, 1e6);
-    r.belt_inertia_kg = s.numberOr("drive.belt_inertia_kg", r.belt_inertia_kg, 0.1, 1e4);
-    r.front_flippers = s.strings("flippers.front_actuators");
-    r.rear_flippers = s.strings("flippers.rear_actuators");
-    const json& postures = s.node("flippers.postures_deg");
-    if (!postures.is_object() || postures.empty())
-      throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg' must be an object of [front, rear] angles");
-    for (const auto& [name, v] : postures.items()) {
-      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-        throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg." + name + "' must be [front, rear] in degrees");
-      constexpr double kDeg = 3.14159265358979323846 / 180.0;
-      r.flipper_postures_rad[name] = {v[0].get<double>() * kDeg, v[1].get<double>() * kDeg};
-    }
-    for (const char* needed : {"flat", "approach", "climb", "descend"})
-      if (!r.flipper_postures_rad.count(needed))
-        throw RobotError(sidecar_path.string() + ": field 'flippers.postures_deg' lacks the posture '" + needed + "'");
-    r.flipper_mode = s.stringOr("flippers.mode", "auto");
-    if (r.flipper_mode != "auto" && !r.flipper_postures_rad.count(r.flipper_mode))
-      throw RobotError(sidecar_path.string() + ": field 'flippers.mode' = '" + r.flipper_mode + "' is neither auto nor a posture");
-    r.flipper_lookahead_m = s.numberOr("flippers.lookahead_m", r.flipper_lookahead_m, 0.05, 10);
-    r.flipper_step_trigger_m = s.numberOr("flippers.step_trigger_m", r.flipper_step_trigger_m, 0.005, 2);
-  }
-  if (r.locomotion == Locomotion::Legs) {
-    r.proximal_m = s.number("gait.proximal_m", 0.005, 5);
-    r.distal_m = s.number("gait.distal_m", 0.005, 5);
-    r.stance_extension_m = s.number("gait.stance_extension_m", 0.005, 10);
-    if (!(r.distal_m > r.proximal_m) || r.stance_extension_m <= r.distal_m - r.proximal_m ||
-        r.stance_extension_m >= r.distal_m + r.proximal_m)
-      throw RobotError(sidecar_path.string() + ": field 'gait.stance_extension_m' must lie strictly between "
-                       "distal_m - proximal_m and distal_m + proximal_m (distal longer than proximal)");
-    r.gait_frequency_hz = s.number("gait.frequency_hz", 0.1, 20);
-    r.swing_amplitude_rad = s.number("gait.swing_amplitude_rad", 0, 1.5);
-    r.lift_amplitude_rad = s.number("gait.lift_amplitude_rad", 0, 1.5);
-    r.posture_kp = s.numberOr("gait.posture_kp", r.posture_kp, 0, 10);
-    r.posture_kd = s.numberOr("gait.posture_kd", r.posture_kd, 0, 10);
-    const json& legs = s.node("gait.legs");
-    if (!legs.is_array() || legs.empty())
-      throw RobotError(sidecar_path.string() + ": field 'gait.legs' must be a non-empty array of legs");
-    for (size_t i = 0; i < legs.size(); ++i) {
-      const std::string at = "gait.legs[" + std::to_string(i) + "]";
-      const json& leg = legs[i];
-      const bool ok = leg.is_object() && leg.value("name", json()).is_string() &&
-                      leg.value("actuators", json()).is_array() && leg["actuators"].size() == 2 &&
-                      leg["actuators"][0].is_string() && leg["actuators"][1].is_string() &&
-                      leg.value("side", json()).is_string() && leg.value("phase_deg", json()).is_number();
-      if (!ok)
-        throw RobotError(sidecar_path.string() + ": field '" + at +
-                         "' must be {\"name\", \"actuators\": [a, b], \"side\": \"left\"|\"right\", \"phase_deg\"}");
-      LegSpec l;
-      l.name = leg["name"].get<std::string>();
-      l.actuator_a = leg["actuators"][0].get<std::string>();
-      l.actuator_b = leg["actuators"][1].get<std::string>();
-      const std::string side = leg["side"].get<std::string>();
-      if (side != "left" && side != "right")
-        throw RobotError(sidecar_path.string() + ": field '" + at + ".side' = '" + side + "' is neither left nor right");
-      l.side = side == "left" ? 1.0 : -1.0;
-      l.phase_rad = leg["phase_deg"].get<double>() * 3.14159265358979323846 / 180.0;
-      r.legs.push_back(l);
-    }
-  }
-  r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
-  r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
-  r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);
-  r.phase_kp = s.numberOr("controller.phase_kp", r.phase_kp, 0, 1000);
-  const json& phases = s.node("controller.phase_offsets_deg", false);
-  if (!phases.is_null()) {
-    if (!phases.is_object()) throw RobotError(sidecar_path.string() + ": field 'controller.phase_offsets_deg' must be an object");
-    for (const auto& [act, v] : phases.items()) {
-      if (!v.is_number()) throw RobotError(sidecar_path.string() + ": field 'controller.phase_offsets_deg." + act + "' must be a number");
-      r.phase_offsets_rad[act] = v.get<double>() * 3.14159265358979323846 / 180.0;
-    }
-  }
-  if (r.locomotion == Locomotion::StarWheels && r.phase_offsets_rad.empty())
-    throw RobotError(sidecar_path.string() + ": star_wheels needs 'controller.phase_offsets_deg'");
+  if (r.locomotion == Locomotion::Ackermann) readSteering(s, file, r);
+  if (r.locomotion == Locomotion::Tracks) readTracks(s, file, r);
+  if (r.locomotion == Locomotion::Legs) readLegs(s, file, r);
+  readController(s, file, r);
   std::ostringstream hash;
   hash << std::hex << fnv1a(readFile(r.mjcf_path), fnv1a(text));
   r.sidecar_hash = hash.str();
