@@ -286,6 +286,7 @@ struct Service::Impl {
         store.update(j);
         std::cerr << "serve: " << j.id << " was interrupted; requeued (a campaign resumes from its store)\n";
       }
+    configureServer();
     routes();
   }
 
@@ -302,7 +303,8 @@ struct Service::Impl {
   fs::path jobDir(const std::string& id) const { return dir / "jobs" / id; }
 
   // ---------------------------------------------------------------- HTTP
-  void routes() {
+  // Connections, timeouts and authentication: what holds for every endpoint.
+  void configureServer() {
     // No payload limit in httplib itself: it would drain an oversized Content-Length body whole; readBody
     // enforces config.max_body_bytes instead.
     http.new_task_queue = [n = config.max_connections] { return new ConnectionThreads(static_cast<size_t>(n)); };
@@ -331,6 +333,10 @@ struct Service::Impl {
       else if (res.status == 413) sendError(res, 413, "request body too large");
       else sendError(res, res.status, "request failed");
     });
+  }
+
+  // The endpoints (docs/openapi.yaml). Every handler's exceptions become a JSON error with a status.
+  void routes() {
     auto guard = [](auto handler) {
       return [handler](const httplib::Request& req, httplib::Response& res) {
         try {
