@@ -60,12 +60,43 @@ void holdDriveJoints(const World& w, const mjModel* m, mjData* d, std::map<int, 
     }
 }
 
+// What every controller shares: the robot it drives and the command (a goal, a twist or a stop).
+// Subclasses write the actuators in update(); onTwist/onStop reset their own state on a new command.
+class CommandedController : public Controller {
+ public:
+  explicit CommandedController(const World& w) : w_(w), spec_(w.robot) {}
+  void setGoal(double x, double y) final {
+    mode_ = Mode::Goal;
+    goal_x_ = x, goal_y_ = y;
+  }
+  void setTwist(double v, double w) final {
+    mode_ = Mode::Twist;
+    twist_ = clampedTwist(spec_, v, w);
+    onTwist();
+  }
+  void stop() final {
+    if (mode_ != Mode::Stop) onStop();
+    mode_ = Mode::Stop;
+  }
+
+ protected:
+  enum class Mode { Stop, Goal, Twist };
+  virtual void onTwist() {}
+  virtual void onStop() {}  ///< leaving a goal or twist for a stop
+
+  const World& w_;
+  const RobotSpec& spec_;
+  Mode mode_ = Mode::Stop;
+  double goal_x_ = 0, goal_y_ = 0;
+  Twist twist_;
+};
+
 // Skid-steer over left/right actuator groups (wheels or star wheels). For star wheels, each wheel is
 // also pulled toward its phase relative to the first wheel of its side (spokes 72 deg apart), which
 // keeps the diagonal gait the real robot's pattern generator produces.
-class SkidSteerController final : public Controller {
+class SkidSteerController final : public CommandedController {
  public:
-  explicit SkidSteerController(const World& w) : w_(w), spec_(w.robot) {
+  explicit SkidSteerController(const World& w) : CommandedController(w) {
     if (spec_.locomotion == Locomotion::StarWheels) {
       const mjModel* m = w.model();
       for (const auto* side : {&w.left_actuators, &w.right_actuators})
@@ -77,18 +108,7 @@ class SkidSteerController final : public Controller {
     }
   }
 
-  void setGoal(double x, double y) override {
-    mode_ = Mode::Goal;
-    goal_x_ = x, goal_y_ = y;
-  }
-  void setTwist(double v, double w) override {
-    mode_ = Mode::Twist;
-    twist_ = clampedTwist(spec_, v, w);
-  }
-  void stop() override {
-    if (mode_ != Mode::Stop) brake_.clear();
-    mode_ = Mode::Stop;
-  }
+  void onStop() override { brake_.clear(); }
 
   void update(const mjModel* m, mjData* d) override {
     if (mode_ == Mode::Stop) {
@@ -104,7 +124,6 @@ class SkidSteerController final : public Controller {
   }
 
  private:
-  enum class Mode { Stop, Goal, Twist };
 
   void setSide(const mjModel* m, mjData* d, const std::vector<int>& acts, double speed) {
     if (spec_.locomotion != Locomotion::StarWheels) {
@@ -123,38 +142,22 @@ class SkidSteerController final : public Controller {
     return d->qpos[m->jnt_qposadr[joint]] - phase_offset_.at(act);
   }
 
-  const World& w_;
-  const RobotSpec& spec_;
-  Mode mode_ = Mode::Stop;
-  double goal_x_ = 0, goal_y_ = 0;
-  Twist twist_;
   std::map<int, double> phase_offset_;
   std::map<int, double> brake_;  ///< actuator -> joint angle held while stopped
 };
 
 // Tracks: belt speeds by skid-steer kinematics (sim/tracks.h) and flipper postures chosen from the
 // body pitch and the terrain ahead. Stopping sets the belts to zero, which holds the robot by friction.
-class TrackedController final : public Controller {
+class TrackedController final : public CommandedController {
  public:
-  explicit TrackedController(const World& w) : w_(w), spec_(w.robot) {
+  explicit TrackedController(const World& w) : CommandedController(w) {
     const mjModel* m = w.model();
     for (const auto& [names, ids] : {std::pair{&spec_.front_flippers, &front_}, std::pair{&spec_.rear_flippers, &rear_}})
       for (const std::string& n : *names) ids->push_back(mj_name2id(m, mjOBJ_ACTUATOR, n.c_str()));
     posture_ = spec_.flipper_mode == "auto" ? "flat" : spec_.flipper_mode;
   }
 
-  void setGoal(double x, double y) override {
-    mode_ = Mode::Goal;
-    goal_x_ = x, goal_y_ = y;
-  }
-  void setTwist(double v, double w) override {
-    mode_ = Mode::Twist;
-    twist_ = clampedTwist(spec_, v, w);
-  }
-  void stop() override {
-    if (mode_ != Mode::Stop) hold_valid_ = false;
-    mode_ = Mode::Stop;
-  }
+  void onStop() override { hold_valid_ = false; }
 
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
@@ -187,7 +190,6 @@ class TrackedController final : public Controller {
   }
 
  private:
-  enum class Mode { Stop, Goal, Twist };
 
   // Postures come from the ground's upper envelope (the highest point within +-0.15 m, so stair
   // nosings count and the treads between them do not) along the direction of travel. The plane the
@@ -235,11 +237,6 @@ class TrackedController final : public Controller {
     return "flat";
   }
 
-  const World& w_;
-  const RobotSpec& spec_;
-  Mode mode_ = Mode::Stop;
-  double goal_x_ = 0, goal_y_ = 0;
-  Twist twist_;
   std::vector<int> front_, rear_;
   std::string posture_;
   double next_posture_time_ = 0;
@@ -260,9 +257,9 @@ class TrackedController final : public Controller {
 // on the ground while they move back. Steering is stride asymmetry: each side's amplitude follows its
 // skid-steer surface speed (negative: that side walks backward). Heading feedback closes the loop in
 // twist mode too (an integrated reference heading), because an open-loop trot drifts.
-class LeggedController final : public Controller {
+class LeggedController final : public CommandedController {
  public:
-  explicit LeggedController(const World& w) : w_(w), spec_(w.robot) {
+  explicit LeggedController(const World& w) : CommandedController(w) {
     const mjModel* m = w.model();
     for (const LegSpec& leg : spec_.legs) {
       const int a = mj_name2id(m, mjOBJ_ACTUATOR, leg.actuator_a.c_str());
@@ -275,16 +272,7 @@ class LeggedController final : public Controller {
     extension_per_rad_ = (extensionAt(theta0_ + h) - extensionAt(theta0_ - h)) / (2 * h);
   }
 
-  void setGoal(double x, double y) override {
-    mode_ = Mode::Goal;
-    goal_x_ = x, goal_y_ = y;
-  }
-  void setTwist(double v, double w) override {
-    mode_ = Mode::Twist;
-    twist_ = clampedTwist(spec_, v, w);
-    heading_ref_valid_ = false;
-  }
-  void stop() override { mode_ = Mode::Stop; }
+  void onTwist() override { heading_ref_valid_ = false; }
 
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
@@ -330,7 +318,6 @@ class LeggedController final : public Controller {
   }
 
  private:
-  enum class Mode { Stop, Goal, Twist };
   struct Leg {
     int a, b;
     double side, phase;
@@ -379,11 +366,6 @@ class LeggedController final : public Controller {
     d->ctrl[leg.b] = psi + (theta - theta0_);
   }
 
-  const World& w_;
-  const RobotSpec& spec_;
-  Mode mode_ = Mode::Stop;
-  double goal_x_ = 0, goal_y_ = 0;
-  Twist twist_;
   std::vector<Leg> legs_;
   double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0;
   bool heading_ref_valid_ = false;
@@ -392,26 +374,15 @@ class LeggedController final : public Controller {
 // Front-wheel steering (Ackermann geometry) with every wheel driven at one speed (locked diffs). A car
 // cannot turn on the spot: a yaw-rate command at standstill becomes a creep at 0.3 x nominal speed
 // on full lock, and heading errors are steered out while driving (never by stopping to turn).
-class AckermannController final : public Controller {
+class AckermannController final : public CommandedController {
  public:
-  explicit AckermannController(const World& w) : w_(w), spec_(w.robot) {
+  explicit AckermannController(const World& w) : CommandedController(w) {
     const mjModel* m = w.model();
     steer_left_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[0].c_str());
     steer_right_ = mj_name2id(m, mjOBJ_ACTUATOR, spec_.steer_actuators[1].c_str());
   }
 
-  void setGoal(double x, double y) override {
-    mode_ = Mode::Goal;
-    goal_x_ = x, goal_y_ = y;
-  }
-  void setTwist(double v, double w) override {
-    mode_ = Mode::Twist;
-    twist_ = clampedTwist(spec_, v, w);
-  }
-  void stop() override {
-    if (mode_ != Mode::Stop) brake_.clear();
-    mode_ = Mode::Stop;
-  }
+  void onStop() override { brake_.clear(); }
 
   void update(const mjModel* m, mjData* d) override {
     if (mode_ == Mode::Stop) {
@@ -447,12 +418,6 @@ class AckermannController final : public Controller {
   }
 
  private:
-  enum class Mode { Stop, Goal, Twist };
-  const World& w_;
-  const RobotSpec& spec_;
-  Mode mode_ = Mode::Stop;
-  double goal_x_ = 0, goal_y_ = 0;
-  Twist twist_;
   int steer_left_ = -1, steer_right_ = -1;
   std::map<int, double> brake_;
 };
