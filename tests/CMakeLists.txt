@@ -35,7 +35,7 @@ set(TRAVSIM_TEST_LIBS travsim_label travsim_sim travsim_terrain)
 travsim_test(test_label label/test_campaign.cc label/test_learn.cc label/test_poses.cc)
 add_dependencies(test_label travsim)
 
-set(TRAVSIM_TEST_LIBS travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
+set(TRAVSIM_TEST_LIBS travsim_app travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
 travsim_test(test_plan plan/test_plan.cc plan/test_pipeline.cc)
 add_dependencies(test_plan travsim)
 

@@ -1,10 +1,11 @@
-# Use cases: what the CLI, the service and scripts run (pipeline, validate, refine). Above plan; below
+# Use cases: what the CLI, the service and scripts run (pipeline, compare, validate, refine). Above plan; below
 # service and cli.
 find_package(Threads REQUIRED)
 add_library(travsim_app
   pipeline.cc
   validate.cc
   refine.cc
+  compare.cc
 )
 target_include_directories(travsim_app PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_app

@@ -46,7 +46,7 @@ T get(const json& j, const std::string& key, const std::string& where, T fallbac
   if (!j.contains(key)) return fallback;
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     if (const auto v = integerOf<T>(j.at(key))) return *v;
-    throw PipelineError(where + ": field '" + key + "' must be a whole number in range (" + j.at(key).dump() + ")");
+    throw PipelineError(where + ": field '" + key + "' has the wrong type: expected a whole number in range, got " + j.at(key).dump());
   }
   try {
     return j.at(key).get<T>();

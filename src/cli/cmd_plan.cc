@@ -1,5 +1,6 @@
 // travsim plan | compare | replay
 #include "cli/cli_common.h"
+#include "app/compare.h"
 #include "common/files.h"
 #include "label/label.h"
 #include "plan/plan.h"
@@ -74,73 +75,19 @@ struct CompareArgs {
   terrain::RasterLoadOptions load;
 };
 
-std::string findModel(const std::string& dir, const std::string& robot) {
-  for (const std::string& name : {robot + ".json", robot + "_mlp.json", "model_" + robot + "_mlp.json", robot + "/model.json"}) {
-    const fs::path p = fs::path(dir) / name;
-    if (fs::exists(p)) return p.string();
-  }
-  throw UsageError("compare: no model for '" + robot + "' in " + dir + " (looked for " + robot + ".json, " + robot +
-                   "_mlp.json, model_" + robot + "_mlp.json)");
-}
-
-void runCompare(const CompareArgs& a) {
+void runCompareCmd(const CompareArgs& a) {
   validateCost(a.cost);
-  std::vector<std::string> robots;
+  app::CompareConfig c;
   std::stringstream ss(a.robots);
   for (std::string r; std::getline(ss, r, ',');)
-    if (!r.empty()) robots.push_back(r);
-  if (robots.empty()) throw UsageError("--robots needs at least one robot");
-  const terrain::Heightmap terrain = terrain::loadRaster(a.terrain, a.load);
+    if (!r.empty()) c.robots.push_back(r);
+  if (c.robots.empty()) throw UsageError("--robots needs at least one robot");
   const auto from = parsePair("--from", a.from), to = parsePair("--to", a.to);
-  nlohmann::json rows = nlohmann::json::array();
-  std::ostringstream md, csv;
-  md << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) |\n|---|---|---|---|---|---|\n";
-  csv << "robot,found,tiles_crossed,length_m,cost,success_probability,planner_time_ms\n";
-  fs::create_directories(a.out);
-  for (const std::string& robot : robots) {
-    const label::Model model = label::loadModel(findModel(a.models, robot));
-    if (model.robot != robot) throw UsageError("compare: the model for '" + robot + "' was trained for '" + model.robot + "'");
-    const label::TraversabilityMaps maps = label::computeMaps(model, terrain, a.tile_m);
-    label::writeMapsGeoTiff((fs::path(a.out) / ("maps_" + robot + ".tif")).string(), maps);
-    plan::RouteRequest req;
-    req.from = {from[0], from[1]};
-    req.to = {to[0], to[1]};
-    req.planner = plan::parsePlanner(a.planner);
-    req.cost = a.cost;
-    req.time_s = a.time_s;
-    plan::Route r;
-    try {
-      r = plan::planRoute(maps, req);
-    } catch (const plan::PlanInputError& e) {
-      r.robot = robot;  // start or goal blocked for this robot: no path, not a usage error
-    }
-    const std::string path_file = (fs::path(a.out) / ("path_" + robot + ".geojson")).string();
-    if (r.found) plan::writeRoute(path_file, maps, r);
-    char line[256];
-    if (r.found)
-      std::snprintf(line, sizeof line, "| %s | %zu | %.2f | %.2f | %.3f | %.1f |\n", robot.c_str(), r.tiles.size(),
-                    r.length_m, r.cost, r.success_probability, r.time_s * 1000);
-    else
-      std::snprintf(line, sizeof line, "| %s | no path | - | - | 0 | %.1f |\n", robot.c_str(), r.time_s * 1000);
-    md << line;
-    csv << robot << "," << (r.found ? 1 : 0) << "," << r.tiles.size() << "," << r.length_m << "," << r.cost << ","
-        << r.success_probability << "," << r.time_s * 1000 << "\n";
-    rows.push_back({{"robot", robot}, {"found", r.found}, {"tiles_crossed", r.tiles.size()}, {"length_m", r.length_m},
-                    {"cost", r.cost}, {"success_probability", r.success_probability},
-                    {"planner_time_ms", r.time_s * 1000}, {"path", r.found ? path_file : ""}});
-  }
-  const std::string header = "# Robot comparison on " + a.terrain + "\n\nFrom (" + a.from + ") to (" + a.to +
-                             ") m, planner " + a.planner + ", cost = distance + " + std::to_string(a.cost.lambda) +
-                             " m x -ln p, edges with p < " + std::to_string(a.cost.min_probability) + " impassable.\n\n";
-  writeFileAtomically((fs::path(a.out) / "compare.md").string(), header + md.str());
-  writeFileAtomically((fs::path(a.out) / "compare.csv").string(), csv.str());
-  writeFileAtomically((fs::path(a.out) / "compare.json").string(),
-                               nlohmann::json{{"terrain", a.terrain}, {"from", from}, {"to", to}, {"planner", a.planner},
-                                              {"lambda", a.cost.lambda}, {"min_probability", a.cost.min_probability},
-                                              {"robots", rows}}
-                                       .dump(2) +
-                                   "\n");
-  std::cout << md.str() << "wrote " << a.out << "/compare.{md,csv,json}\n";
+  c.terrain_path = a.terrain, c.load = a.load, c.models_dir = a.models;
+  c.from = {from[0], from[1]}, c.to = {to[0], to[1]};
+  c.planner = a.planner, c.cost = a.cost, c.time_s = a.time_s, c.tile_m = a.tile_m;
+  const std::vector<app::CompareRow> rows = app::runCompare(c, a.out);
+  std::cout << app::compareTableMarkdown(rows) << "wrote " << a.out << "/compare.{md,csv,json}\n";
 }
 
 struct ReplayArgs {
@@ -218,7 +165,7 @@ void registerPlanCommands(CLI::App& app) {
   c->add_option("--min-p", ca->cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
   c->add_option("-o,--output", ca->out, "Output directory: compare.md/.csv/.json, paths, maps")->required();
   addRasterLoadOptions(*c, ca->load);
-  c->callback([ca] { runCompare(*ca); });
+  c->callback([ca] { runCompareCmd(*ca); });
 
   auto ra = std::make_shared<ReplayArgs>();
   CLI::App* r = app.add_subcommand("replay", "Drive a robot along a path in MuJoCo and report where and how it ends");

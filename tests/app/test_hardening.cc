@@ -155,7 +155,7 @@ TEST_F(Hardening, ModelsWithImpossibleNumbersAreRefusedOnLoad) {
   const fs::path float_hidden = editedModel("float_hidden.json", [](json& m) { m["parameters"]["hidden"] = 4.02222e71; });
   expectBadInput("evaluate --model " + q(float_hidden) + " --data " + q(input("c")), "'hidden' must be a whole number", 30);
   std::ofstream(path("config.json")) << R"({"trials": 1e300})";
-  expectBadInput("pipeline --config " + q(path("config.json")) + " -o " + q(path("p")), "'trials' must be a whole number");
+  expectBadInput("pipeline --config " + q(path("config.json")) + " -o " + q(path("p")), "field 'trials' has the wrong type: expected a whole number");
 }
 
 // Item 8: NaN and absurd flags ran to exit 0 (every trial sim_error), ran for minutes, saturated, or

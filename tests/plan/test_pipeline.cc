@@ -1,4 +1,5 @@
 // The pipeline end to end on a small config: same seed, same numbers; re-runs skip; bad configs.
+#include "app/pipeline.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -27,9 +28,14 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
   const auto dir = scratchDir("pipeline_small");
   std::ofstream(dir / "config.json") << kSmall;
   const std::string config = (dir / "config.json").string();
-  auto r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = runTravsim("pipeline --config " + config + " --threads 1 -o " + (dir / "b").string());
+  // Run A as a library call (what the CLI and the service do), run B through the executable.
+  std::vector<std::string> log;
+  const std::string report_md = app::runPipeline(app::loadPipelineConfig(config), (dir / "a").string(),
+                                                 [&](const std::string& line) { log.push_back(line); });
+  EXPECT_EQ(report_md, (dir / "a" / "report.md").string());
+  ASSERT_FALSE(log.empty());
+  EXPECT_NE(log.front().find("terrains: "), std::string::npos) << log.front();
+  auto r = runTravsim("pipeline --config " + config + " --threads 1 -o " + (dir / "b").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto a = robotsOf(dir / "a"), b = robotsOf(dir / "b");
   EXPECT_EQ(a, b);  // campaign outcomes, model metrics, path and replay: identical

@@ -1,5 +1,6 @@
 // Planning on 8-direction maps: optimality of Dijkstra/A*, the sampling planners, files, bad inputs,
 // and the robot comparison on a wall with a step and a ramp.
+#include "app/compare.h"
 #include "label/label.h"
 #include "plan/plan.h"
 #include "terrain/terrain.h"
@@ -150,31 +151,46 @@ std::string models() {
   return base.string();
 }
 
+// The comparison as a library call (app::runCompare, what the CLI and the service run).
 TEST(Compare, RobotsThatClimbTheStepTakeTheShortWay) {
   const auto dir = scratchDir("compare_wall");
-  const std::string terrain_tif = wallTerrain(dir);
+  app::CompareConfig c;
+  c.robots = {"summit_xl", "asguard_coop"};
+  c.terrain_path = wallTerrain(dir);
+  c.models_dir = models();
+  c.from = {2, 6.5}, c.to = {17, 6.5};
+  c.cost.min_probability = 0.6;
   const std::string out = (dir / "out").string();
-  const auto r = runTravsim("compare --robots summit_xl,asguard_coop --terrain " + terrain_tif +
-                            " --from 2,6.5 --to 17,6.5 --min-p 0.6 --models " + models() + " -o " + out);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::ifstream in(out + "/compare.json");
-  const auto j = nlohmann::json::parse(in);
-  const auto& rows = j["robots"];
+  const std::vector<app::CompareRow> rows = app::runCompare(c, out);
   ASSERT_EQ(rows.size(), 2u);
-  const auto& summit = rows[0], &coop = rows[1];
-  ASSERT_TRUE(coop["found"].get<bool>()) << r.output;
-  ASSERT_TRUE(summit["found"].get<bool>()) << r.output;
-  EXPECT_LT(coop["length_m"].get<double>(), 17.0) << r.output;            // through the step
-  EXPECT_GT(summit["length_m"].get<double>(), coop["length_m"].get<double>() + 2.5) << r.output;  // round by the ramp
+  const Route& summit = rows[0].route;
+  const Route& coop = rows[1].route;
+  ASSERT_TRUE(coop.found);
+  ASSERT_TRUE(summit.found);
+  EXPECT_LT(coop.length_m, 17.0);                        // through the step
+  EXPECT_GT(summit.length_m, coop.length_m + 2.5);       // round by the ramp
   double summit_min_y = 1e9, coop_min_y = 1e9;
-  for (const Waypoint& w : readLineString(out + "/path_summit_xl.geojson")) summit_min_y = std::min(summit_min_y, w.y);
-  for (const Waypoint& w : readLineString(out + "/path_asguard_coop.geojson")) coop_min_y = std::min(coop_min_y, w.y);
+  for (const Waypoint& w : summit.points) summit_min_y = std::min(summit_min_y, w.y);
+  for (const Waypoint& w : coop.points) coop_min_y = std::min(coop_min_y, w.y);
   EXPECT_LT(summit_min_y, 2.6);  // through the ramp lane
   EXPECT_GT(coop_min_y, 5.0);    // straight through the step gap
-  EXPECT_TRUE(std::filesystem::exists(out + "/compare.md"));
-  EXPECT_TRUE(std::filesystem::exists(out + "/compare.csv"));
-  EXPECT_TRUE(std::filesystem::exists(out + "/path_summit_xl.geojson"));
-  EXPECT_TRUE(std::filesystem::exists(out + "/path_summit_xl.csv"));
+  // The files say what the rows say.
+  std::ifstream in(out + "/compare.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(j["robots"][1]["length_m"].get<double>(), coop.length_m);
+  EXPECT_EQ(readLineString(rows[0].path_file).size(), summit.points.size());
+  for (const char* f : {"/compare.md", "/compare.csv", "/path_summit_xl.csv", "/maps_asguard_coop.tif"})
+    EXPECT_TRUE(std::filesystem::exists(out + f)) << f;
+}
+
+// The CLI around it: exit codes and messages.
+TEST(CompareCli, AMissingModelIsExitTwoNamingTheRobot) {
+  const auto dir = scratchDir("compare_cli");
+  const std::string terrain_tif = wallTerrain(dir);
+  const auto r = runTravsim("compare --robots summit_xl,tradr --terrain " + terrain_tif + " --from 2,6.5 --to 17,6.5 --models " +
+                            models() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("compare: no model for 'tradr'"), std::string::npos) << r.output;
 }
 
 TEST(PlanCli, ExitCodesAndFiles) {
