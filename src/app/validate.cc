@@ -1,7 +1,8 @@
 #include "app/validate.h"
 
-#include "common/parallel.h"
 #include "common/files.h"
+#include "common/parallel.h"
+#include "label/figures.h"
 
 #include "plan/continuous.h"
 #include "plan/graph.h"

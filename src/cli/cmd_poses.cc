@@ -1,7 +1,7 @@
 // travsim settle | patches
 #include "cli/cli_common.h"
 #include "label/label.h"
-#include "label/poses.h"
+#include "label/pose_map.h"
 #include "terrain/terrain.h"
 
 #include <nlohmann/json.hpp>

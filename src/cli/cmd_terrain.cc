@@ -1,5 +1,6 @@
 // travsim terrain generate | info | features | labels | convert
 #include "cli/cli_common.h"
+#include "label/figures.h"
 #include "label/maps.h"
 #include "sim/robot.h"
 #include "terrain/terrain.h"

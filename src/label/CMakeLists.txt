@@ -15,7 +15,8 @@ add_library(travsim_label
   learn.cc
   calibration.cc
   maps.cc
-  poses.cc
+  figures.cc
+  pose_map.cc
 )
 target_include_directories(travsim_label PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_label PRIVATE TRAVSIM_VERSION="${PROJECT_VERSION}")

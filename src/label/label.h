@@ -3,5 +3,6 @@
 
 #include "label/campaign.h"
 #include "label/learn.h"
+#include "label/figures.h"
 #include "label/maps.h"
 #include "label/store.h"

@@ -1,7 +1,7 @@
 #include "service/service.h"
 
 #include "label/label.h"
-#include "label/poses.h"
+#include "label/pose_map.h"
 #include "plan/route.h"
 #include "service/job_store.h"
 #include "sim/robot.h"

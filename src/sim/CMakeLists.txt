@@ -13,7 +13,7 @@ add_library(travsim_sim
   trial.cc
   renderer.cc
   urdf_import.cc
-  pose.cc
+  rest_pose.cc
 )
 target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

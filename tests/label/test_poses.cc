@@ -1,7 +1,7 @@
 // Pose labels (travsim settle): both methods on ramps of known slope, the two methods against each
 // other on rough ground, determinism and resume, and the patch export read back.
 #include "label/label.h"
-#include "label/poses.h"
+#include "label/pose_map.h"
 #include "sim/sim.h"
 #include "terrain/terrain.h"
 #include "test_util.h"

@@ -1,4 +1,4 @@
-#include "sim/pose.h"
+#include "sim/rest_pose.h"
 
 #include "common/units.h"
 

@@ -15,7 +15,7 @@
 #pragma once
 
 #include "label/store.h"
-#include "sim/pose.h"
+#include "sim/rest_pose.h"
 #include "terrain/raster_io.h"
 
 #include <atomic>

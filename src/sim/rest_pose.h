@@ -2,8 +2,9 @@
 //
 // Two methods for one placement (x, y, heading):
 //  - physics: the robot is dropped level from just above the highest ground under its footprint and
-//    simulated with its drives braked until it is still (linear < 0.02 m/s and angular < 0.05 rad/s
-//    for 0.1 s) or `max_time_s` passes;
+//    simulated with its drives braked until it is still (RestDetector in drive.cc: over the last
+//    0.15 s, sampled every 0.025 s, the base moved less than 2 mm and turned less than 0.3 deg) or
+//    `max_time_s` passes;
 //  - quasi-static: no dynamics. The robot's support geometry (surface points of its collision geoms,
 //    in the joint configuration it stands in on flat ground) is a rigid body; with x, y and heading
 //    fixed, its resting pose is the roll and pitch that minimise the height of its centre of mass when

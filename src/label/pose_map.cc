@@ -1,4 +1,4 @@
-#include "label/poses.h"
+#include "label/pose_map.h"
 
 #include "common/parallel.h"
 #include "common/units.h"
