@@ -71,6 +71,21 @@ CLI::Validator numberCheck(const std::string& type) {
 }
 }  // namespace
 
+namespace {
+std::string& storedCommandLine() {
+  static std::string line;
+  return line;
+}
+}  // namespace
+
+void setCommandLine(int argc, char** argv) {
+  std::string out;
+  for (int i = 0; i < argc; ++i) out += (i ? " " : "") + std::string(argv[i]);
+  storedCommandLine() = out;
+}
+
+const std::string& commandLine() { return storedCommandLine(); }
+
 void addNumberChecks(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
     const std::string type = opt->get_type_name();

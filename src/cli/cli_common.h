@@ -66,7 +66,9 @@ void registerImportCommands(CLI::App& app);
 void registerPoseCommands(CLI::App& app);
 /// Registers `travsim serve`.
 void registerServeCommands(CLI::App& app);
-/// Remembers the command line for manifests.
+/// Remembers the command line for manifests (main calls it once).
 void setCommandLine(int argc, char** argv);
+/// The command line as given, for manifests.
+const std::string& commandLine();
 
 }  // namespace travsim::cli

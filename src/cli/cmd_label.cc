@@ -170,15 +170,7 @@ void runCampaignCmd(CampaignArgs& a, const std::string& command) {
             << "x real time), " << (s.wall_s > 0 ? s.sim_steps / s.wall_s : 0) << " steps/s\n";
 }
 
-std::string joinArgs(int argc, char** argv) {
-  std::string out;
-  for (int i = 0; i < argc; ++i) out += (i ? " " : "") + std::string(argv[i]);
-  return out;
-}
-
 }  // namespace
-
-std::string g_command_line;
 
 void registerLabelCommands(CLI::App& app) {
   auto trial = std::make_shared<TrialArgs>();
@@ -218,7 +210,7 @@ void registerLabelCommands(CLI::App& app) {
   c->add_option("--jitter-deg", camp->config.jitter_deg, "Seeded spawn heading jitter (+-, deg)")->capture_default_str();
   c->add_option("-o,--output", camp->out, "Campaign directory")->required();
   addRasterLoadOptions(*c, camp->config.load);
-  c->callback([camp] { runCampaignCmd(*camp, g_command_line); });
+  c->callback([camp] { runCampaignCmd(*camp, commandLine()); });
 
   auto export_dir = std::make_shared<std::string>();
   CLI::App* e = app.add_subcommand("export", "Rewrite DIR/trials.csv from DIR/trials.sqlite");
@@ -239,6 +231,5 @@ void registerLabelCommands(CLI::App& app) {
   });
 }
 
-void setCommandLine(int argc, char** argv) { g_command_line = joinArgs(argc, argv); }
 
 }  // namespace travsim::cli

@@ -123,12 +123,41 @@ json parseBody(const std::string& text) {
   }
 }
 
-// The files a finished job exposes, by kind: name in the API -> path under the job directory.
+// The job kinds, in one table: their names in the API and the files a finished job exposes (name in
+// the API -> path under the job directory).
+enum class JobKind { Campaign, Map, Plan, Settle };
+
+struct JobKindInfo {
+  JobKind kind;
+  const char* name;
+  std::vector<std::pair<std::string, std::string>> files;
+};
+
+const std::vector<JobKindInfo>& jobKinds() {
+  static const std::vector<JobKindInfo> kinds = {
+      {JobKind::Campaign, "campaign", {{"trials.csv", "campaign/trials.csv"}, {"manifest.json", "campaign/manifest.json"}}},
+      {JobKind::Map, "map", {{"model.json", "model.json"}, {"maps.tif", "maps.tif"}, {"maps.png", "maps.png"}}},
+      {JobKind::Plan, "plan", {{"path.geojson", "path.geojson"}, {"path.csv", "path.csv"}}},
+      {JobKind::Settle, "settle", {{"poses.tif", "poses.tif"}, {"poses.csv", "poses.csv"}}},
+  };
+  return kinds;
+}
+
+std::optional<JobKind> parseJobKind(const std::string& name) {
+  for (const JobKindInfo& k : jobKinds())
+    if (name == k.name) return k.kind;
+  return std::nullopt;
+}
+
+std::string jobKindList() {
+  std::string list;
+  for (const JobKindInfo& k : jobKinds()) list += (list.empty() ? "" : ", ") + std::string(k.name);
+  return list;
+}
+
 std::vector<std::pair<std::string, std::string>> resultFiles(const std::string& kind) {
-  if (kind == "campaign") return {{"trials.csv", "campaign/trials.csv"}, {"manifest.json", "campaign/manifest.json"}};
-  if (kind == "map") return {{"model.json", "model.json"}, {"maps.tif", "maps.tif"}, {"maps.png", "maps.png"}};
-  if (kind == "plan") return {{"path.geojson", "path.geojson"}, {"path.csv", "path.csv"}};
-  if (kind == "settle") return {{"poses.tif", "poses.tif"}, {"poses.csv", "poses.csv"}};
+  for (const JobKindInfo& k : jobKinds())
+    if (kind == k.name) return k.files;
   return {};
 }
 
@@ -546,6 +575,98 @@ struct Service::Impl {
     sendJson(res, known ? 200 : 201, terrainJson(known ? *store.terrain(t.id) : t));
   }
 
+  // campaign: robot, terrain, trials (within what the terrain offers), seed, tile size, threads.
+  json campaignParameters(Job& j, const Fields& f, const Fields& p) const {
+    json out = json::object();
+    j.robot = checkRobot(f.text("robot"));
+    j.terrain = checkTerrain(f.text("terrain"));
+    p.only({"trials", "seed", "tile_m", "threads"});
+    out["trials"] = p.integer("trials", 200, 1, config.max_trials);
+    out["seed"] = p.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max());
+    out["tile_m"] = p.number("tile_m", 0.65, 0.05, 100);
+    out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
+    label::CampaignConfig c = campaignConfig(j.robot, j.terrain, out);
+    try {
+      label::plannedTrialCount(c);  // trials beyond the terrain's transitions fail here, not in the queue
+    } catch (const std::exception& e) {
+      throw HttpError(400, std::string("parameters: ") + e.what());
+    }
+    return out;
+  }
+
+  // map: the campaign it trains on (same robot), model kind and size, repeats, seed, tile size.
+  json mapParameters(Job& j, const Fields& f, const Fields& p) const {
+    json out = json::object();
+    j.terrain = checkTerrain(f.text("terrain"));
+    p.only({"campaign_job", "model", "repeats", "hidden", "max_depth", "seed", "tile_m"});
+    const Job campaign = referencedJob(p, "campaign_job", "campaign");
+    j.robot = campaign.robot;
+    if (f.has("robot") && checkRobot(f.text("robot")) != j.robot)
+      throw HttpError(400, "robot: '" + f.text("robot") + "' differs from " + campaign.id + "'s robot '" + j.robot + "'");
+    j.depends_on = campaign.id;
+    out["campaign_job"] = campaign.id;
+    const std::string model = p.text("model", std::string("mlp"));
+    try {
+      label::parseModelKind(model);
+    } catch (const std::exception& e) {
+      throw HttpError(400, "parameters.model: " + std::string(e.what()));
+    }
+    out["model"] = model;
+    out["repeats"] = p.integer("repeats", 10, 1, 1000);
+    out["hidden"] = p.integer("hidden", 10, 2, 500);  // OpenCV's MLP needs 2 or more
+    out["max_depth"] = p.integer("max_depth", 8, 1, 100);
+    out["seed"] = p.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max());
+    out["tile_m"] = p.number("tile_m", campaign.parameters.value("tile_m", 0.65), 0.05, 100);
+    return out;
+  }
+
+  // plan: the map job it plans on, start and goal, planner, cost, time, seed.
+  json planParameters(Job& j, const Fields& f, const Fields& p) const {
+    json out = json::object();
+    p.only({"map_job", "start", "goal", "planner", "lambda", "min_probability", "time_s", "seed"});
+    const Job map = referencedJob(p, "map_job", "map");
+    j.robot = map.robot, j.terrain = map.terrain;
+    if (f.has("terrain") && f.text("terrain") != j.terrain)
+      throw HttpError(400, "terrain: differs from " + map.id + "'s terrain '" + j.terrain + "'");
+    j.depends_on = map.id;
+    out["map_job"] = map.id;
+    const auto start = p.pair("start"), goal = p.pair("goal");
+    out["start"] = start, out["goal"] = goal;
+    const std::string planner = p.text("planner", std::string("astar"));
+    try {
+      plan::parsePlanner(planner);
+    } catch (const std::exception& e) {
+      throw HttpError(400, "parameters.planner: " + std::string(e.what()));
+    }
+    out["planner"] = planner;
+    out["lambda"] = p.number("lambda", 10.0, 0, 1e6);
+    out["min_probability"] = p.number("min_probability", 0.5, 0, 1);
+    out["time_s"] = p.number("time_s", 1.0, 0.01, 600);
+    out["seed"] = p.integer("seed", 1, 0, std::numeric_limits<std::uint32_t>::max());
+    return out;
+  }
+
+  // settle: robot, terrain, stride, headings, method, threads, time limit.
+  json settleParameters(Job& j, const Fields& f, const Fields& p) const {
+    json out = json::object();
+    j.robot = checkRobot(f.text("robot"));
+    j.terrain = checkTerrain(f.text("terrain"));
+    p.only({"stride_m", "headings", "method", "threads", "max_time_s"});
+    const TerrainRecord t = *store.terrain(j.terrain);
+    const double stride = p.number("stride_m", t.resolution_m, t.resolution_m * 0.999, 1e4);
+    const std::int64_t headings = p.integer("headings", 1, 1, 8);
+    if (headings != 1 && headings != 4 && headings != 8) throw HttpError(400, "parameters.headings: must be 1, 4 or 8");
+    const std::string method = p.text("method", std::string("physics"));
+    if (method != "physics" && method != "quasi-static")
+      throw HttpError(400, "parameters.method: '" + method + "' is neither physics nor quasi-static");
+    const double placements = std::floor(t.rows * t.resolution_m / stride) * std::floor(t.cols * t.resolution_m / stride) * headings;
+    if (placements > 50e6) throw HttpError(400, "parameters.stride_m: more than 50 million placements; use a larger stride");
+    out["stride_m"] = stride, out["headings"] = headings, out["method"] = method;
+    out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
+    out["max_time_s"] = p.number("max_time_s", 2.0, 0.01, 60);
+    return out;
+  }
+
   // Validates a job request up front and fills in every default, so the stored parameters are the
   // ones the job runs with.
   void postJob(const std::string& body_text, httplib::Response& res) {
@@ -557,80 +678,13 @@ struct Service::Impl {
     const json params = f.has("parameters") ? body["parameters"] : json::object();
     const Fields p(params, "parameters");
     json out = json::object();
-    if (j.kind == "campaign") {
-      j.robot = checkRobot(f.text("robot"));
-      j.terrain = checkTerrain(f.text("terrain"));
-      p.only({"trials", "seed", "tile_m", "threads"});
-      out["trials"] = p.integer("trials", 200, 1, config.max_trials);
-      out["seed"] = p.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max());
-      out["tile_m"] = p.number("tile_m", 0.65, 0.05, 100);
-      out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
-      label::CampaignConfig c = campaignConfig(j.robot, j.terrain, out);
-      try {
-        label::plannedTrialCount(c);  // trials beyond the terrain's transitions fail here, not in the queue
-      } catch (const std::exception& e) {
-        throw HttpError(400, std::string("parameters: ") + e.what());
-      }
-    } else if (j.kind == "map") {
-      j.terrain = checkTerrain(f.text("terrain"));
-      p.only({"campaign_job", "model", "repeats", "hidden", "max_depth", "seed", "tile_m"});
-      const Job campaign = referencedJob(p, "campaign_job", "campaign");
-      j.robot = campaign.robot;
-      if (f.has("robot") && checkRobot(f.text("robot")) != j.robot)
-        throw HttpError(400, "robot: '" + f.text("robot") + "' differs from " + campaign.id + "'s robot '" + j.robot + "'");
-      j.depends_on = campaign.id;
-      out["campaign_job"] = campaign.id;
-      const std::string model = p.text("model", std::string("mlp"));
-      try {
-        label::parseModelKind(model);
-      } catch (const std::exception& e) {
-        throw HttpError(400, "parameters.model: " + std::string(e.what()));
-      }
-      out["model"] = model;
-      out["repeats"] = p.integer("repeats", 10, 1, 1000);
-      out["hidden"] = p.integer("hidden", 10, 2, 500);  // OpenCV's MLP needs 2 or more
-      out["max_depth"] = p.integer("max_depth", 8, 1, 100);
-      out["seed"] = p.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max());
-      out["tile_m"] = p.number("tile_m", campaign.parameters.value("tile_m", 0.65), 0.05, 100);
-    } else if (j.kind == "plan") {
-      p.only({"map_job", "start", "goal", "planner", "lambda", "min_probability", "time_s", "seed"});
-      const Job map = referencedJob(p, "map_job", "map");
-      j.robot = map.robot, j.terrain = map.terrain;
-      if (f.has("terrain") && f.text("terrain") != j.terrain)
-        throw HttpError(400, "terrain: differs from " + map.id + "'s terrain '" + j.terrain + "'");
-      j.depends_on = map.id;
-      out["map_job"] = map.id;
-      const auto start = p.pair("start"), goal = p.pair("goal");
-      out["start"] = start, out["goal"] = goal;
-      const std::string planner = p.text("planner", std::string("astar"));
-      try {
-        plan::parsePlanner(planner);
-      } catch (const std::exception& e) {
-        throw HttpError(400, "parameters.planner: " + std::string(e.what()));
-      }
-      out["planner"] = planner;
-      out["lambda"] = p.number("lambda", 10.0, 0, 1e6);
-      out["min_probability"] = p.number("min_probability", 0.5, 0, 1);
-      out["time_s"] = p.number("time_s", 1.0, 0.01, 600);
-      out["seed"] = p.integer("seed", 1, 0, std::numeric_limits<std::uint32_t>::max());
-    } else if (j.kind == "settle") {
-      j.robot = checkRobot(f.text("robot"));
-      j.terrain = checkTerrain(f.text("terrain"));
-      p.only({"stride_m", "headings", "method", "threads", "max_time_s"});
-      const TerrainRecord t = *store.terrain(j.terrain);
-      const double stride = p.number("stride_m", t.resolution_m, t.resolution_m * 0.999, 1e4);
-      const std::int64_t headings = p.integer("headings", 1, 1, 8);
-      if (headings != 1 && headings != 4 && headings != 8) throw HttpError(400, "parameters.headings: must be 1, 4 or 8");
-      const std::string method = p.text("method", std::string("physics"));
-      if (method != "physics" && method != "quasi-static")
-        throw HttpError(400, "parameters.method: '" + method + "' is neither physics nor quasi-static");
-      const double placements = std::floor(t.rows * t.resolution_m / stride) * std::floor(t.cols * t.resolution_m / stride) * headings;
-      if (placements > 50e6) throw HttpError(400, "parameters.stride_m: more than 50 million placements; use a larger stride");
-      out["stride_m"] = stride, out["headings"] = headings, out["method"] = method;
-      out["threads"] = p.integer("threads", 1, 1, config.max_threads_per_job);
-      out["max_time_s"] = p.number("max_time_s", 2.0, 0.01, 60);
-    } else {
-      throw HttpError(400, "kind: '" + j.kind + "' is not one of campaign, map, plan, settle");
+    const auto kind = parseJobKind(j.kind);
+    if (!kind) throw HttpError(400, "kind: '" + j.kind + "' is not one of " + jobKindList());
+    switch (*kind) {
+      case JobKind::Campaign: out = campaignParameters(j, f, p); break;
+      case JobKind::Map: out = mapParameters(j, f, p); break;
+      case JobKind::Plan: out = planParameters(j, f, p); break;
+      case JobKind::Settle: out = settleParameters(j, f, p); break;
     }
     if (store.countIn(JobState::Queued) >= config.max_queued)
       throw HttpError(503, "the queue is full (" + std::to_string(config.max_queued) + " jobs waiting); retry later");
@@ -760,77 +814,87 @@ struct Service::Impl {
     }
   }
 
+  void runCampaignJob(const Job& j, const fs::path& out, const std::atomic<bool>& cancel) {
+    const json& p = j.parameters;
+    auto last_persist = std::chrono::steady_clock::now();
+    label::runCampaign(campaignConfig(j.robot, j.terrain, p), (out / "campaign").string(), /*resume=*/true,
+                       [&](const label::CampaignProgress& prog) {
+                         store.setProgress(j.id, prog.done, prog.total, prog.eta_s);
+                         const auto now = std::chrono::steady_clock::now();
+                         if (now - last_persist > std::chrono::seconds(1)) {
+                           last_persist = now;
+                           if (const auto cur = store.get(j.id)) store.update(*cur);
+                         }
+                       },
+                       &cancel);
+  }
+
+  void runMapJob(const Job& j, const fs::path& out, const std::atomic<bool>& cancel) {
+    const json& p = j.parameters;
+    store.setProgress(j.id, 0, 3, -1);
+    const label::Dataset data = label::loadDataset((jobDir(p.at("campaign_job").get<std::string>()) / "campaign").string());
+    label::TrainParams tp;
+    tp.kind = label::parseModelKind(p.at("model").get<std::string>());
+    tp.hidden = p.at("hidden").get<int>();
+    tp.max_depth = p.at("max_depth").get<int>();
+    tp.seed = p.at("seed").get<std::uint64_t>();
+    const label::Evaluation eval = label::evaluateBySplits(data, tp, p.at("repeats").get<int>(), 0.2);
+    if (cancel) return;
+    const label::Model model = label::trainModel(data, tp, eval);
+    label::saveModel(model, (out / "model.json").string());
+    store.setProgress(j.id, 2, 3, -1);
+    if (cancel) return;
+    const terrain::Heightmap map = terrain::loadRaster(terrainFile(j.terrain).string());
+    const label::TraversabilityMaps maps = label::computeMaps(model, map, p.at("tile_m").get<double>());
+    label::writeMapsGeoTiff((out / "maps.tif").string(), maps,
+                            {{"TRAVSIM_MODEL", "model.json"}, {"TRAVSIM_MODEL_KIND", label::modelKindName(model.kind)}});
+    label::writeMapsPng((out / "maps.png").string(), maps, &map);
+    store.setProgress(j.id, 3, 3, 0);
+  }
+
+  void runPlanJob(const Job& j, const fs::path& out) {
+    const json& p = j.parameters;
+    const label::TraversabilityMaps maps =
+        label::loadMapsGeoTiff((jobDir(p.at("map_job").get<std::string>()) / "maps.tif").string());
+    plan::RouteRequest r;
+    const auto start = p.at("start").get<std::array<double, 2>>(), goal = p.at("goal").get<std::array<double, 2>>();
+    r.from = {start[0], start[1]}, r.to = {goal[0], goal[1]};
+    r.planner = plan::parsePlanner(p.at("planner").get<std::string>());
+    r.cost.lambda = p.at("lambda").get<double>();
+    r.cost.min_probability = p.at("min_probability").get<double>();
+    r.time_s = p.at("time_s").get<double>();
+    r.seed = p.at("seed").get<unsigned>();
+    const plan::Route route = plan::planRoute(maps, r);
+    if (!route.found) throw std::runtime_error("no path from the start to the goal on these maps");
+    plan::writeRoute((out / "path.geojson").string(), maps, route);
+    store.setProgress(j.id, 1, 1, 0);
+  }
+
+  void runSettleJob(const Job& j, const fs::path& out, const std::atomic<bool>& cancel) {
+    const json& p = j.parameters;
+    label::PoseMapConfig c;
+    c.robot = j.robot;
+    c.terrain_path = terrainFile(j.terrain).string();
+    c.stride_m = p.at("stride_m").get<double>();
+    c.headings = p.at("headings").get<int>();
+    c.method = p.at("method").get<std::string>() == "physics" ? label::PoseMethod::Physics : label::PoseMethod::QuasiStatic;
+    c.threads = p.at("threads").get<int>();
+    c.max_time_s = p.at("max_time_s").get<double>();
+    label::runPoseMap(c, (out / "poses.tif").string(), (out / "poses.csv").string(),
+                      [&](const label::PoseProgress& prog) { store.setProgress(j.id, prog.done, prog.total, prog.eta_s); }, &cancel);
+  }
+
   void runJob(const Job& j, const std::atomic<bool>& cancel) {
     const fs::path out = jobDir(j.id);
     fs::create_directories(out);
-    const json& p = j.parameters;
-    if (j.kind == "campaign") {
-      auto last_persist = std::chrono::steady_clock::now();
-      label::runCampaign(campaignConfig(j.robot, j.terrain, p), (out / "campaign").string(), /*resume=*/true,
-                         [&](const label::CampaignProgress& prog) {
-                           store.setProgress(j.id, prog.done, prog.total, prog.eta_s);
-                           const auto now = std::chrono::steady_clock::now();
-                           if (now - last_persist > std::chrono::seconds(1)) {
-                             last_persist = now;
-                             if (const auto cur = store.get(j.id)) store.update(*cur);
-                           }
-                         },
-                         &cancel);
-      return;
+    const auto kind = parseJobKind(j.kind);
+    if (!kind) throw std::runtime_error("unknown job kind '" + j.kind + "'");
+    switch (*kind) {
+      case JobKind::Campaign: return runCampaignJob(j, out, cancel);
+      case JobKind::Map: return runMapJob(j, out, cancel);
+      case JobKind::Plan: return runPlanJob(j, out);
+      case JobKind::Settle: return runSettleJob(j, out, cancel);
     }
-    if (j.kind == "map") {
-      store.setProgress(j.id, 0, 3, -1);
-      const label::Dataset data = label::loadDataset((jobDir(p.at("campaign_job").get<std::string>()) / "campaign").string());
-      label::TrainParams tp;
-      tp.kind = label::parseModelKind(p.at("model").get<std::string>());
-      tp.hidden = p.at("hidden").get<int>();
-      tp.max_depth = p.at("max_depth").get<int>();
-      tp.seed = p.at("seed").get<std::uint64_t>();
-      const label::Evaluation eval = label::evaluateBySplits(data, tp, p.at("repeats").get<int>(), 0.2);
-      if (cancel) return;
-      const label::Model model = label::trainModel(data, tp, eval);
-      label::saveModel(model, (out / "model.json").string());
-      store.setProgress(j.id, 2, 3, -1);
-      if (cancel) return;
-      const terrain::Heightmap map = terrain::loadRaster(terrainFile(j.terrain).string());
-      const label::TraversabilityMaps maps = label::computeMaps(model, map, p.at("tile_m").get<double>());
-      label::writeMapsGeoTiff((out / "maps.tif").string(), maps,
-                              {{"TRAVSIM_MODEL", "model.json"}, {"TRAVSIM_MODEL_KIND", label::modelKindName(model.kind)}});
-      label::writeMapsPng((out / "maps.png").string(), maps, &map);
-      store.setProgress(j.id, 3, 3, 0);
-      return;
-    }
-    if (j.kind == "plan") {
-      const label::TraversabilityMaps maps =
-          label::loadMapsGeoTiff((jobDir(p.at("map_job").get<std::string>()) / "maps.tif").string());
-      plan::RouteRequest r;
-      const auto start = p.at("start").get<std::array<double, 2>>(), goal = p.at("goal").get<std::array<double, 2>>();
-      r.from = {start[0], start[1]}, r.to = {goal[0], goal[1]};
-      r.planner = plan::parsePlanner(p.at("planner").get<std::string>());
-      r.cost.lambda = p.at("lambda").get<double>();
-      r.cost.min_probability = p.at("min_probability").get<double>();
-      r.time_s = p.at("time_s").get<double>();
-      r.seed = p.at("seed").get<unsigned>();
-      const plan::Route route = plan::planRoute(maps, r);
-      if (!route.found) throw std::runtime_error("no path from the start to the goal on these maps");
-      plan::writeRoute((out / "path.geojson").string(), maps, route);
-      store.setProgress(j.id, 1, 1, 0);
-      return;
-    }
-    if (j.kind == "settle") {
-      label::PoseMapConfig c;
-      c.robot = j.robot;
-      c.terrain_path = terrainFile(j.terrain).string();
-      c.stride_m = p.at("stride_m").get<double>();
-      c.headings = p.at("headings").get<int>();
-      c.method = p.at("method").get<std::string>() == "physics" ? label::PoseMethod::Physics : label::PoseMethod::QuasiStatic;
-      c.threads = p.at("threads").get<int>();
-      c.max_time_s = p.at("max_time_s").get<double>();
-      label::runPoseMap(c, (out / "poses.tif").string(), (out / "poses.csv").string(),
-                        [&](const label::PoseProgress& prog) { store.setProgress(j.id, prog.done, prog.total, prog.eta_s); }, &cancel);
-      return;
-    }
-    throw std::runtime_error("unknown job kind '" + j.kind + "'");
   }
 };
 
