@@ -28,17 +28,8 @@ struct MapFrame {
 };
 MapFrame mapFrame(const label::TraversabilityMaps& maps);
 
-struct Waypoint {
-  double x = 0, y = 0;
-};
-
-/// A planner's answer in metres; tiles crossed and probability computed along the polyline.
-struct ContinuousPath {
-  bool found = false;
-  std::vector<Waypoint> points;
-  std::vector<Tile> tiles;   ///< distinct tiles crossed, in order
-  double cost = 0, length_m = 0, success_probability = 0, time_s = 0;
-};
+/// A sampling planner's answer: points in metres; tiles crossed and probability along the polyline.
+using ContinuousPath = PlannedPath;
 
 enum class Sampler { RrtStar, PrmStar, InformedRrtStar, BitStar };
 Sampler parseSampler(const std::string& name);  ///< rrtstar, prmstar, informedrrtstar, bitstar

@@ -29,14 +29,22 @@ struct Tile {
   bool operator==(const Tile& o) const { return row == o.row && col == o.col; }
 };
 
-struct GridPath {
-  bool found = false;
-  std::vector<Tile> tiles;       ///< start ... goal
-  std::vector<double> edge_p;    ///< P(success) of each step (tiles.size() - 1)
-  double cost = 0, length_m = 0, success_probability = 0;
-  std::int64_t expanded = 0;     ///< nodes taken from the open list
-  double time_s = 0;
+struct Waypoint {
+  double x = 0, y = 0;
 };
+
+/// What every planner returns: the graph planners fill tiles and edge_p (points are the tile
+/// centres, filled by planRoute); the sampling planners fill points and the tiles they cross.
+struct PlannedPath {
+  bool found = false;
+  std::vector<Tile> tiles;       ///< start ... goal: distinct tiles crossed, in order
+  std::vector<Waypoint> points;  ///< terrain local frame, m
+  std::vector<double> edge_p;    ///< P(success) of each transition (tiles.size() - 1)
+  double cost = 0, length_m = 0, success_probability = 0;
+  std::int64_t expanded = 0;     ///< graph planners: nodes taken from the open list
+  double time_s = 0;             ///< planning time
+};
+using GridPath = PlannedPath;
 
 /// Edge weights of every tile x direction, precomputed once per map (infinity = impassable).
 struct CostGrid {

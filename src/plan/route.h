@@ -39,14 +39,9 @@ struct RouteRequest {
 };
 
 /// One planned route: tile centres (graph planners) or planner states, scored the same way.
-struct Route {
-  bool found = false;
+/// A planned path with what it was planned for and with.
+struct Route : PlannedPath {
   std::string robot, planner;
-  std::vector<Waypoint> points;
-  std::vector<Tile> tiles;
-  std::vector<double> edge_p;  ///< P(success) of each transition (tiles.size() - 1)
-  double cost = 0, length_m = 0, success_probability = 0, time_s = 0;
-  std::int64_t expanded = 0;  ///< graph planners
   double lambda_used = 0;     ///< the risk weight the path was found with (see min_path_probability)
   /// Safest path's P when none cleared min_path_probability (found = false); else success_probability.
   double best_success_probability = 0;
