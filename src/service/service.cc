@@ -540,7 +540,8 @@ struct Service::Impl {
       terrain::writeHeightmap(tmp.string(), map);
     } else {
       if (body_text.empty()) throw HttpError(400, "empty body: send a GeoTIFF (Content-Type: image/tiff) or a generator spec (application/json)");
-      const terrain::RasterLoadOptions options = uploadOptions(req);
+      terrain::RasterLoadOptions options = uploadOptions(req);
+      options.max_cells = config.max_terrain_cells;  // refused before GDAL reads a byte of heights
       {
         std::ofstream out(tmp, std::ios::binary);
         out.write(body_text.data(), static_cast<std::streamsize>(body_text.size()));

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -90,11 +91,27 @@ GDALRasterBand* checkedBand(const std::string& path, GDALDataset* ds, const Rast
     fail(path, "raster of " + std::to_string(rows) + " x " + std::to_string(cols) +
                    " cells is degenerate (need at least 3 x 3)");
   }
-  if (static_cast<std::int64_t>(rows) * cols > kMaxCells) {
+  const std::int64_t max_cells = std::min(kMaxCells, options.max_cells);
+  if (static_cast<std::int64_t>(rows) * cols > max_cells) {
     fail(path, "raster of " + std::to_string(rows) + " x " + std::to_string(cols) +
-                   " cells exceeds the limit of " + std::to_string(kMaxCells) + " cells");
+                   " cells exceeds the limit of " + std::to_string(max_cells) + " cells");
   }
   GDALRasterBand* band = ds->GetRasterBand(options.band);
+  // GDAL reads a pixel-interleaved file a block of every band at a time: a 282-byte TIFF declaring
+  // 45,136 bands asked for 11.8 GB (found by fuzz_service). Bound the block before reading it.
+  int block_x = 0, block_y = 0;
+  band->GetBlockSize(&block_x, &block_y);
+  const char* interleave = ds->GetMetadataItem("INTERLEAVE", "IMAGE_STRUCTURE");
+  const double bands_per_block = interleave && std::string(interleave) == "PIXEL" ? bands : 1;
+  const double block_bytes = static_cast<double>(block_x) * block_y * bands_per_block *
+                             std::max(1, GDALGetDataTypeSizeBytes(band->GetRasterDataType()));
+  if (bands > 4096 || block_bytes > 1024.0 * 1024 * 1024) {
+    std::ostringstream m;
+    m << "raster blocks of " << block_x << " x " << block_y << " cells x " << bands_per_block << " band(s) need "
+      << std::setprecision(3) << block_bytes / (1 << 30) << " GiB to read (" << bands
+      << " bands): not a terrain travsim reads; write it with one band (gdal_translate -b " << options.band << ")";
+    fail(path, m.str());
+  }
   *is_png = driver == "PNG";
   if (*is_png) {
     if (bands != 1 || (band->GetRasterDataType() != GDT_UInt16 &&

@@ -18,6 +18,8 @@ struct RasterLoadOptions {
   double height_offset_m = 0.0;  ///< added after scaling
   /// Cell size for rasters without a geotransform (PNG); ignored when the file has one.
   std::optional<double> resolution_m;
+  /// Larger rasters are refused before any height is read (the service sets its upload limit here).
+  std::int64_t max_cells = kMaxCells;
 };
 
 /// Reads the elevation band of any raster GDAL reads (GeoTIFF, ESRI ASCII grid, 16-bit PNG, ...).

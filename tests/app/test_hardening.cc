@@ -154,6 +154,9 @@ TEST_F(Hardening, ModelsWithImpossibleNumbersAreRefusedOnLoad) {
   // Found by fuzz_model: a float where an integer belongs was cast (undefined behaviour for 4e71).
   const fs::path float_hidden = editedModel("float_hidden.json", [](json& m) { m["parameters"]["hidden"] = 4.02222e71; });
   expectBadInput("evaluate --model " + q(float_hidden) + " --data " + q(input("c")), "'hidden' must be a whole number", 30);
+  // The fuzzer's own input, kept as a regression file.
+  expectBadInput("evaluate --model '" + std::string(TEST_DATA_DIR) + "/../fuzz/model_float_hidden.json' --data " + q(input("c")),
+                 "must be a whole number", 30);
   std::ofstream(path("config.json")) << R"({"trials": 1e300})";
   expectBadInput("pipeline --config " + q(path("config.json")) + " -o " + q(path("p")), "field 'trials' has the wrong type: expected a whole number");
 }

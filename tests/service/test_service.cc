@@ -493,5 +493,19 @@ TEST(ServiceHardening, APathThatIsNotUtf8GetsA404AndTheServerLives) {
   EXPECT_EQ(res->status, 200);
 }
 
+
+// Found by fuzz_service: a 282-byte TIFF upload asked GDAL for 11.8 GB (45,136 pixel-interleaved bands).
+TEST(ServiceHardening, AnUploadWhoseBlocksWouldExhaustMemoryIsA400) {
+  const auto dir = testing::scratchDir("service_fuzz_oom");
+  RunningService s(configIn(dir));
+  auto c = s.client();
+  const std::string tif = testing::slurp(fs::path(TEST_DATA_DIR) / ".." / "fuzz" / "many_bands_pixel_interleaved.tif");
+  ASSERT_EQ(tif.size(), 282u);
+  const auto r = c.Post("/v1/terrains?resolution_m=0.1", tif, "image/tiff");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_NE(body(r).value("error", "").find("not a terrain travsim reads"), std::string::npos) << r->body;
+}
+
 }  // namespace
 }  // namespace travsim::service

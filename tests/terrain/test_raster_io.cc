@@ -313,6 +313,19 @@ TEST(RasterCrs, ACompoundCrsNamesItsHorizontalAndVerticalParts) {
   EXPECT_EQ(horizontalCrs(horizontal), horizontal);  // not compound: unchanged
 }
 
+// Found by fuzz_service: 282 bytes of pixel-interleaved TIFF declaring 45,136 bands made GDAL allocate
+// 11.8 GB for one block. Refused before reading, naming the cause.
+TEST(RasterFuzzFindings, ABlockTooLargeToReadIsRefusedBeforeReading) {
+  RasterLoadOptions o;
+  o.resolution_m = 0.1;
+  try {
+    loadRaster(std::string(TEST_DATA_DIR) + "/../fuzz/many_bands_pixel_interleaved.tif", o);
+    FAIL() << "loaded";
+  } catch (const TerrainError& e) {
+    EXPECT_NE(std::string(e.what()).find("45136 bands): not a terrain travsim reads"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RasterCrs, ATileTooSmallForTheCellsSaysHowToProceed) {
   GridGeometry g = localGeometry(40, 40, 0.5);
   try {
