@@ -1,4 +1,5 @@
 #include "app/pipeline.h"
+#include "app/train_map.h"
 
 #include "common/json_number.h"
 #include "common/files.h"
@@ -308,8 +309,7 @@ label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r)
       p.max_depth = c.max_depth;
       p.seed = c.seed;
       p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
-      const label::Evaluation e = label::evaluateBySplits(data, p, c.repeats, 0.2);
-      label::saveModel(label::trainModel(data, p, e), file.string());
+      trainAndSave(data, p, c.repeats, 0.2, file.string());
     }
     const label::Model m = label::loadModel(file.string());
     const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
@@ -327,8 +327,7 @@ label::TraversabilityMaps mapsStage(const PipelineConfig& c, const label::Model&
   if (fs::exists(file)) {
     maps = label::loadMapsGeoTiff(file.string());
   } else {
-    maps = label::computeMaps(mlp, target, c.tile_m);
-    label::writeMapsGeoTiff(file.string(), maps);
+    maps = mapAndSave(mlp, "model_mlp.json", target, c.tile_m, file.string());
   }
   if (!fs::exists(rdir / "maps.png")) label::writeMapsPng((rdir / "maps.png").string(), maps, &target);
   return maps;

@@ -1,5 +1,6 @@
 // travsim train | evaluate | map
 #include "cli/cli_common.h"
+#include "app/train_map.h"
 #include "label/label.h"
 #include "terrain/terrain.h"
 
@@ -149,9 +150,7 @@ void runMap(const MapArgs& a) {
   const label::Model model = label::loadModel(a.model);
   const terrain::Heightmap map = terrain::loadRaster(a.terrain, a.load);
   if (const auto warning = label::resolutionMismatch(model, map)) std::cerr << "map: warning: " << *warning << "\n";
-  const label::TraversabilityMaps maps = label::computeMaps(model, map, a.tile_m);
-  label::writeMapsGeoTiff(a.out, maps, {{"TRAVSIM_MODEL", a.model}, {"TRAVSIM_MODEL_KIND", label::modelKindName(model.kind)}});
-  if (!a.png.empty()) label::writeMapsPng(a.png, maps, &map);
+  const label::TraversabilityMaps maps = app::mapAndSave(model, a.model, map, a.tile_m, a.out, a.png);
   double sum = 0;
   std::int64_t known = 0;
   for (const auto& band : maps.p)

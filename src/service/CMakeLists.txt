@@ -10,5 +10,5 @@ add_library(travsim_service
 )
 target_include_directories(travsim_service PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_service
-  PUBLIC travsim_plan travsim_label travsim_sim travsim_terrain PkgConfig::HTTPLIB
+  PUBLIC travsim_app travsim_plan travsim_label travsim_sim travsim_terrain PkgConfig::HTTPLIB
   PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads travsim_warnings)

@@ -1,5 +1,6 @@
 #include "service/service.h"
 
+#include "app/train_map.h"
 #include "label/label.h"
 #include "label/pose_map.h"
 #include "plan/route.h"
@@ -839,17 +840,13 @@ struct Service::Impl {
     tp.hidden = p.at("hidden").get<int>();
     tp.max_depth = p.at("max_depth").get<int>();
     tp.seed = p.at("seed").get<std::uint64_t>();
-    const label::Evaluation eval = label::evaluateBySplits(data, tp, p.at("repeats").get<int>(), 0.2);
     if (cancel) return;
-    const label::Model model = label::trainModel(data, tp, eval);
-    label::saveModel(model, (out / "model.json").string());
+    const label::Model model = app::trainAndSave(data, tp, p.at("repeats").get<int>(), 0.2, (out / "model.json").string());
     store.setProgress(j.id, 2, 3, -1);
     if (cancel) return;
     const terrain::Heightmap map = terrain::loadRaster(terrainFile(j.terrain).string());
-    const label::TraversabilityMaps maps = label::computeMaps(model, map, p.at("tile_m").get<double>());
-    label::writeMapsGeoTiff((out / "maps.tif").string(), maps,
-                            {{"TRAVSIM_MODEL", "model.json"}, {"TRAVSIM_MODEL_KIND", label::modelKindName(model.kind)}});
-    label::writeMapsPng((out / "maps.png").string(), maps, &map);
+    app::mapAndSave(model, "model.json", map, p.at("tile_m").get<double>(), (out / "maps.tif").string(),
+                    (out / "maps.png").string());
     store.setProgress(j.id, 3, 3, 0);
   }
 
