@@ -33,7 +33,7 @@ const label::Dataset& dataset() {
       c.threads = 2;
       try {
         label::runCampaign(c, dir + "/campaign", true);
-      } catch (const label::CampaignError&) {  // left by an older travsim: start over
+      } catch (const label::LabelError&) {  // left by an older travsim: start over
         std::filesystem::remove_all(dir + "/campaign");
         label::runCampaign(c, dir + "/campaign", true);
       }

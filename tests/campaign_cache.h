@@ -39,7 +39,7 @@ inline std::string sharedCampaign(const std::string& robot, long long trials) {
   const std::filesystem::path dir = base / (robot + "_" + std::to_string(trials));
   try {
     label::runCampaign(c, dir.string(), true);
-  } catch (const label::CampaignError&) {  // a cache left by an older build: start over
+  } catch (const label::LabelError&) {  // a cache left by an older build: start over
     std::filesystem::remove_all(dir);
     label::runCampaign(c, dir.string(), true);
   }

@@ -20,7 +20,7 @@ std::string findModel(const std::string& dir, const std::string& robot) {
     const fs::path p = fs::path(dir) / name;
     if (fs::exists(p)) return p.string();
   }
-  throw label::CampaignError("compare: no model for '" + robot + "' in " + dir + " (looked for " + robot + ".json, " +
+  throw label::ModelError("compare: no model for '" + robot + "' in " + dir + " (looked for " + robot + ".json, " +
                              robot + "_mlp.json, model_" + robot + "_mlp.json)");
 }
 
@@ -43,14 +43,14 @@ std::string compareTableMarkdown(const std::vector<CompareRow>& rows) {
 }
 
 std::vector<CompareRow> runCompare(const CompareConfig& c, const std::string& out_dir) {
-  if (c.robots.empty()) throw label::CampaignError("compare: give at least one robot");
+  if (c.robots.empty()) throw label::ModelError("compare: give at least one robot");
   const terrain::Heightmap terrain = terrain::loadRaster(c.terrain_path, c.load);
   fs::create_directories(out_dir);
   std::vector<CompareRow> rows;
   for (const std::string& robot : c.robots) {
     const label::Model model = label::loadModel(findModel(c.models_dir, robot));
     if (model.robot != robot)
-      throw label::CampaignError("compare: the model for '" + robot + "' was trained for '" + model.robot + "'");
+      throw label::ModelError("compare: the model for '" + robot + "' was trained for '" + model.robot + "'");
     const label::TraversabilityMaps maps = label::computeMaps(model, terrain, c.tile_m);
     label::writeMapsGeoTiff((fs::path(out_dir) / ("maps_" + robot + ".tif")).string(), maps);
     plan::RouteRequest req;

@@ -69,9 +69,9 @@ void savePng(const std::string& path, const cv::Mat& canvas) {
   try {
     ok = cv::imwrite(path, canvas);
   } catch (const cv::Exception& e) {
-    throw CampaignError(path + ": cannot write the PNG: " + e.what());
+    throw MapsError(path + ": cannot write the PNG: " + e.what());
   }
-  if (!ok) throw CampaignError(path + ": cannot write the PNG");
+  if (!ok) throw MapsError(path + ": cannot write the PNG");
 }
 
 }  // namespace

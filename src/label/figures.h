@@ -12,11 +12,11 @@
 namespace travsim::label {
 
 /// The 8 maps as a 3 x 3 compass (N at the top, E right) around a hillshade of the terrain, red (0)
-/// to green (1), grey = unknown, with a colour bar. Throws CampaignError if the PNG cannot be written.
+/// to green (1), grey = unknown, with a colour bar. Throws MapsError if the PNG cannot be written.
 void writeMapsPng(const std::string& path, const TraversabilityMaps& maps, const terrain::Heightmap* terrain);
 
 /// A hillshade of the terrain (light from the north-west, north up) with a scale bar: the PNG
-/// preview of a heightmap. Throws CampaignError if the PNG cannot be written.
+/// preview of a heightmap. Throws MapsError if the PNG cannot be written.
 void writeHillshadePng(const std::string& path, const terrain::Heightmap& terrain);
 
 /// A path to draw: label and points in the terrain's local frame (m).
@@ -30,7 +30,7 @@ struct FigurePath {
 };
 
 /// Every path in its own colour over a hillshade of the terrain, start (circle) and goal (square)
-/// marked, with a legend and a scale bar. Throws CampaignError if the PNG cannot be written.
+/// marked, with a legend and a scale bar. Throws MapsError if the PNG cannot be written.
 void writePathsPng(const std::string& path, const terrain::Heightmap& terrain, const std::vector<FigurePath>& paths);
 
 }  // namespace travsim::label

@@ -85,22 +85,22 @@ void addRow(Dataset& d, const std::vector<double>& transition_features, terrain:
 
 void checkUsable(const Dataset& d) {
   if (d.x.empty())
-    throw CampaignError(d.source + ": no usable trials (" + std::to_string(d.excluded_sim_error) + " sim_error, " +
+    throw ModelError(d.source + ": no usable trials (" + std::to_string(d.excluded_sim_error) + " sim_error, " +
                         std::to_string(d.excluded_invalid) + " with unknown features)");
   const auto pos = d.positives();
   if (pos == 0 || pos == static_cast<std::int64_t>(d.y.size()))
-    throw CampaignError(d.source + ": every usable trial is a " + (pos == 0 ? "failure" : "success") +
+    throw ModelError(d.source + ": every usable trial is a " + (pos == 0 ? "failure" : "success") +
                         "; a model needs both classes");
 }
 
 Dataset loadCsv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw CampaignError(path + ": cannot be read");
+  if (!in) throw ModelError(path + ": cannot be read");
   Dataset d;
   d.source = path;
   d.feature_names = modelFeatureNames();
   std::string line;
-  if (!std::getline(in, line)) throw CampaignError(path + ": empty file (no header)");
+  if (!std::getline(in, line)) throw ModelError(path + ": empty file (no header)");
   const auto header = splitCsvLine(line);
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
@@ -109,41 +109,41 @@ Dataset loadCsv(const std::string& path) {
   std::string missing;
   for (const std::string& n : needed)
     if (!col.count(n)) missing += (missing.empty() ? "" : ", ") + n;
-  if (!missing.empty()) throw CampaignError(path + ": missing columns: " + missing);
+  if (!missing.empty()) throw ModelError(path + ": missing columns: " + missing);
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
     const auto cells = splitCsvLine(line);
     if (cells.size() < header.size())
-      throw CampaignError(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
+      throw ModelError(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
                           " cells, header has " + std::to_string(header.size()));
     if (d.robot.empty()) d.robot = cells[col["robot"]];
     else if (cells[col["robot"]] != d.robot)
-      throw CampaignError(path + ":" + std::to_string(line_no) + ": robot '" + cells[col["robot"]] +
+      throw ModelError(path + ":" + std::to_string(line_no) + ": robot '" + cells[col["robot"]] +
                           "' in a dataset of '" + d.robot + "'");
     auto number = [&](const std::string& f) {
       const std::string& cell = cells[col[f]];
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (cell.empty() || end != cell.c_str() + cell.size())
-        throw CampaignError(path + ":" + std::to_string(line_no) + ": column '" + f + "' is not a number: '" +
+        throw ModelError(path + ":" + std::to_string(line_no) + ": column '" + f + "' is not a number: '" +
                             cell + "'");
       return v;
     };
     const terrain::Footprint fp{number("footprint_length_m"), number("footprint_width_m")};
     if (!(fp.length_m > 0 && fp.width_m > 0))
-      throw CampaignError(path + ":" + std::to_string(line_no) + ": the robot footprint must be positive");
+      throw ModelError(path + ":" + std::to_string(line_no) + ": the robot footprint must be positive");
     if (line_no == 2) d.footprint = fp;
     else if (fp.length_m != d.footprint.length_m || fp.width_m != d.footprint.width_m)
-      throw CampaignError(path + ":" + std::to_string(line_no) + ": footprint differs from the first row's");
+      throw ModelError(path + ":" + std::to_string(line_no) + ": footprint differs from the first row's");
     std::vector<double> feats;
     for (const std::string& f : terrain::featureNames()) feats.push_back(number(f));
     terrain::Direction dir;
     try {
       dir = terrain::parseDirection(cells[col["dir"]]);
     } catch (const std::exception&) {
-      throw CampaignError(path + ":" + std::to_string(line_no) + ": column 'dir' is not a direction: '" +
+      throw ModelError(path + ":" + std::to_string(line_no) + ": column 'dir' is not a direction: '" +
                           cells[col["dir"]] + "'");
     }
     const std::string& o = cells[col["outcome"]];
@@ -153,7 +153,7 @@ Dataset loadCsv(const std::string& path) {
     else if (o == "tipped") outcome = sim::Outcome::Tipped;
     else if (o == "off_map") outcome = sim::Outcome::OffMap;
     else if (o == "sim_error") outcome = sim::Outcome::SimError;
-    else throw CampaignError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
+    else throw ModelError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
     addRow(d, feats, dir, outcome);
   }
   checkUsable(d);
@@ -304,7 +304,7 @@ cv::Ptr<cv::ml::StatModel> deserialise(const std::string& text, ModelKind kind) 
   else if (kind == ModelKind::Tree) m = cv::ml::DTrees::create();
   else m = cv::ml::RTrees::create();
   m->read(fs["model"]);
-  if (!m->isTrained()) throw CampaignError("the stored OpenCV model is empty or corrupt");
+  if (!m->isTrained()) throw ModelError("the stored OpenCV model is empty or corrupt");
   return m;
 }
 
@@ -396,13 +396,13 @@ std::optional<std::string> resolutionMismatch(const Model& model, const terrain:
 
 Dataset loadDatasetFiles(const std::string& dir_or_csv) {
   std::error_code ec;
-  if (!fs::exists(dir_or_csv, ec)) throw CampaignError(dir_or_csv + ": no such file or directory");
+  if (!fs::exists(dir_or_csv, ec)) throw ModelError(dir_or_csv + ": no such file or directory");
   if (fs::is_directory(dir_or_csv)) {
     const fs::path store = fs::path(dir_or_csv) / "trials.sqlite";
     if (!fs::exists(store)) {
       const fs::path csv = fs::path(dir_or_csv) / "trials.csv";
       if (fs::exists(csv)) return loadCsv(csv.string());
-      throw CampaignError(dir_or_csv + ": no campaign here (neither trials.sqlite nor trials.csv)");
+      throw ModelError(dir_or_csv + ": no campaign here (neither trials.sqlite nor trials.csv)");
     }
     const TrialStore s = TrialStore::open(store.string());
     Dataset d;
@@ -412,7 +412,7 @@ Dataset loadDatasetFiles(const std::string& dir_or_csv) {
     d.feature_names = modelFeatureNames();
     for (const TrialRecord& r : s.all()) {
       if (r.features.size() != terrain::featureNames().size())
-        throw CampaignError(d.source + ": trial " + std::to_string(r.id) + " has " + std::to_string(r.features.size()) +
+        throw ModelError(d.source + ": trial " + std::to_string(r.id) + " has " + std::to_string(r.features.size()) +
                             " features, expected " + std::to_string(terrain::featureNames().size()) +
                             " (a campaign from another travsim version: run it again)");
       addRow(d, r.features, r.dir, r.outcome);
@@ -424,14 +424,14 @@ Dataset loadDatasetFiles(const std::string& dir_or_csv) {
 }
 
 Dataset mergeDatasets(const std::vector<Dataset>& parts) {
-  if (parts.empty()) throw CampaignError("no datasets to merge");
+  if (parts.empty()) throw ModelError("no datasets to merge");
   Dataset out = parts.front();
   out.source.clear();
   for (size_t i = 0; i < parts.size(); ++i) {
     const Dataset& d = parts[i];
     if (d.robot != out.robot || d.feature_names != out.feature_names ||
         std::abs(d.footprint.length_m - out.footprint.length_m) > 1e-6 || std::abs(d.footprint.width_m - out.footprint.width_m) > 1e-6)
-      throw CampaignError(d.source + ": another robot, footprint or feature set than " + parts.front().source);
+      throw ModelError(d.source + ": another robot, footprint or feature set than " + parts.front().source);
     out.source += (i ? "+" : "") + d.source;
     if (i == 0) continue;
     out.x.insert(out.x.end(), d.x.begin(), d.x.end());
@@ -446,7 +446,7 @@ ModelKind parseModelKind(const std::string& name) {
   if (name == "mlp") return ModelKind::Mlp;
   if (name == "tree") return ModelKind::Tree;
   if (name == "forest") return ModelKind::Forest;
-  throw CampaignError("unknown model kind '" + name + "' (valid: mlp, tree, forest)");
+  throw ModelError("unknown model kind '" + name + "' (valid: mlp, tree, forest)");
 }
 
 const char* modelKindName(ModelKind k) {
@@ -461,23 +461,23 @@ const char* modelKindName(ModelKind k) {
 void validateTrainParams(const TrainParams& p) {
   // OpenCV's MLP refuses a hidden layer of one neuron with a raw error deep in training.
   if (p.kind == ModelKind::Mlp && !(p.hidden >= 2 && p.hidden <= 10000))
-    throw CampaignError("--hidden must be in [2, 10000] neurons, got " + std::to_string(p.hidden));
+    throw ModelError("--hidden must be in [2, 10000] neurons, got " + std::to_string(p.hidden));
   if (p.kind != ModelKind::Mlp && !(p.max_depth >= 1 && p.max_depth <= 64))
-    throw CampaignError("--max-depth must be in [1, 64], got " + std::to_string(p.max_depth));
-  if (p.min_samples < 1) throw CampaignError("min_samples must be at least 1, got " + std::to_string(p.min_samples));
-  if (p.mlp_iterations < 1) throw CampaignError("MLP iterations must be at least 1");
-  if (p.forest_trees < 1) throw CampaignError("a forest needs at least one tree");
+    throw ModelError("--max-depth must be in [1, 64], got " + std::to_string(p.max_depth));
+  if (p.min_samples < 1) throw ModelError("min_samples must be at least 1, got " + std::to_string(p.min_samples));
+  if (p.mlp_iterations < 1) throw ModelError("MLP iterations must be at least 1");
+  if (p.forest_trees < 1) throw ModelError("a forest needs at least one tree");
   if (p.calibration_folds != 0 && !(p.calibration_folds >= 2 && p.calibration_folds <= 100))
-    throw CampaignError("--calibration-folds must be 0 or in [2, 100], got " + std::to_string(p.calibration_folds));
+    throw ModelError("--calibration-folds must be 0 or in [2, 100], got " + std::to_string(p.calibration_folds));
 }
 
 Evaluation evaluateBySplits(const Dataset& data, const TrainParams& params, int repeats, double test_fraction) {
   validateTrainParams(params);
-  if (repeats < 1) throw CampaignError("--repeats must be at least 1");
-  if (!(test_fraction > 0 && test_fraction < 1)) throw CampaignError("--test-fraction must be in (0, 1)");
+  if (repeats < 1) throw ModelError("--repeats must be at least 1");
+  if (!(test_fraction > 0 && test_fraction < 1)) throw ModelError("--test-fraction must be in (0, 1)");
   const size_t n = data.x.size();
   const size_t n_test = std::max<size_t>(1, static_cast<size_t>(std::llround(test_fraction * n)));
-  if (n_test >= n) throw CampaignError("too few samples (" + std::to_string(n) + ") to hold out a test split");
+  if (n_test >= n) throw ModelError("too few samples (" + std::to_string(n) + ") to hold out a test split");
   // Splits are independent (each seeds its own shuffle and OpenCV's thread-local RNG), so they train in
   // parallel and land in their own slots: the same numbers with any thread count.
   std::vector<double> acc(repeats), sens(repeats), spec(repeats), auc(repeats);
@@ -565,7 +565,7 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
 std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds) {
   const size_t n = data.x.size();
   if (folds < 2 || n < static_cast<size_t>(2 * folds))
-    throw CampaignError("too few samples (" + std::to_string(n) + ") for " + std::to_string(folds) + " calibration folds");
+    throw ModelError("too few samples (" + std::to_string(n) + ") for " + std::to_string(folds) + " calibration folds");
   SplitRng rng{mix64(params.seed) ^ 0xca11b4a7eULL};
   std::vector<size_t> idx(n);
   std::iota(idx.begin(), idx.end(), 0);
@@ -610,13 +610,13 @@ std::vector<double> Model::predict(const std::vector<std::vector<double>>& rows)
 
 Evaluation evaluateModel(const Model& model, const Dataset& data) {
   if (model.robot != data.robot)
-    throw CampaignError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
+    throw ModelError("the model was trained for robot '" + model.robot + "', the data is from '" + data.robot + "'");
   if (model.feature_names != data.feature_names)
-    throw CampaignError("the model's features differ from the data's");
+    throw ModelError("the model's features differ from the data's");
   // 1 µm: trials.csv keeps 9 significant digits, the store and the model every bit.
   if (std::abs(model.footprint.length_m - data.footprint.length_m) > 1e-6 ||
       std::abs(model.footprint.width_m - data.footprint.width_m) > 1e-6)
-    throw CampaignError("the model was trained for a " + std::to_string(model.footprint.length_m) + " x " +
+    throw ModelError("the model was trained for a " + std::to_string(model.footprint.length_m) + " x " +
                         std::to_string(model.footprint.width_m) + " m footprint, the data is from a " +
                         std::to_string(data.footprint.length_m) + " x " + std::to_string(data.footprint.width_m) +
                         " m one (the robot changed)");
@@ -659,23 +659,23 @@ void saveModel(const Model& m, const std::string& path) {
 
 Model loadModel(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw CampaignError(path + ": cannot be read");
+  if (!in) throw ModelError(path + ": cannot be read");
   json j;
   try {
     j = json::parse(in);
   } catch (const json::exception& e) {
-    throw CampaignError(path + ": corrupted model file (not JSON): " + e.what());
+    throw ModelError(path + ": corrupted model file (not JSON): " + e.what());
   }
   Model m;
   try {
-    if (j.value("format", "") != "travsim-model-1") throw CampaignError(path + ": not a travsim model file");
+    if (j.value("format", "") != "travsim-model-1") throw ModelError(path + ": not a travsim model file");
     m.robot = j.at("robot").get<std::string>();
     if (!j.contains("footprint_m"))
-      throw CampaignError(path + ": incomplete model file: no footprint_m (a model from another travsim version: "
+      throw ModelError(path + ": incomplete model file: no footprint_m (a model from another travsim version: "
                           "train it again)");
     const auto fp = j.at("footprint_m").get<std::vector<double>>();
     if (fp.size() != 2 || !(fp[0] > 0 && fp[1] > 0))
-      throw CampaignError(path + ": footprint_m must be [length, width], both positive");
+      throw ModelError(path + ": footprint_m must be [length, width], both positive");
     m.footprint = {fp[0], fp[1]};
     m.kind = parseModelKind(j.at("kind").get<std::string>());
     m.feature_names = j.at("features").get<std::vector<std::string>>();
@@ -694,7 +694,7 @@ Model loadModel(const std::string& path) {
     m.opencv_model = j.at("opencv_model").get<std::string>();
     if (j.contains("calibration") && !j["calibration"].is_null()) {
       const json& c = j["calibration"];
-      if (c.value("method", "") != "platt") throw CampaignError(path + ": calibration.method must be \"platt\"");
+      if (c.value("method", "") != "platt") throw ModelError(path + ": calibration.method must be \"platt\"");
       m.calibration.a = c.at("a").get<double>();
       m.calibration.b = c.at("b").get<double>();
       m.calibration.fitted = true;
@@ -702,31 +702,31 @@ Model loadModel(const std::string& path) {
       m.calibration_ece_raw = c.value("ece_raw", 0.0);
       m.calibration_ece = c.value("ece", 0.0);
       if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))
-        throw CampaignError(path + ": calibration a must be finite and positive, b finite");
+        throw ModelError(path + ": calibration a must be finite and positive, b finite");
     }
   } catch (const json::exception& e) {
-    throw CampaignError(path + ": incomplete model file: " + e.what());
+    throw ModelError(path + ": incomplete model file: " + e.what());
   }
   if (m.mean.size() != m.feature_names.size() || m.scale.size() != m.feature_names.size())
-    throw CampaignError(path + ": normalisation does not match the feature list");
+    throw ModelError(path + ": normalisation does not match the feature list");
   // Numbers a trained model cannot hold: they gave non-finite inputs, on which evaluate never ended and
   // map wrote a constant map. Features are metres and radians, so |mean| and scale stay far below 1e6.
   for (size_t i = 0; i < m.mean.size(); ++i) {
     const std::string where = path + ": normalisation of feature " + m.feature_names[i] + ": ";
     if (!(std::isfinite(m.mean[i]) && std::abs(m.mean[i]) <= 1e6))
-      throw CampaignError(where + "mean " + std::to_string(m.mean[i]) + " is not a finite number within +-1e6");
+      throw ModelError(where + "mean " + std::to_string(m.mean[i]) + " is not a finite number within +-1e6");
     if (!(std::isfinite(m.scale[i]) && m.scale[i] >= 1e-12 && m.scale[i] <= 1e6))
-      throw CampaignError(where + "scale " + std::to_string(m.scale[i]) + " is outside [1e-12, 1e6]");
+      throw ModelError(where + "scale " + std::to_string(m.scale[i]) + " is outside [1e-12, 1e6]");
   }
-  if (m.feature_names.empty()) throw CampaignError(path + ": the model has no features");
+  if (m.feature_names.empty()) throw ModelError(path + ": the model has no features");
   try {
     deserialise(m.opencv_model, m.kind);
     // One prediction at the training mean: a model whose layers do not fit its features, or whose
     // weights are not numbers, fails here and not in the middle of a map.
     const double p = m.predictRaw({m.mean}).at(0);
-    if (!(p >= 0 && p <= 1)) throw CampaignError(path + ": the stored model predicts " + std::to_string(p) + " at the mean input");
+    if (!(p >= 0 && p <= 1)) throw ModelError(path + ": the stored model predicts " + std::to_string(p) + " at the mean input");
   } catch (const cv::Exception& e) {
-    throw CampaignError(path + ": the stored OpenCV model is corrupt: " + e.what());
+    throw ModelError(path + ": the stored OpenCV model is corrupt: " + e.what());
   }
   return m;
 }

@@ -37,17 +37,17 @@ const std::vector<std::string>& modelFeatureNames();
 /// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values.
 std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir);
 
-/// Loads a campaign directory (trials.sqlite, else trials.csv) or a trials CSV. Throws CampaignError:
+/// Loads a campaign directory (trials.sqlite, else trials.csv) or a trials CSV. Throws ModelError:
 /// missing file, missing columns (named), non-numeric cells (line and column), no usable rows,
 /// only one class.
 Dataset loadDataset(const std::string& dir_or_csv);
 
 /// The rows of several datasets of one robot (e.g. a campaign and its refinement rounds), in order.
-/// Throws CampaignError when robots, footprints or features differ.
+/// Throws ModelError when robots, footprints or features differ.
 Dataset mergeDatasets(const std::vector<Dataset>& parts);
 
 enum class ModelKind { Mlp, Tree, Forest };
-ModelKind parseModelKind(const std::string& name);  ///< throws CampaignError
+ModelKind parseModelKind(const std::string& name);  ///< throws ModelError
 const char* modelKindName(ModelKind k);
 
 struct TrainParams {
@@ -104,7 +104,7 @@ struct Model {
   std::vector<double> predictRaw(const std::vector<std::vector<double>>& rows) const;
 };
 
-/// Throws CampaignError naming the flag for parameters a model cannot be trained with (an MLP hidden
+/// Throws ModelError naming the flag for parameters a model cannot be trained with (an MLP hidden
 /// layer under 2 neurons, depth outside [1, 64], ...). evaluateBySplits and trainModel call it.
 void validateTrainParams(const TrainParams& params);
 
@@ -117,7 +117,7 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
 /// Out-of-fold predictions: every row predicted by a model trained on the other folds (raw outputs).
 std::vector<double> outOfFoldPredictions(const Dataset& data, const TrainParams& params, int folds);
 
-/// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws CampaignError when the model
+/// Metrics of a trained model on a dataset (repeats = 1, std = 0). Throws ModelError when the model
 /// was made for another robot or other features.
 Evaluation evaluateModel(const Model& model, const Dataset& data);
 
@@ -125,7 +125,7 @@ Evaluation evaluateModel(const Model& model, const Dataset& data);
 /// on (features depend on it); nothing when they match or the model does not record it.
 std::optional<std::string> resolutionMismatch(const Model& model, const terrain::Heightmap& terrain);
 
-/// JSON model file (see README). Throws CampaignError on unreadable, corrupt or incomplete files.
+/// JSON model file (see README). Throws ModelError on unreadable, corrupt or incomplete files.
 void saveModel(const Model& model, const std::string& path);
 Model loadModel(const std::string& path);
 

@@ -23,7 +23,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m) {
   if (model.feature_names != modelFeatureNames())
-    throw CampaignError("the model expects features this version of travsim does not compute");
+    throw MapsError("the model expects features this version of travsim does not compute");
   const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, tile_m);
   const auto features = terrain::computeAllTransitionFeatures(terrain, tile_m, model.footprint);
   TraversabilityMaps maps;
@@ -97,13 +97,13 @@ void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
   m << path << ": ";
   if (!(std::isfinite(maps.tile_m) && maps.tile_m > 0 && maps.tile_m <= 1000)) {
     m << "TRAVSIM_TILE_M " << maps.tile_m << " is not a tile size in metres";
-    throw CampaignError(m.str());
+    throw MapsError(m.str());
   }
   const double cell = maps.geometry.resolution_m;
   if (std::abs(cell - maps.tile_m) > 1e-6 * maps.tile_m) {
     m << "the pixel size " << cell << " m differs from the tile size " << maps.tile_m
       << " m in its metadata (resampled after travsim wrote it?): make the maps again with travsim map";
-    throw CampaignError(m.str());
+    throw MapsError(m.str());
   }
   for (int b = 0; b < terrain::kDirectionCount; ++b)
     for (int r = 0; r < maps.p[b].rows(); ++r)
@@ -112,15 +112,15 @@ void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
         if (std::isnan(v) || (v >= 0 && v <= 1)) continue;
         m << "band " << terrain::directionName(terrain::kDirections[b]) << ", tile row " << r << " col " << c << ": P(success) "
           << v << " is outside [0, 1] (a probability, or NaN for unknown)";
-        throw CampaignError(m.str());
+        throw MapsError(m.str());
       }
 }
 
 TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw CampaignError(path + ": no such file");
+  if (!std::filesystem::exists(path)) throw MapsError(path + ": no such file");
   GDALAllRegister();
   GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
-  if (!ds) throw CampaignError(path + ": not a raster");
+  if (!ds) throw MapsError(path + ": not a raster");
   const bool eight = ds->GetRasterCount() == terrain::kDirectionCount;
   bool names_ok = eight;
   for (int b = 0; names_ok && b < terrain::kDirectionCount; ++b)
@@ -134,7 +134,7 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
   maps.terrain_height_m = height ? std::atof(height) : 0;
   GDALClose(ds);
   if (!names_ok || !robot || !tile)
-    throw CampaignError(path + ": not a travsim maps file (need 8 bands N..NW and TRAVSIM_ROBOT / TRAVSIM_TILE_M metadata)");
+    throw MapsError(path + ": not a travsim maps file (need 8 bands N..NW and TRAVSIM_ROBOT / TRAVSIM_TILE_M metadata)");
   for (int b = 0; b < terrain::kDirectionCount; ++b) {
     terrain::RasterLoadOptions opts;
     opts.band = b + 1;

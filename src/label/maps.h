@@ -24,7 +24,7 @@ struct TraversabilityMaps {
   double terrain_height_m = 0;  ///< the terrain's extent along y (tile centres: see TileGrid)
 };
 
-/// Features of every tile x 8 directions, predicted in one batch. Throws CampaignError when the model
+/// Features of every tile x 8 directions, predicted in one batch. Throws MapsError when the model
 /// expects other features, terrain::TerrainError for a bad tile size.
 TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m);
 
@@ -32,8 +32,8 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
 void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
                       const std::map<std::string, std::string>& metadata = {});
 
-/// Reads maps written by writeMapsGeoTiff (8 bands, band names checked). Throws CampaignError.
-/// Throws CampaignError naming the file, band and tile for a value outside [0, 1] (NaN is unknown), a
+/// Reads maps written by writeMapsGeoTiff (8 bands, band names checked). Throws MapsError.
+/// Throws MapsError naming the file, band and tile for a value outside [0, 1] (NaN is unknown), a
 /// tile size that is not finite and positive, or a pixel size other than the tile size.
 TraversabilityMaps loadMapsGeoTiff(const std::string& path);
 

@@ -47,7 +47,7 @@ bool placeable(const sim::World& w, double x, double y, double yaw) {
 class PoseStore {
  public:
   PoseStore(const std::string& path, const std::string& ident) : path_(path) {
-    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) throw CampaignError(path + ": cannot open: " + sqlite3_errmsg(db_));
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) throw PoseMapError(path + ": cannot open: " + sqlite3_errmsg(db_));
     exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
          "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);"
          "CREATE TABLE IF NOT EXISTS poses (row INTEGER, col INTEGER, heading INTEGER, roll REAL, pitch REAL, height REAL,"
@@ -58,7 +58,7 @@ class PoseStore {
       const std::string old = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
       sqlite3_finalize(st);
       if (old != ident)
-        throw CampaignError(path + " holds poses of another run (" + old + "); remove it or choose another output");
+        throw PoseMapError(path + " holds poses of another run (" + old + "); remove it or choose another output");
     } else {
       sqlite3_finalize(st);
       sqlite3_prepare_v2(db_, "INSERT INTO meta VALUES ('ident', ?1)", -1, &st, nullptr);
@@ -99,7 +99,7 @@ class PoseStore {
       if (sqlite3_step(st) != SQLITE_DONE) {
         const std::string msg = sqlite3_errmsg(db_);
         sqlite3_finalize(st);
-        throw CampaignError(path_ + ": " + msg);
+        throw PoseMapError(path_ + ": " + msg);
       }
     }
     sqlite3_finalize(st);
@@ -112,7 +112,7 @@ class PoseStore {
     if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string msg = err ? err : "?";
       sqlite3_free(err);
-      throw CampaignError(path_ + ": " + msg);
+      throw PoseMapError(path_ + ": " + msg);
     }
   }
   sqlite3* db_ = nullptr;
@@ -244,7 +244,7 @@ void writePoseOutputs(const PoseMapConfig& config, const terrain::Heightmap& map
         << (p.pose.stable ? 1 : 0) << "," << p.pose.settle_s << "," << p.pose.slide_m << "\n";
     summary.stable += p.pose.stable;
   }
-  if (!csv) throw CampaignError(csv_path + ": cannot write");
+  if (!csv) throw PoseMapError(csv_path + ": cannot write");
   std::vector<std::string> names;
   std::vector<terrain::RasterBand> bands;
   for (int k = 0; k < config.headings; ++k)
@@ -265,18 +265,18 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
                           const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   if (config.headings != 1 && config.headings != 4 && config.headings != 8)
-    throw CampaignError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
-  if (config.threads < 1 || config.threads > 256) throw CampaignError("--threads must be in [1, 256]");
-  if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw CampaignError("--max-time-s must be in (0, 60]");
+    throw PoseMapError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
+  if (config.threads < 1 || config.threads > 256) throw PoseMapError("--threads must be in [1, 256]");
+  if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw PoseMapError("--max-time-s must be in (0, 60]");
   const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
   const double stride = config.stride_m > 0 ? config.stride_m : map.geometry.resolution_m;
   if (stride < map.geometry.resolution_m * 0.999 || stride > std::min(map.geometry.widthM(), map.geometry.heightM()))
-    throw CampaignError("--stride-m " + std::to_string(stride) + " must be between the terrain's resolution and its size");
+    throw PoseMapError("--stride-m " + std::to_string(stride) + " must be between the terrain's resolution and its size");
   const sim::RobotSpec robot = sim::loadRobot(config.robot);
   const sim::World world = sim::buildWorld(map, robot);
   const int rows = static_cast<int>(map.geometry.heightM() / stride + 1e-9), cols = static_cast<int>(map.geometry.widthM() / stride + 1e-9);
   if (static_cast<std::int64_t>(rows) * cols * config.headings > 50'000'000)
-    throw CampaignError("that is more than 50 million placements; use a larger --stride-m");
+    throw PoseMapError("that is more than 50 million placements; use a larger --stride-m");
 
   std::ostringstream ident;
   ident << "robot=" << robot.name << "#" << robot.sidecar_hash << " terrain=" << terrainHash(map) << " stride_m=" << stride
@@ -296,10 +296,10 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
 
 std::vector<PoseSample> loadPoseCsv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw CampaignError(path + ": cannot be read (settle writes it beside poses.tif)");
+  if (!in) throw PoseMapError(path + ": cannot be read (settle writes it beside poses.tif)");
   std::string line;
   std::getline(in, line);
-  if (line.rfind("row,col,x_m,y_m,heading_deg,roll_rad,pitch_rad", 0) != 0) throw CampaignError(path + ": not a poses CSV (header)");
+  if (line.rfind("row,col,x_m,y_m,heading_deg,roll_rad,pitch_rad", 0) != 0) throw PoseMapError(path + ": not a poses CSV (header)");
   std::vector<PoseSample> out;
   int n = 1;
   while (std::getline(in, line)) {
@@ -310,7 +310,7 @@ std::vector<PoseSample> loadPoseCsv(const std::string& path) {
     if (std::sscanf(line.c_str(), "%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%d,%lf,%d,%lf,%lf", &p.row, &p.col, &p.x_m, &p.y_m, &p.heading_deg,
                     &p.pose.roll_rad, &p.pose.pitch_rad, &p.pose.height_m, &p.pose.contacts, &p.pose.spread_m, &stable,
                     &p.pose.settle_s, &p.pose.slide_m) != 13)
-      throw CampaignError(path + ":" + std::to_string(n) + ": malformed row");
+      throw PoseMapError(path + ":" + std::to_string(n) + ": malformed row");
     p.pose.stable = stable != 0;
     out.push_back(p);
   }
@@ -335,24 +335,24 @@ void writeNpy(const std::string& path, const std::vector<float>& data, int rows,
   out.write(le, 2);
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
   out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size() * sizeof(float)));
-  if (!out) throw CampaignError(path + ": cannot write");
+  if (!out) throw PoseMapError(path + ": cannot write");
 }
 
 std::vector<float> readNpy(const std::string& path, int* rows, int* cols) {
   std::ifstream in(path, std::ios::binary);
   char magic[10];
-  if (!in.read(magic, 10) || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw CampaignError(path + ": not a .npy file");
+  if (!in.read(magic, 10) || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw PoseMapError(path + ": not a .npy file");
   const size_t len = static_cast<unsigned char>(magic[8]) | (static_cast<unsigned char>(magic[9]) << 8);
   std::string header(len, '\0');
   in.read(header.data(), static_cast<std::streamsize>(len));
   if (header.find("'descr': '<f4'") == std::string::npos || header.find("'fortran_order': False") == std::string::npos)
-    throw CampaignError(path + ": only little-endian float32 C-order arrays are read");
+    throw PoseMapError(path + ": only little-endian float32 C-order arrays are read");
   const auto at = header.find("'shape': (");
   if (at == std::string::npos || std::sscanf(header.c_str() + at + 10, "%d, %d", rows, cols) != 2 || *rows <= 0 || *cols <= 0)
-    throw CampaignError(path + ": not a 2-D array");
+    throw PoseMapError(path + ": not a 2-D array");
   std::vector<float> data(static_cast<size_t>(*rows) * *cols);
   if (!in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(data.size() * sizeof(float))))
-    throw CampaignError(path + ": truncated");
+    throw PoseMapError(path + ": truncated");
   return data;
 }
 
@@ -373,7 +373,7 @@ std::int64_t writePosePatches(const terrain::Heightmap& terrain, const std::vect
            << poseClass(s.pose.pitch_rad) << "," << (s.pose.stable ? 1 : 0) << "\n";
     ++n;
   }
-  if (!labels) throw CampaignError(out_dir + "/labels.csv: cannot write");
+  if (!labels) throw PoseMapError(out_dir + "/labels.csv: cannot write");
   return n;
 }
 
@@ -395,7 +395,7 @@ std::int64_t writeTrialPatches(const terrain::Heightmap& terrain, const std::vec
            << terrain::directionName(t.dir) << "," << sim::outcomeName(t.outcome) << "," << (t.outcome == sim::Outcome::Success) << "\n";
     ++n;
   }
-  if (!labels) throw CampaignError(out_dir + "/labels.csv: cannot write");
+  if (!labels) throw PoseMapError(out_dir + "/labels.csv: cannot write");
   return n;
 }
 

@@ -55,7 +55,7 @@ struct PoseProgress {
 };
 
 /// Runs (or resumes) the pose map into out_tif (+ csv_path, default out_tif with .csv). Throws
-/// CampaignError for bad config, terrain::TerrainError / sim::RobotError for bad inputs.
+/// PoseMapError for bad config, terrain::TerrainError / sim::RobotError for bad inputs.
 /// `cancel` (may be null) stops the workers after their current placement; what is finished stays
 /// in the store and the outputs are not written.
 PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
@@ -80,9 +80,9 @@ std::int64_t writePosePatches(const terrain::Heightmap& terrain, const std::vect
 std::int64_t writeTrialPatches(const terrain::Heightmap& terrain, const std::vector<TrialRecord>& trials,
                                double tile_m, const PatchConfig& config, const std::string& out_dir);
 
-/// A float32 .npy file (C order). Throws CampaignError when it cannot be written.
+/// A float32 .npy file (C order). Throws PoseMapError when it cannot be written.
 void writeNpy(const std::string& path, const std::vector<float>& data, int rows, int cols);
-/// Reads a 2-D float32 .npy written by writeNpy (or numpy). Throws CampaignError on anything else.
+/// Reads a 2-D float32 .npy written by writeNpy (or numpy). Throws PoseMapError on anything else.
 std::vector<float> readNpy(const std::string& path, int* rows, int* cols);
 
 }  // namespace travsim::label

@@ -24,11 +24,30 @@ struct sqlite3;
 
 namespace travsim::label {
 
-/// Bad campaign input or an unusable store (unwritable directory, mismatched resume, corrupt file).
-/// The CLI maps it to exit code 2.
-class CampaignError : public InputError {
+/// Bad input to the labelling layer; the CLI maps it to exit code 2. One type per kind of input:
+class LabelError : public InputError {
  public:
   using InputError::InputError;
+};
+/// Campaign configs and directories, trial stores (unwritable, mismatched resume, corrupt).
+class CampaignError : public LabelError {
+ public:
+  using LabelError::LabelError;
+};
+/// Datasets, model files and training parameters.
+class ModelError : public LabelError {
+ public:
+  using LabelError::LabelError;
+};
+/// Maps files and figures.
+class MapsError : public LabelError {
+ public:
+  using LabelError::LabelError;
+};
+/// Pose maps, patches and their .npy files.
+class PoseMapError : public LabelError {
+ public:
+  using LabelError::LabelError;
 };
 
 /// A trial as stored: where, which seed, its features and its result.

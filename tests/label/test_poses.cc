@@ -102,7 +102,7 @@ TEST(Poses, SameMapWithOneOrTwoThreadsAndAResumeAddsNothing) {
   EXPECT_EQ(again.resumed, two.samples);
   EXPECT_EQ(testing::slurp(dir / "one.csv"), testing::slurp(dir / "two.csv"));
   c.robot = "tradr";
-  EXPECT_THROW(runPoseMap(c, (dir / "two.tif").string(), ""), CampaignError);  // another robot: refused
+  EXPECT_THROW(runPoseMap(c, (dir / "two.tif").string(), ""), PoseMapError);  // another robot: refused
   // One heading: 7 bands, one pixel per 0.5 m sample; band 6 is `stable`.
   terrain::RasterLoadOptions band;
   band.band = 6;

@@ -138,7 +138,7 @@ std::string models() {
     if (std::filesystem::exists(model)) {
       try {  // a model left by an older build is trained again
         if (label::loadModel(model).feature_names == label::modelFeatureNames()) continue;
-      } catch (const label::CampaignError&) {
+      } catch (const label::LabelError&) {
       }
     }
     const label::Dataset data = label::loadDataset(campaign);
