@@ -1,5 +1,6 @@
 #include "label/learn.h"
 
+#include "common/hash.h"
 #include "common/json_number.h"
 #include "common/parallel.h"
 #include "common/files.h"
@@ -317,6 +318,12 @@ json evaluationJson(const Evaluation& e) {
 Metric metricFrom(const json& j) { return {j.at("mean").get<double>(), j.at("std").get<double>()}; }
 // An integer field; json::exception (turned into "incomplete model file" by loadModel) when it is
 // missing, not whole or out of range.
+std::string opencvChecksum(const std::string& text) {
+  std::ostringstream hex;
+  hex << std::hex << fnv1a(text);
+  return hex.str();
+}
+
 template <typename T>
 T wholeAt(const json& j, const char* key) {
   if (const auto v = integerOf<T>(j.at(key))) return *v;
@@ -653,7 +660,8 @@ void saveModel(const Model& m, const std::string& path) {
                     ? json(nullptr)
                     : json{{"method", "platt"}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
                            {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece}}},
-               {"opencv_model", m.opencv_model}};
+               {"opencv_model", m.opencv_model},
+               {"opencv_model_fnv1a", opencvChecksum(m.opencv_model)}};
   writeFileAtomically(path, j.dump(2) + "\n");
 }
 
@@ -692,6 +700,13 @@ Model loadModel(const std::string& path) {
     m.terrain_resolution_m = j.at("data").value("terrain_resolution_m", 0.0);
     m.data_rows = wholeAt<std::int64_t>(j.at("data"), "rows");
     m.opencv_model = j.at("opencv_model").get<std::string>();
+    // OpenCV parses its stored models without checking them (a changed split index crashed predict,
+    // found by fuzz_model): the checksum written with the model must still hold.
+    if (!j.contains("opencv_model_fnv1a"))
+      throw ModelError(path + ": no checksum of its OpenCV model (written by an older travsim): train it again");
+    if (j.at("opencv_model_fnv1a").get<std::string>() != opencvChecksum(m.opencv_model))
+      throw ModelError(path + ": the stored OpenCV model does not match its checksum: the file was changed or corrupted; "
+                       "train it again");
     if (j.contains("calibration") && !j["calibration"].is_null()) {
       const json& c = j["calibration"];
       if (c.value("method", "") != "platt") throw ModelError(path + ": calibration.method must be \"platt\"");

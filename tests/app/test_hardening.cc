@@ -150,7 +150,10 @@ TEST_F(Hardening, ModelsWithImpossibleNumbersAreRefusedOnLoad) {
     expectBadInput("evaluate --model " + q(model) + " --data " + q(input("c")), fragment, 30);
     expectBadInput("map --model " + q(model) + " --terrain " + q(input("t.tif")) + " -o " + q(path("x.tif")), fragment, 30);
   }
-  expectBadInput("evaluate --model " + q(bad_layers) + " --data " + q(input("c")), "the stored OpenCV model is corrupt", 30);
+  expectBadInput("evaluate --model " + q(bad_layers) + " --data " + q(input("c")), "does not match its checksum", 30);
+  // Found by fuzz_model: a tree whose stored splits were changed crashed OpenCV's predict (SEGV).
+  expectBadInput("evaluate --model '" + std::string(TEST_DATA_DIR) + "/../fuzz/model_tree_bad_split.json' --data " + q(input("c")),
+                 "no checksum of its OpenCV model", 30);
   // Found by fuzz_model: a float where an integer belongs was cast (undefined behaviour for 4e71).
   const fs::path float_hidden = editedModel("float_hidden.json", [](json& m) { m["parameters"]["hidden"] = 4.02222e71; });
   expectBadInput("evaluate --model " + q(float_hidden) + " --data " + q(input("c")), "'hidden' must be a whole number", 30);
