@@ -142,10 +142,6 @@ class FieldMotionValidator : public ob::MotionValidator {
 
 }  // namespace
 
-Tile MapFrame::tileAt(double x, double y) const {
-  return {static_cast<int>(std::floor((terrain_height_m - y) / tile_m)), static_cast<int>(std::floor(x / tile_m))};
-}
-
 MapFrame mapFrame(const label::TraversabilityMaps& maps) {
   MapFrame f;
   f.tile_m = maps.tile_m;

@@ -17,15 +17,7 @@
 namespace travsim::plan {
 
 /// Tile-grid placement in the terrain's local frame (see label/maps.h).
-struct MapFrame {
-  double tile_m = 0, terrain_height_m = 0;
-  int rows = 0, cols = 0;
-  double centerX(int col) const { return (col + 0.5) * tile_m; }
-  double centerY(int row) const { return terrain_height_m - (row + 0.5) * tile_m; }
-  /// Tile holding (x, y); row/col may fall outside the grid.
-  Tile tileAt(double x, double y) const;
-  bool contains(Tile t) const { return t.row >= 0 && t.col >= 0 && t.row < rows && t.col < cols; }
-};
+using MapFrame = terrain::TileFrame;  ///< the maps' tiles, the same geometry as a campaign's TileGrid
 MapFrame mapFrame(const label::TraversabilityMaps& maps);
 
 /// A sampling planner's answer: points in metres; tiles crossed and probability along the polyline.

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "label/maps.h"
+#include "terrain/features.h"
 
 #include <cstdint>
 #include <optional>
@@ -24,10 +25,7 @@ struct CostModel {
   double min_probability = 0.5;   ///< edges below this are impassable
 };
 
-struct Tile {
-  int row = 0, col = 0;
-  bool operator==(const Tile& o) const { return row == o.row && col == o.col; }
-};
+using Tile = terrain::TileIndex;
 
 struct Waypoint {
   double x = 0, y = 0;

@@ -45,6 +45,7 @@
 #include "terrain/heightmap.h"
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,14 +70,30 @@ std::array<double, 2> directionVector(Direction d);
 double directionYawRad(Direction d);
 
 /// How a grid is cut into tiles. Build with makeTileGrid.
-struct TileGrid {
+/// A tile's row and column (row 0 north).
+struct TileIndex {
+  int row = 0, col = 0;
+  bool operator==(const TileIndex& o) const { return row == o.row && col == o.col; }
+};
+
+/// Where the tiles are in the terrain's local frame: what a tile grid and a maps file share (the
+/// planners see only this; campaigns and features also need the cells, TileGrid).
+struct TileFrame {
   double tile_m = 0.65;
-  int rows = 0, cols = 0;              ///< whole tiles
-  std::vector<int> row_begin, col_begin;  ///< first cell of each tile row / col (size rows+1 / cols+1)
-  double terrain_height_m = 0;         ///< extent along y, to place tile centres
+  int rows = 0, cols = 0;       ///< whole tiles
+  double terrain_height_m = 0;  ///< extent along y, to place tile centres
   double centerX(int col) const { return (col + 0.5) * tile_m; }
   double centerY(int row) const { return terrain_height_m - (row + 0.5) * tile_m; }
   bool contains(int row, int col) const { return row >= 0 && col >= 0 && row < rows && col < cols; }
+  bool contains(TileIndex t) const { return contains(t.row, t.col); }
+  /// The tile holding (x, y); row/col may fall outside the grid.
+  TileIndex tileAt(double x_m, double y_m) const {
+    return {static_cast<int>(std::floor((terrain_height_m - y_m) / tile_m)), static_cast<int>(std::floor(x_m / tile_m))};
+  }
+};
+
+struct TileGrid : TileFrame {
+  std::vector<int> row_begin, col_begin;  ///< first cell of each tile row / col (size rows+1 / cols+1)
 };
 
 /// Throws TerrainError when tile_m <= 0, spans fewer than 2 cells, or exceeds the terrain.
