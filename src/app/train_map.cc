@@ -3,9 +3,11 @@
 namespace travsim::app {
 
 label::Model trainAndSave(const label::Dataset& data, const label::TrainParams& params, int repeats,
-                          double test_fraction, const std::string& model_file) {
+                          double test_fraction, const std::string& model_file,
+                          const std::vector<std::pair<int, label::Evaluation>>& sweep) {
   const label::Evaluation evaluation = label::evaluateBySplits(data, params, repeats, test_fraction);
   label::Model model = label::trainModel(data, params, evaluation);
+  model.sweep = sweep;
   label::saveModel(model, model_file);
   return model;
 }

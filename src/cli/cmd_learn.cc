@@ -80,10 +80,8 @@ void runTrain(TrainArgs& a) {
     (what == "hidden" ? a.params.hidden : a.params.max_depth) = best_v;
     std::cerr << "  best " << what << " = " << best_v << "\n";
   }
-  const label::Evaluation eval = label::evaluateBySplits(data, a.params, a.repeats, a.test_fraction);
-  label::Model model = label::trainModel(data, a.params, eval);
-  model.sweep = curve;
-  label::saveModel(model, a.out);
+  const label::Model model = app::trainAndSave(data, a.params, a.repeats, a.test_fraction, a.out, curve);
+  const label::Evaluation& eval = model.evaluation;
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (a.json) {
     std::cout << nlohmann::json{{"model", a.out}, {"robot", model.robot}, {"kind", a.model},
