@@ -7,6 +7,7 @@ add_library(travsim_app
   refine.cc
   compare.cc
   train_map.cc
+  calibrate.cc
 )
 target_include_directories(travsim_app PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_app

@@ -1,4 +1,6 @@
 #include "app/pipeline.h"
+
+#include "app/calibrate.h"
 #include "app/train_map.h"
 
 #include "common/json_number.h"
@@ -181,7 +183,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     throw PipelineError(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
-  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "tile_m", "seed", "threads", "start_m", "goal_m",
+  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "approach_m", "map_model", "calibration_pairs",
+               "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
                "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height"},
            path);
@@ -191,6 +194,10 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   if (j.contains("target_terrain")) c.target = terrainFrom(j["target_terrain"], path + ": target_terrain", c.target);
   c.trials = get<long long>(j, "trials", path, c.trials);
   c.tile_m = get<double>(j, "tile_m", path, c.tile_m);
+  c.approach_m = get<double>(j, "approach_m", path, c.approach_m);
+  c.map_model = get<std::string>(j, "map_model", path, c.map_model);
+  c.calibration_pairs = get<int>(j, "calibration_pairs", path, c.calibration_pairs);
+  c.calibration_rounds = get<int>(j, "calibration_rounds", path, c.calibration_rounds);
   c.seed = get<unsigned long long>(j, "seed", path, c.seed);
   c.threads = get<int>(j, "threads", path, c.threads);
   c.start_m = get<std::array<double, 2>>(j, "start_m", path, c.start_m);
@@ -212,6 +219,11 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   if (c.robots.empty()) throw PipelineError(path + ": field 'robots' is empty");
   range("trials", static_cast<double>(c.trials), 1, 1e7);
   range("tile_m", c.tile_m, 0.05, 100);
+  range("approach_m", c.approach_m, 0, c.tile_m);
+  if (c.map_model != "forest" && c.map_model != "mlp" && c.map_model != "tree")
+    throw PipelineError(path + ": field 'map_model' must be \"forest\", \"mlp\" or \"tree\", got \"" + c.map_model + "\"");
+  range("calibration_pairs", c.calibration_pairs, 0, 100000);
+  range("calibration_rounds", c.calibration_rounds, 1, 20);
   range("threads", c.threads, 1, 256);
   range("lambda", c.lambda, 0, 1000);
   range("min_probability", c.min_probability, 0, 0.999);
@@ -228,7 +240,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
 
 std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
-              {"trials", c.trials}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
+              {"trials", c.trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
+              {"calibration_pairs", c.calibration_pairs}, {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
               {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
@@ -289,6 +302,7 @@ json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::
   cc.seed = c.seed;
   cc.threads = c.threads;
   cc.tile_m = c.tile_m;
+  cc.approach_m = c.approach_m;
   cc.command = "travsim pipeline";
   const label::CampaignSummary s = label::runCampaign(cc, (rdir / "campaign").string(), true);  // resumes
   json outcomes;
@@ -296,17 +310,17 @@ json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::
   return {{"trials", s.progress.done}, {"outcomes", outcomes}};
 }
 
-// Trains (or reloads) the MLP and the tree; returns the MLP, which makes the maps.
+// Trains (or reloads) the MLP, the tree and the forest; returns config.map_model's, which makes the maps.
 label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r) {
   const label::Dataset data = label::loadDataset((rdir / "campaign").string());
-  label::Model mlp;
-  for (const char* kind : {"mlp", "tree"}) {
+  label::Model chosen;
+  for (const char* kind : {"mlp", "tree", "forest"}) {
     const fs::path file = rdir / (std::string("model_") + kind + ".json");
     if (!fs::exists(file)) {
       label::TrainParams p;
       p.kind = label::parseModelKind(kind);
       p.hidden = c.hidden;
-      p.max_depth = c.max_depth;
+      if (p.kind != label::ModelKind::Forest) p.max_depth = c.max_depth;  // forests keep their depth 8
       p.seed = c.seed;
       p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
       trainAndSave(data, p, c.repeats, 0.2, file.string());
@@ -315,19 +329,59 @@ label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r)
     const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
     r["models"][kind] = {{"accuracy", metric(m.evaluation.accuracy)}, {"sensitivity", metric(m.evaluation.sensitivity)},
                          {"specificity", metric(m.evaluation.specificity)}, {"roc_auc", metric(m.evaluation.auc)}};
-    if (std::string(kind) == "mlp") mlp = m;
+    if (kind == c.map_model) chosen = m;
   }
-  return mlp;
+  return chosen;
 }
 
-label::TraversabilityMaps mapsStage(const PipelineConfig& c, const label::Model& mlp, const terrain::Heightmap& target,
+// Closed-loop calibration of the map model on the training terrain (the target stays unseen).
+// When the replays drove no failure to fit on, the raw model is kept and the report says so.
+label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, const terrain::Heightmap& training,
+                            const fs::path& rdir, json& r) {
+  if (c.calibration_pairs < 1) return model;
+  const fs::path file = rdir / ("model_" + c.map_model + "_calibrated.json");
+  const fs::path info = rdir / "calibration.json";
+  if (!fs::exists(file) && !fs::exists(info)) {
+    CalibrateConfig cc;
+    cc.paths.pairs = c.calibration_pairs;
+    cc.paths.min_distance_m = c.validation_min_distance_m;
+    cc.paths.seed = c.seed + 1000;  // not the validation's pairs, though on another terrain anyway
+    cc.paths.threads = c.threads;
+    cc.paths.cost.lambda = c.lambda;
+    cc.paths.cost.min_probability = c.min_probability;
+    cc.rounds = c.calibration_rounds;
+    cc.tile_m = c.tile_m;
+    json j;
+    try {
+      const CalibrateResult cr = calibrateClosedLoop(model, training, "the training terrain", cc);
+      label::saveModel(cr.model, file.string());
+      json rounds = json::array();
+      for (const CalibrateRound& k : cr.rounds)
+        rounds.push_back({{"round", k.round}, {"planned", k.summary.planned}, {"reached", k.summary.reached},
+                          {"mean_predicted_p", k.summary.mean_predicted_p}, {"transitions", k.rows}, {"failed", k.failures}});
+      j = {{"method", "power"}, {"a", cr.model.calibration.a}, {"b", cr.model.calibration.b}, {"transitions", cr.rows},
+           {"failed", cr.failures}, {"ece_raw", cr.ece_raw}, {"ece", cr.ece}, {"rounds", rounds}};
+    } catch (const label::ModelError& e) {
+      j = {{"error", e.what()}};
+    } catch (const PlanInputError& e) {
+      j = {{"error", e.what()}};
+    }
+    writeFileAtomically(info.string(), j.dump(2) + "\n");
+  }
+  std::ifstream in(info);
+  r["calibration"] = json::parse(in);
+  return fs::exists(file) ? label::loadModel(file.string()) : model;
+}
+
+label::TraversabilityMaps mapsStage(const PipelineConfig& c, const label::Model& model, const terrain::Heightmap& target,
                                     const fs::path& rdir) {
   const fs::path file = rdir / "maps.tif";
   label::TraversabilityMaps maps;
   if (fs::exists(file)) {
     maps = label::loadMapsGeoTiff(file.string());
   } else {
-    maps = mapAndSave(mlp, "model_mlp.json", target, c.tile_m, file.string());
+    const bool calibrated = !model.calibration.empty();
+    maps = mapAndSave(model, "model_" + c.map_model + (calibrated ? "_calibrated" : "") + ".json", target, c.tile_m, file.string());
   }
   if (!fs::exists(rdir / "maps.png")) label::writeMapsPng((rdir / "maps.png").string(), maps, &target);
   return maps;
@@ -388,17 +442,18 @@ struct RobotRun {
   std::string replay_text;
 };
 
-RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::path& root, const terrain::Heightmap& target,
-                  StageTimer& stages) {
+RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::path& root, const terrain::Heightmap& training,
+                  const terrain::Heightmap& target, StageTimer& stages) {
   const fs::path rdir = root / robot;
   RobotRun run;
   json& r = run.summary;
   r["robot"] = robot;
   stages.run(robot + " campaign", [&] { r["campaign"] = campaignStage(c, robot, root, rdir); });
-  label::Model mlp;
-  stages.run(robot + " models", [&] { mlp = modelsStage(c, rdir, r); });
+  label::Model model;
+  stages.run(robot + " models", [&] { model = modelsStage(c, rdir, r); });
+  stages.run(robot + " calibrate", [&] { model = calibrateStage(c, model, training, rdir, r); });
   label::TraversabilityMaps maps;
-  stages.run(robot + " maps", [&] { maps = mapsStage(c, mlp, target, rdir); });
+  stages.run(robot + " maps", [&] { maps = mapsStage(c, model, target, rdir); });
   stages.run(robot + " path", [&] { run.route = pathStage(c, maps, rdir, r); });
   stages.run(robot + " replay", [&] { run.replay_text = replayStage(c, robot, target, run.route, r); });
   stages.run(robot + " validate", [&] {
@@ -406,6 +461,31 @@ RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::p
   });
   stages.run(robot + " render", [&] { renderStage(c, robot, target, run.route, rdir); });
   return run;
+}
+
+// What each robot's closed-loop calibration found on the training terrain.
+std::string calibrationTable(const json& robots) {
+  std::ostringstream md;
+  md << "\n## Calibration (closed loop, training terrain)\n\nEach map value is the model's P raised to the power a and "
+        "times e^-b, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h).\n\n"
+        "| robot | a | b | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  bool any = false;
+  for (const json& r : robots) {
+    if (!r.contains("calibration")) continue;
+    any = true;
+    const json& k = r["calibration"];
+    md << "| " << r["robot"].get<std::string>() << " | ";
+    if (k.contains("error")) {
+      md << "none: " << k["error"].get<std::string>() << " | | | | | | |\n";
+      continue;
+    }
+    const json& last = k["rounds"].back();
+    md << fixed(k["a"].get<double>()) << " | " << fixed(k["b"].get<double>(), 4) << " | " << k["transitions"].get<long long>()
+       << " | " << k["failed"].get<long long>() << " | " << fixed(k["ece_raw"].get<double>()) << " | "
+       << fixed(k["ece"].get<double>()) << " | " << last["reached"].get<int>() << " / " << last["planned"].get<int>() << " |\n";
+  }
+  return any ? md.str() : std::string();
 }
 
 std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison,
@@ -416,11 +496,22 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
      << terrainJson(c.training).dump() << "; target terrain " << terrainJson(c.target).dump() << "; " << c.trials
      << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
-     << " m x -ln p, edges with p < " << c.min_probability << " impassable.\n\n## Models (mean ± std over " << c.repeats
+     << " m x -ln p, edges with p < " << c.min_probability << " impassable"
+     << (c.min_path_probability > 0 ? ", paths with P < " + fixed(c.min_path_probability, 2) + " refused" : std::string())
+     << ". Trials "
+     << (c.approach_m > 0 ? "start " + fixed(c.approach_m, 2) + " m behind the tile's centre, heading in at -45, 0 or +45 deg "
+                            "(where a replay hands over to the leg) and follow the line between the centres"
+                          : std::string("start at rest at the tile's centre facing the neighbour"))
+     << "; maps from the " << c.map_model << " model"
+     << (c.calibration_pairs > 0 ? ", calibrated closed-loop on the training terrain (" + std::to_string(c.calibration_rounds) +
+                                       " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths)"
+                                 : std::string())
+     << ".\n\n## Models (mean ± std over " << c.repeats
      << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const json& r : robots)
-    for (const char* kind : {"mlp", "tree"}) {
+    for (const char* kind : {"mlp", "tree", "forest"}) {
+      if (!r["models"].contains(kind)) continue;
       const json& m = r["models"][kind];
       auto pm = [&](const char* k) { return fixed(m[k]["mean"].get<double>()) + " ± " + fixed(m[k]["std"].get<double>()); };
       const json& o = r["campaign"]["outcomes"];
@@ -432,7 +523,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
      << " seeded start/goal pairs at least " << c.validation_min_distance_m
      << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
         "every failure).\n\n"
-     << vtable << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
+     << vtable << calibrationTable(robots) << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
   for (const std::string& robot : c.robots)
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot
        << "/maps.png)\n\n";
@@ -496,7 +587,7 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
   comparison << "| robot | tiles crossed | length (m) | cost | P(success) | planner time (ms) | replay |\n"
                 "|---|---|---|---|---|---|---|\n";
   for (const std::string& robot : c.robots) {
-    const RobotRun run = runRobot(c, robot, root, target, stages);
+    const RobotRun run = runRobot(c, robot, root, training, target, stages);
     const Route& route = run.route;
     if (route.found) {
       label::FigurePath fp;

@@ -37,12 +37,21 @@ struct PipelineConfig {
   TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
   TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
   long long trials = 2000;
+  /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
+  /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
+  double approach_m = 0.3;
   double tile_m = 0.65;
   unsigned long long seed = 1;
   int threads = 2;
   std::array<double, 2> start_m{2, 2}, goal_m{10, 18};
-  double lambda = 10.0, min_probability = 0.6;  ///< lambda in m per nat (plan/graph.h)
+  /// lambda in m per nat (plan/graph.h); 0.9 on calibrated maps: an edge the robot fails one time in ten
+  /// in motion is not worth a path through it (measured: README, Closed-loop validation).
+  double lambda = 10.0, min_probability = 0.9;
   double min_path_probability = 0;              ///< paths below this P are refused
+  /// The model the maps come from: "forest" (vote shares: no 1.0 from extrapolation), "mlp" or "tree".
+  std::string map_model = "forest";
+  /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
+  int calibration_pairs = 40, calibration_rounds = 3;
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
   int repeats = 100, hidden = 10, max_depth = 5;

@@ -1,4 +1,5 @@
 // travsim trial | campaign | export | merge
+#include "common/units.h"
 #include "cli/cli_common.h"
 #include "label/label.h"
 #include "sim/sim.h"
@@ -25,6 +26,8 @@ struct TrialArgs {
   double tile_m = 0.65;
   bool json = false;
   std::uint64_t seed = 0;
+  double approach_m = 0;
+  std::optional<double> approach_turn_deg;
   std::string frames;
   double fps = 30;
   int width = 640, height = 480;
@@ -43,6 +46,8 @@ void runTrialCmd(const TrialArgs& a) {
   sim::DataPtr data = sim::makeData(world);
   sim::TrialSpec spec;
   spec.row = tile[0], spec.col = tile[1], spec.dir = dir, spec.seed = a.seed;
+  spec.approach_m = a.approach_m;
+  spec.approach_turn_rad = a.approach_turn_deg ? degToRad(*a.approach_turn_deg) : sim::approachTurnFromSeed(a.seed);
   // Frames render from a copy of the state, so recording never changes the trial's numbers.
   std::unique_ptr<sim::Renderer> renderer;
   sim::DataPtr scratch;
@@ -183,6 +188,11 @@ void registerLabelCommands(CLI::App& app) {
   t->add_option("--dir", trial->dir, "Direction: N, NE, E, SE, S, SW, W, NW")->required();
   t->add_option("--tile-m", trial->tile_m, "Tile edge in m")->capture_default_str();
   t->add_option("--seed", trial->seed, "Trial seed (recorded)")->capture_default_str();
+  t->add_option("--approach-m", trial->approach_m,
+                "Approach trial: start this far behind the tile's centre, as a path follower enters it (0: at the centre)")
+      ->capture_default_str();
+  t->add_option("--approach-turn-deg", trial->approach_turn_deg,
+                "Approach heading minus the direction's heading (default: -45, 0 or +45 from --seed, as in campaigns)");
   t->add_flag("--json", trial->json, "Print one JSON object");
   t->add_option("--frames", trial->frames, "Write the trial as PNG frames into this directory (and trial.mp4 with ffmpeg)");
   t->add_option("--fps", trial->fps, "Frames per simulated second")->capture_default_str();
@@ -208,6 +218,9 @@ void registerLabelCommands(CLI::App& app) {
   c->add_option("--timestep-s", camp->config.timestep_s, "Override the robot's MuJoCo time step");
   c->add_option("--jitter-m", camp->config.jitter_m, "Seeded spawn position jitter (+-, m)")->capture_default_str();
   c->add_option("--jitter-deg", camp->config.jitter_deg, "Seeded spawn heading jitter (+-, deg)")->capture_default_str();
+  c->add_option("--approach-m", camp->config.approach_m,
+                "Approach trials: start this far behind the tile's centre, heading in with a seeded turn of -45, 0 or +45 deg (0: at the centre facing the neighbour)")
+      ->capture_default_str();
   c->add_option("-o,--output", camp->out, "Campaign directory")->required();
   addRasterLoadOptions(*c, camp->config.load);
   c->callback([camp] { runCampaignCmd(*camp, commandLine()); });

@@ -1,4 +1,5 @@
 // travsim validate: plan seeded start/goal pairs on a robot's maps and drive every path in MuJoCo.
+#include "app/calibrate.h"
 #include "app/validate.h"
 #include "cli/cli_common.h"
 #include "label/label.h"
@@ -67,6 +68,49 @@ void registerValidateCommands(CLI::App& app) {
                 "%d of %d pairs got a path; %.1f s (%.2f pairs/s)\nwrote %s/validate.{json,md,png}, pairs.csv\n",
                 robot.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
                 s.planned, s.pairs, s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0, a->out.c_str());
+  });
+
+  struct CalArgs {
+    std::string model, terrain, out;
+    app::CalibrateConfig config;
+    terrain::RasterLoadOptions load;
+  };
+  auto c = std::make_shared<CalArgs>();
+  c->config.paths.threads = a->config.threads;
+  c->config.paths.pairs = 60;
+  CLI::App* cal = app.add_subcommand(
+      "calibrate", "Closed-loop calibration: replay planned paths on a terrain and fit the model's P to the transitions driven");
+  cal->footer("Fits a power calibration (p' = e^-b p^a) on the raw P of every transition driven along the replayed paths (success up to a "
+              "failure, the failure; the rest untried), round 1 planned with the raw model, later rounds with the fit so "
+              "far, rows pooled; writes the model with calibration.source = closed_loop. Use the training terrain (or "
+              "another one no check uses). Exit codes: 0 done, 2 bad input or nothing to fit on.");
+  cal->add_option("--model", c->model, "Model file")->required();
+  cal->add_option("--terrain", c->terrain, "Terrain raster the paths are driven on")->required();
+  cal->add_option("--tile-m", c->config.tile_m, "Tile edge in m")->capture_default_str();
+  cal->add_option("--rounds", c->config.rounds, "Rounds of planning and driving")->capture_default_str()->check(CLI::Range(1, 20));
+  cal->add_option("--pairs", c->config.paths.pairs, "Start/goal pairs a round")->capture_default_str()->check(CLI::Range(1, 100000));
+  cal->add_option("--min-distance-m", c->config.paths.min_distance_m, "Least straight-line distance between start and goal")
+      ->capture_default_str();
+  cal->add_option("--seed", c->config.paths.seed, "Seed of round 1's pairs (round k: seed + k - 1)")->capture_default_str();
+  cal->add_option("--threads", c->config.paths.threads, "Replays run at once (same numbers with any count)")->check(CLI::Range(1, 256));
+  cal->add_option("--lambda", c->config.paths.cost.lambda, "Risk weight: metres of detour per nat of -ln P")->capture_default_str();
+  cal->add_option("--min-p", c->config.paths.cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  cal->add_option("-o,--output", c->out, "Calibrated model file (JSON)")->required();
+  addRasterLoadOptions(*cal, c->load);
+  cal->callback([c] {
+    if (!(c->config.paths.cost.lambda >= 0)) throw UsageError("--lambda must be >= 0");
+    if (!(c->config.paths.cost.min_probability >= 0 && c->config.paths.cost.min_probability < 1))
+      throw UsageError("--min-p must be in [0, 1)");
+    if (!(c->config.paths.min_distance_m >= 0)) throw UsageError("--min-distance-m must be >= 0");
+    const terrain::Heightmap terrain = terrain::loadRaster(c->terrain, c->load);
+    const label::Model model = label::loadModel(c->model);
+    const app::CalibrateResult r = app::calibrateClosedLoop(model, terrain, c->terrain, c->config,
+                                                            [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+    label::saveModel(r.model, c->out);
+    std::printf("%s: closed-loop calibration p' = exp(-(%.3f (-ln p) + %.4f)) on %lld driven transitions (%lld failed); their ECE %.3f raw, "
+                "%.3f calibrated\nwrote %s\n",
+                model.robot.c_str(), r.model.calibration.a, r.model.calibration.b, static_cast<long long>(r.rows),
+                static_cast<long long>(r.failures), r.ece_raw, r.ece, c->out.c_str());
   });
 }
 

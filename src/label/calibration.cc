@@ -1,6 +1,7 @@
 #include "label/calibration.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -16,7 +17,55 @@ double logit(double p) {
 
 double Calibration::apply(double p) const {
   if (!fitted || std::isnan(p)) return p;
+  if (method == Method::Power) return std::exp(-(a * -std::log(std::clamp(p, 1e-6, 1.0)) + b));
   return 1.0 / (1.0 + std::exp(-(a * logit(p) + b)));
+}
+
+const char* calibrationMethodName(Calibration::Method m) { return m == Calibration::Method::Power ? "power" : "platt"; }
+
+Calibration fitPower(const std::vector<double>& predicted, const std::vector<int>& outcome) {
+  if (predicted.size() != outcome.size()) throw std::invalid_argument("calibration: predictions and outcomes differ in number");
+  if (predicted.size() < 2) throw std::invalid_argument("calibration: needs at least 2 rows");
+  std::int64_t pos = 0;
+  for (int y : outcome) pos += y != 0;
+  if (pos == 0 || pos == static_cast<std::int64_t>(outcome.size()))
+    throw std::invalid_argument("calibration: needs both successes and failures");
+  std::vector<double> u(predicted.size());
+  for (size_t i = 0; i < u.size(); ++i) u[i] = -std::log(std::clamp(predicted[i], 1e-6, 1.0));
+  // Negative log-likelihood; concave in (a, b) is not guaranteed, so a bounded pattern search on
+  // (ln a, b) rather than Newton: two parameters and a few thousand rows cost nothing.
+  auto nll = [&](double la, double b) {
+    const double a = std::exp(la);
+    double l = 0;
+    for (size_t i = 0; i < u.size(); ++i) {
+      const double c = std::max(a * u[i] + b, 1e-12);  // -ln p'
+      l += outcome[i] ? c : -std::log(-std::expm1(-c));
+    }
+    return l;
+  };
+  const double la_lo = std::log(1e-3), la_hi = std::log(1e3), b_lo = 0, b_hi = 5;
+  double la = 0, b = 0.01, best = nll(la, b);
+  // Coarse grid first: the likelihood can be flat in one direction far from the optimum.
+  for (double gla = la_lo; gla <= la_hi + 1e-9; gla += 0.25)
+    for (double gb : {0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0}) {
+      const double v = nll(gla, gb);
+      if (v < best) best = v, la = gla, b = gb;
+    }
+  double sa = 0.25, sb = std::max(1e-4, 0.5 * b);
+  for (int it = 0; it < 400 && (sa > 1e-7 || sb > 1e-9); ++it) {
+    bool moved = false;
+    for (const auto& [da, db] : {std::pair{sa, 0.0}, {-sa, 0.0}, {0.0, sb}, {0.0, -sb}}) {
+      const double na = std::clamp(la + da, la_lo, la_hi), nb = std::clamp(b + db, b_lo, b_hi);
+      const double v = nll(na, nb);
+      if (v < best - 1e-12) best = v, la = na, b = nb, moved = true;
+    }
+    if (!moved) sa *= 0.5, sb *= 0.5;
+  }
+  Calibration c;
+  c.method = Calibration::Method::Power;
+  c.fitted = std::isfinite(la) && std::isfinite(b);
+  c.a = c.fitted ? std::exp(la) : 1, c.b = c.fitted ? b : 0;
+  return c;
 }
 
 Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome) {

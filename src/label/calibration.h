@@ -16,8 +16,15 @@ namespace travsim::label {
 /// increasing for a > 0, so it keeps the model's ranking of transitions: the planner still tells a 0.95
 /// edge from a 0.999 one (an isotonic fit pooled every edge above 0.9 into one value, and the
 /// planner then took the shortest of them). Empty = identity.
+///
+/// Power (closed-loop fits): p' = exp(-(a (-ln p) + b)), a > 0, b >= 0. Linear in the planner's
+/// edge cost -ln p, so planning on calibrated maps is planning on raw ones with lambda x a plus b
+/// per edge: the ranking of paths survives, only the numbers become honest; b is the failure rate
+/// in motion that no edge escapes.
 struct Calibration {
+  enum class Method { Platt, Power };
   bool fitted = false;
+  Method method = Method::Platt;
   double a = 1, b = 0;
   bool empty() const { return !fitted; }
   double apply(double p) const;
@@ -27,6 +34,11 @@ struct Calibration {
 /// targets smoothed as Platt did: (N+ + 1) / (N+ + 2) and 1 / (N- + 2), so no fit promises 0 or 1).
 /// Throws std::invalid_argument on mismatched sizes, fewer than 2 rows or a single class.
 Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome);
+
+/// Maximum-likelihood a, b of the power form on (prediction, outcome) rows (a in [1e-3, 1e3], b in
+/// [0, 5]; predictions clamped to [1e-6, 1]). Throws like fitPlatt.
+Calibration fitPower(const std::vector<double>& predicted, const std::vector<int>& outcome);
+const char* calibrationMethodName(Calibration::Method m);
 
 /// Predicted probability against observed frequency, in equal-width bins of the prediction.
 struct ReliabilityBin {

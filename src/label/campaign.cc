@@ -69,6 +69,7 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
          {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)},
          {"features", terrain::featureNames()},
          {"shard", std::to_string(c.shard_index + 1) + "/" + std::to_string(c.shard_count)}};
+  if (c.approach_m > 0) j["approach_m"] = c.approach_m;  // absent: the centre start of older campaigns
   switch (c.selection) {
     case CampaignConfig::Selection::Count: j["trials"] = c.trials; break;
     case CampaignConfig::Selection::Fraction: j["fraction"] = c.fraction; break;
@@ -146,6 +147,8 @@ void validateConfig(const CampaignConfig& c) {
     throw CampaignError("--jitter-m must be in [0, " + number(0.5 * c.tile_m) + "] m (half a tile), got " + number(c.jitter_m));
   if (!(c.jitter_deg >= 0 && c.jitter_deg <= 180))
     throw CampaignError("--jitter-deg must be in [0, 180], got " + number(c.jitter_deg));
+  if (!(c.approach_m >= 0 && c.approach_m <= c.tile_m))
+    throw CampaignError("--approach-m must be in [0, " + number(c.tile_m) + "] m (one tile), got " + number(c.approach_m));
   // Contact-rich robots go unstable well above 10 ms; below 10 us a trial takes hours.
   if (c.timestep_s && !(*c.timestep_s >= 1e-5 && *c.timestep_s <= 0.05))
     throw CampaignError("--timestep-s must be in [1e-05, 0.05] s, got " + number(*c.timestep_s));
@@ -307,6 +310,7 @@ TrialRecord runPlannedTrial(const CampaignConfig& config, const CampaignInputs& 
   spec.row = t.row, spec.col = t.col, spec.dir = t.dir;
   spec.seed = sim::trialSeed(config.seed, static_cast<std::uint64_t>(t.id));
   spec.jitter_m = config.jitter_m, spec.jitter_rad = degToRad(config.jitter_deg);
+  if (config.approach_m > 0) spec.approach_m = config.approach_m, spec.approach_turn_rad = sim::approachTurnFromSeed(spec.seed);
   TrialRecord rec;
   rec.id = t.id, rec.row = t.row, rec.col = t.col, rec.dir = t.dir, rec.seed = spec.seed;
   rec.features = terrain::transitionFeatures(in.map, in.grid, in.stats, t.row, t.col, t.dir, footprint).values();

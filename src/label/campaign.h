@@ -45,6 +45,9 @@ struct CampaignConfig {
   int shard_index = 0, shard_count = 1;  ///< 0-based K-1 of N
   std::optional<double> timestep_s;      ///< overrides the robot's time step
   double jitter_m = 0, jitter_deg = 0;   ///< seeded spawn jitter (see sim/trial.h)
+  /// > 0: approach trials (sim/trial.h), starting this far behind A's centre with a seeded turn of
+  /// -45, 0 or +45 deg; 0: trials start at A's centre facing B.
+  double approach_m = 0;
   std::string command;                   ///< the command line, for the manifest
 };
 

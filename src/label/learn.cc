@@ -561,6 +561,8 @@ Model trainModel(const Dataset& data, const TrainParams& params, const Evaluatio
     const std::vector<double> oof = outOfFoldPredictions(data, params, params.calibration_folds);
     m.calibration = fitPlatt(oof, data.y);
     m.calibration_folds = params.calibration_folds;
+    m.calibration_source = "out_of_fold";
+    m.calibration_rows = static_cast<std::int64_t>(oof.size());
     m.calibration_ece_raw = reliability(oof, data.y).ece;
     std::vector<double> calibrated(oof.size());
     for (size_t i = 0; i < oof.size(); ++i) calibrated[i] = m.calibration.apply(oof[i]);
@@ -658,8 +660,11 @@ void saveModel(const Model& m, const std::string& path) {
                {"calibration",
                 m.calibration.empty()
                     ? json(nullptr)
-                    : json{{"method", "platt"}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
-                           {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece}}},
+                    : json{{"method", calibrationMethodName(m.calibration.method)}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
+                           {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece},
+                           {"source", m.calibration_source.empty() ? "out_of_fold" : m.calibration_source},
+                           {"rows", m.calibration_rows}, {"failures", m.calibration_failures},
+                           {"terrain", m.calibration_terrain}}},
                {"opencv_model", m.opencv_model},
                {"opencv_model_fnv1a", opencvChecksum(m.opencv_model)}};
   writeFileAtomically(path, j.dump(2) + "\n");
@@ -709,15 +714,24 @@ Model loadModel(const std::string& path) {
                        "train it again");
     if (j.contains("calibration") && !j["calibration"].is_null()) {
       const json& c = j["calibration"];
-      if (c.value("method", "") != "platt") throw ModelError(path + ": calibration.method must be \"platt\"");
+      const std::string method = c.value("method", "");
+      if (method != "platt" && method != "power")
+        throw ModelError(path + ": calibration.method must be \"platt\" or \"power\", got \"" + method + "\"");
+      m.calibration.method = method == "power" ? Calibration::Method::Power : Calibration::Method::Platt;
       m.calibration.a = c.at("a").get<double>();
       m.calibration.b = c.at("b").get<double>();
       m.calibration.fitted = true;
       m.calibration_folds = c.contains("folds") ? wholeAt<int>(c, "folds") : 0;
       m.calibration_ece_raw = c.value("ece_raw", 0.0);
       m.calibration_ece = c.value("ece", 0.0);
+      m.calibration_source = c.value("source", std::string("out_of_fold"));
+      m.calibration_rows = c.contains("rows") ? wholeAt<std::int64_t>(c, "rows") : 0;
+      m.calibration_failures = c.contains("failures") ? wholeAt<std::int64_t>(c, "failures") : 0;
+      m.calibration_terrain = c.value("terrain", std::string());
       if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))
         throw ModelError(path + ": calibration a must be finite and positive, b finite");
+      if (m.calibration.method == Calibration::Method::Power && !(m.calibration.b >= 0))
+        throw ModelError(path + ": a power calibration's b must be >= 0 (it is a failure log-rate)");
     }
   } catch (const json::exception& e) {
     throw ModelError(path + ": incomplete model file: " + e.what());

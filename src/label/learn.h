@@ -97,6 +97,11 @@ struct Model {
   int calibration_folds = 0;
   double calibration_ece_raw = 0;  ///< out-of-fold ECE of the raw outputs (10 bins)
   double calibration_ece = 0;      ///< the same predictions after calibration (in-sample for the two parameters)
+  /// "out_of_fold" (train --calibration-folds) or "closed_loop" (app::calibrateClosedLoop: fitted on
+  /// the transitions driven along replayed paths), with the rows it was fitted on and where.
+  std::string calibration_source;
+  std::int64_t calibration_rows = 0, calibration_failures = 0;
+  std::string calibration_terrain;
 
   /// Calibrated probabilities of success for rows of inputs (modelFeatureNames() order).
   std::vector<double> predict(const std::vector<std::vector<double>>& rows) const;

@@ -265,6 +265,9 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     sim::DriveSpec spec;
     spec.goal_x_m = pts[i].x;
     spec.goal_y_m = pts[i].y;
+    spec.follow_line = true;
+    spec.line_from_x_m = pts[i - 1].x;
+    spec.line_from_y_m = pts[i - 1].y;
     budget_s += 3.0 * std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y) / robot.nominal_speed_mps + 3.0;
     spec.time_limit_s = budget_s;
     const bool last = i + 1 == pts.size();

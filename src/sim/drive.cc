@@ -84,7 +84,17 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
     r.end = s;
     return r;
   };
+  const double line_dx = spec.goal_x_m - spec.line_from_x_m, line_dy = spec.goal_y_m - spec.line_from_y_m;
+  const double line_len = std::hypot(line_dx, line_dy);
+  const bool follow = spec.follow_line && line_len > 1e-9;
+  const double lookahead = std::max(spec.lookahead_m, w.robot.slowdown_radius_m);
   while (true) {
+    if (follow) {
+      const double along = ((s.x - spec.line_from_x_m) * line_dx + (s.y - spec.line_from_y_m) * line_dy) / line_len;
+      const double t = along + lookahead;
+      if (t >= line_len) controller.setGoal(spec.goal_x_m, spec.goal_y_m);
+      else controller.setGoal(spec.line_from_x_m + line_dx * t / line_len, spec.line_from_y_m + line_dy * t / line_len);
+    }
     controller.update(m, d);
     if (!stepChecked(w, d)) return finish(Outcome::SimError, "MuJoCo instability (bad qacc/qvel or runaway speed)");
     ++r.steps;

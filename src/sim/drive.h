@@ -19,6 +19,13 @@ const char* outcomeName(Outcome o);
 struct DriveSpec {
   double goal_x_m = 0, goal_y_m = 0;
   double time_limit_s = 10;
+  /// Follow the straight line from (line_from_x_m, line_from_y_m) to the goal: the controller steers
+  /// for a point lookahead ahead of the base's projection on it (pure pursuit), so the robot crosses
+  /// the ground a transition's features describe instead of cutting across a neighbour tile.
+  bool follow_line = false;
+  double line_from_x_m = 0, line_from_y_m = 0;
+  /// Carrot distance along the line; below the robot's slowdown radius the robot would crawl.
+  double lookahead_m = 0.3;
   /// Success when the base's planar distance to the goal falls below this.
   double goal_tolerance_m = 0.15;
   /// Stuck when the distance to the goal shrank by less than min_progress_m over progress_window_s.

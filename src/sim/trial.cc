@@ -2,6 +2,8 @@
 
 #include "sim/controller.h"
 
+#include "common/units.h"
+
 #include <cmath>
 #include <sstream>
 
@@ -63,6 +65,11 @@ bool transitionPlaceable(const World& w, const terrain::TileGrid& grid, int row,
   return false;
 }
 
+double approachTurnFromSeed(std::uint64_t seed) {
+  const double u = 0.5 * (unitFromSeed(seed, 3) + 1.0);  // [0, 1)
+  return (u < 1.0 / 3 ? -0.25 : u < 2.0 / 3 ? 0.0 : 0.25) * kPi;
+}
+
 TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, const TrialSpec& spec) {
   std::string why;
   if (!transitionPlaceable(w, grid, spec.row, spec.col, spec.dir, &why)) throw SimError(why);
@@ -71,6 +78,13 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   r.start_x_m = grid.centerX(spec.col) + spec.jitter_m * unitFromSeed(spec.seed, 0);
   r.start_y_m = grid.centerY(spec.row) + spec.jitter_m * unitFromSeed(spec.seed, 1);
   r.start_yaw_rad = terrain::directionYawRad(spec.dir) + spec.jitter_rad * unitFromSeed(spec.seed, 2);
+  if (spec.approach_m > 0) {
+    // Where the path follower hands over to this leg; where that footprint is not over known
+    // ground (at the map's edge), the trial starts at the centre.
+    const double yaw = r.start_yaw_rad + spec.approach_turn_rad;
+    const double x = r.start_x_m - spec.approach_m * std::cos(yaw), y = r.start_y_m - spec.approach_m * std::sin(yaw);
+    if (footprintOk(w, x, y, yaw)) r.start_x_m = x, r.start_y_m = y, r.start_yaw_rad = yaw;
+  }
   r.goal_x_m = grid.centerX(spec.col + off[1]);
   r.goal_y_m = grid.centerY(spec.row + off[0]);
 
@@ -89,6 +103,12 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   drive.time_limit_s = spec.time_limit_s.value_or(3.0 * distance / w.robot.nominal_speed_mps);
   drive.goal_tolerance_m = spec.goal_tolerance_m.value_or(0.25 * grid.tile_m);
   drive.observer = spec.observer;
+  if (spec.approach_m > 0) {
+    // As a replay leg drives it: along the line between the two tile centres.
+    drive.follow_line = true;
+    drive.line_from_x_m = grid.centerX(spec.col);
+    drive.line_from_y_m = grid.centerY(spec.row);
+  }
   r.drive = driveToGoal(w, d, *controller, drive);
   r.outcome = r.drive.outcome;
   r.detail = r.drive.detail;

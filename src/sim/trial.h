@@ -25,6 +25,10 @@ struct TrialSpec {
   std::uint64_t seed = 0;      ///< drives the jitter; recorded with the result
   double jitter_m = 0.0;       ///< uniform position jitter (each axis, ±) at spawn
   double jitter_rad = 0.0;     ///< uniform heading jitter (±) at spawn
+  /// Start the way a path follower enters A: approach_m behind A's centre along the approach heading
+  /// (A->B's heading + approach_turn_rad), facing along it. 0: at A's centre facing B.
+  double approach_m = 0.0;
+  double approach_turn_rad = 0.0;
   double clearance_m = 0.02;  ///< gap below the base at placement (m)
   double settle_max_s = 2.0;
   std::optional<double> time_limit_s;
@@ -48,6 +52,10 @@ bool transitionPlaceable(const World& world, const terrain::TileGrid& grid, int 
 
 /// Runs one trial on `d` (reset inside). Throws SimError when the transition is not placeable.
 TrialResult runTrial(const World& world, mjData* d, const terrain::TileGrid& grid, const TrialSpec& spec);
+
+/// The approach turn of an approach trial: -45, 0 or +45 deg, uniform over the seed (a path on the
+/// 8-connected grid goes straight or turns by 45 deg at most tiles).
+double approachTurnFromSeed(std::uint64_t seed);
 
 /// Seed of trial `trial_id` in a campaign seeded `campaign_seed` (independent of order and threads).
 std::uint64_t trialSeed(std::uint64_t campaign_seed, std::uint64_t trial_id);

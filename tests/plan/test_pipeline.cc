@@ -17,6 +17,7 @@ const char* kSmall = R"({ "robots": ["summit_xl"], "trials": 40, "repeats": 2,
   "training_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 3}},
   "target_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 4}},
   "start_m": [2.3, 2.3], "goal_m": [5.0, 5.0], "min_probability": 0.3, "threads": 2,
+  "calibration_pairs": 6, "calibration_rounds": 2, "validation_pairs": 4, "validation_min_distance_m": 3,
   "render_width": 96, "render_height": 72 })";
 
 nlohmann::json robotsOf(const std::filesystem::path& dir) {
@@ -41,11 +42,20 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
   EXPECT_EQ(a, b);  // campaign outcomes, model metrics, path and replay: identical
   EXPECT_EQ(a[0]["campaign"]["trials"], 40);
   for (const char* f : {"report.md", "report.html", "paths.png", "summit_xl/scene.png", "summit_xl/maps.png",
-                        "summit_xl/maps.tif", "summit_xl/model_mlp.json", "summit_xl/campaign/trials.csv"})
+                        "summit_xl/maps.tif", "summit_xl/model_mlp.json", "summit_xl/model_forest.json",
+                        "summit_xl/calibration.json", "summit_xl/campaign/trials.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / "a" / f)) << f;
   std::ifstream md(dir / "a" / "report.md");
   const std::string report((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(report.find("| summit_xl | mlp |"), std::string::npos);
+  EXPECT_NE(report.find("| summit_xl | forest |"), std::string::npos);
+  EXPECT_NE(report.find("## Calibration (closed loop, training terrain)"), std::string::npos);
+  // The calibration either fitted (and the maps come from the calibrated forest) or says why not.
+  ASSERT_TRUE(a[0].contains("calibration"));
+  if (!a[0]["calibration"].contains("error")) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "a" / "summit_xl" / "model_forest_calibrated.json"));
+    EXPECT_GT(a[0]["calibration"]["transitions"].get<int>(), 0);
+  }
   EXPECT_NE(report.find("Stage timings"), std::string::npos);
   r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());  // every stage is done
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -1,0 +1,87 @@
+#include "app/calibrate.h"
+
+#include "label/maps.h"
+#include "plan/graph.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace travsim::app {
+
+CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::Heightmap& terrain,
+                                    const std::string& terrain_name, const CalibrateConfig& config,
+                                    const std::function<void(const std::string&)>& log) {
+  if (config.rounds < 1 || config.rounds > 20)
+    throw label::ModelError("calibrate: --rounds must be in [1, 20], got " + std::to_string(config.rounds));
+  label::Model raw_model = model;
+  raw_model.calibration = {};
+  const label::TraversabilityMaps raw = label::computeMaps(raw_model, terrain, config.tile_m);
+
+  CalibrateResult out;
+  out.model = raw_model;
+  std::vector<double> predicted;  // raw p of every driven transition, pooled over rounds
+  std::vector<int> outcome;
+  for (int round = 1; round <= config.rounds; ++round) {
+    const label::TraversabilityMaps maps =
+        round == 1 ? raw : label::computeMaps(out.model, terrain, config.tile_m);
+    ValidateConfig vc = config.paths;
+    vc.seed = config.paths.seed + static_cast<std::uint64_t>(round - 1);
+    if (round == 1) vc.cost.min_probability = config.first_round_min_p;
+    const ValidateResult v = runValidation(model.robot, terrain, maps, vc);
+    CalibrateRound r;
+    r.round = round;
+    r.summary = v.summary;
+    for (const PairResult& p : v.pairs) {
+      if (!p.planned) continue;
+      const size_t driven = p.reached ? p.edge_p.size() : static_cast<size_t>(p.failed_step + 1);
+      for (size_t e = 0; e < driven && e + 1 < p.tiles.size(); ++e) {
+        const auto dir = plan::stepDirection(p.tiles[e], p.tiles[e + 1]);
+        if (!dir) continue;
+        const double q = raw.p[static_cast<size_t>(*dir)](p.tiles[e].row, p.tiles[e].col);
+        const int ok = p.reached || static_cast<int>(e) != p.failed_step;
+        predicted.push_back(q);
+        outcome.push_back(ok);
+        ++r.rows;
+        r.failures += !ok;
+      }
+    }
+    out.rows += r.rows;
+    out.failures += r.failures;
+    if (out.failures == 0 || out.failures == out.rows) {
+      std::ostringstream o;
+      o << "calibrate: the " << out.rows << " transitions driven on " << terrain_name << " in " << round
+        << " round(s) were all " << (out.failures == 0 ? "successes" : "failures")
+        << "; nothing to fit on (more --pairs, or a harder terrain)";
+      if (round == config.rounds) throw label::ModelError(o.str());
+      if (log) log(o.str());
+      out.rounds.push_back(r);
+      continue;
+    }
+    r.fit = label::fitPower(predicted, outcome);
+    out.model.calibration = r.fit;
+    out.rounds.push_back(r);
+    if (log) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "calibrate %s round %d: reached %d of %d paths (mean predicted P %.3f), %lld transitions driven, "
+                    "%lld failed; fit a %.3f, b %.3f",
+                    model.robot.c_str(), round, v.summary.reached, v.summary.planned, v.summary.mean_predicted_p,
+                    static_cast<long long>(r.rows), static_cast<long long>(r.failures), r.fit.a, r.fit.b);
+      log(line);
+    }
+  }
+  std::vector<double> calibrated(predicted.size());
+  for (size_t i = 0; i < predicted.size(); ++i) calibrated[i] = out.model.calibration.apply(predicted[i]);
+  out.ece_raw = label::reliability(predicted, outcome).ece;
+  out.ece = label::reliability(calibrated, outcome).ece;
+  out.model.calibration_source = "closed_loop";
+  out.model.calibration_folds = 0;
+  out.model.calibration_rows = out.rows;
+  out.model.calibration_failures = out.failures;
+  out.model.calibration_terrain = terrain_name;
+  out.model.calibration_ece_raw = out.ece_raw;
+  out.model.calibration_ece = out.ece;
+  return out;
+}
+
+}  // namespace travsim::app

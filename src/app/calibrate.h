@@ -1,0 +1,52 @@
+// Closed-loop calibration: what a map value is worth when the robot drives a path through it.
+//
+// A trial measures one transition from a standing start; a path chains 15-40 of them in motion, and
+// its predicted P is their product, so the planner needs every chosen edge's p right to the third
+// decimal at the top of the scale, where a campaign has few failures to learn from. This fits a power
+// calibration (label/calibration.h: p' = e^-b p^a, which keeps the planner's ranking of paths) on the transitions actually driven along replayed paths: the edges a
+// path crossed before its failure succeeded, the failing one failed, the rest were never tried.
+// Round 1 plans with the raw model (edge threshold first_round_min_p); each further round plans with the calibration so far (its paths
+// go elsewhere) and the rows are pooled. Only the calibration terrain's replays are used: a check
+// terrain stays unseen.
+#pragma once
+
+#include "app/validate.h"
+#include "label/learn.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace travsim::app {
+
+struct CalibrateConfig {
+  ValidateConfig paths;  ///< pairs planned and driven a round (the seed advances by the round)
+  int rounds = 3;
+  double tile_m = 0.65;
+  /// Round 1's edge threshold: raw outputs are on another scale than calibrated ones (a raw forest
+  /// rarely says 0.9 where the robot succeeds 99 % of the time), so paths.cost.min_probability, meant
+  /// for calibrated maps, would leave round 1 almost no paths to learn from.
+  double first_round_min_p = 0.5;
+};
+
+struct CalibrateRound {
+  int round = 0;                ///< 1-based
+  ValidateSummary summary;      ///< this round's replays, planned with the previous rounds' fit
+  std::int64_t rows = 0, failures = 0;  ///< driven transitions of this round
+  label::Calibration fit;       ///< fitted on the rows of rounds 1..round
+};
+
+struct CalibrateResult {
+  label::Model model;  ///< the input model with the closed-loop calibration
+  std::vector<CalibrateRound> rounds;
+  std::int64_t rows = 0, failures = 0;
+  double ece_raw = 0, ece = 0;  ///< of the pooled driven transitions, raw and calibrated (10 bins)
+};
+
+/// Throws ModelError when the replays drove no failed (or no successful) transition to fit on, and
+/// what runValidation throws.
+CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::Heightmap& terrain,
+                                    const std::string& terrain_name, const CalibrateConfig& config,
+                                    const std::function<void(const std::string&)>& log = {});
+
+}  // namespace travsim::app
