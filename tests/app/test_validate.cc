@@ -1,4 +1,5 @@
 // Closed-loop validation as a library call: real MuJoCo replays on real generated terrains.
+#include "app/calibrate.h"
 #include "app/validate.h"
 #include "terrain/terrain.h"
 #include "test_util.h"
@@ -85,6 +86,19 @@ TEST(Validate, PathsPlannedOnFlatGroundAreReachedAndThreadsDoNotChangeTheResult)
   for (int k = 0; k < cfg.pairs; ++k)
     differs |= !(other.pairs[k].start == one.pairs[k].start) || !(other.pairs[k].goal == one.pairs[k].goal);
   EXPECT_TRUE(differs);
+}
+
+// The closed-loop fit itself runs in the pipeline test (real campaign, real replays).
+TEST(Calibrate, RoundsOutsideTheRangeAreAClearError) {
+  const terrain::Heightmap t = flatTerrain(6.0);
+  CalibrateConfig c;
+  c.rounds = 0;
+  try {
+    calibrateClosedLoop(label::Model{}, t, "flat", c);
+    ADD_FAILURE() << "no error";
+  } catch (const label::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("--rounds"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {

@@ -3,7 +3,11 @@
 #include "terrain/terrain.h"
 #include "test_util.h"
 
+#include "common/units.h"
+
 #include <gtest/gtest.h>
+
+#include <set>
 
 #include <iostream>
 
@@ -191,6 +195,9 @@ TEST(Campaign, ResumeRefusesAnotherCampaignAndReRunRefusesWithoutResume) {
   }
   CampaignConfig other_count = smallConfig(2, 8);
   EXPECT_THROW(runCampaign(other_count, out, true), CampaignError);
+  CampaignConfig other_start = smallConfig(2, 6);
+  other_start.approach_m = 0.3;  // approach trials measure something else: not the same campaign
+  EXPECT_THROW(runCampaign(other_start, out, true), CampaignError);
   EXPECT_EQ(runCampaign(smallConfig(1, 6), out, true).progress.resumed, 6);  // threads may change
 }
 
@@ -222,6 +229,7 @@ TEST(CampaignBadInputs, ClearErrorsAndExitTwo) {
   expect2(base + "--trials 5 --all -o " + (dir / "a").string(), "exactly one of");
   expect2(base + "--trials 99999999 -o " + (dir / "a").string(), "exceeds the");
   expect2(base + "--trials 5 --shard 3/2 -o " + (dir / "a").string(), "--shard");
+  expect2(base + "--trials 5 --approach-m 2 -o " + (dir / "a").string(), "--approach-m must be in [0, 0.65]");
   std::ofstream(dir / "file") << "x";
   expect2(base + "--trials 5 -o " + (dir / "file" / "sub").string(), "cannot create the output directory");
   expect2("campaign --robot submarine --terrain " + mixedTerrain() + " --trials 5 -o " + (dir / "b").string(),
@@ -253,6 +261,41 @@ TEST(TrialBadInputs, TileOutsideTheMapOrOnUnknownGround) {
   r = runTravsim(base + "--tile 5,5 --dir E --json");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("\"outcome\": \"success\""), std::string::npos) << r.output;
+}
+
+// An approach trial starts where a replay hands over to the leg: approach_m behind A's centre on the
+// approach heading (the direction's heading plus the seeded turn), facing along it.
+TEST(Trial, ApproachTrialsStartBehindTheCentreOnTheirHeadingAndReachTheTileOnFlatGround) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 6.5;
+  const terrain::Heightmap m = terrain::generateTerrain(p);
+  const sim::World world = sim::buildWorld(m, sim::loadRobot("summit_xl"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
+  sim::DataPtr d = sim::makeData(world);
+  std::set<long> turns_seen;
+  for (std::uint64_t seed = 0; seed < 12; ++seed) turns_seen.insert(std::lround(sim::approachTurnFromSeed(seed) * 4 / kPi));
+  EXPECT_EQ(turns_seen, (std::set<long>{-1, 0, 1}));  // -45, 0 and +45 deg all occur
+  for (double turn_deg : {-45.0, 0.0, 45.0}) {
+    sim::TrialSpec spec;
+    spec.row = 5, spec.col = 5, spec.dir = terrain::Direction::NE;
+    spec.approach_m = 0.3;
+    spec.approach_turn_rad = degToRad(turn_deg);
+    const sim::TrialResult r = sim::runTrial(world, d.get(), grid, spec);
+    const double yaw = terrain::directionYawRad(terrain::Direction::NE) + degToRad(turn_deg);
+    EXPECT_NEAR(r.start_x_m, grid.centerX(5) - 0.3 * std::cos(yaw), 1e-9);
+    EXPECT_NEAR(r.start_y_m, grid.centerY(5) - 0.3 * std::sin(yaw), 1e-9);
+    EXPECT_NEAR(r.start_yaw_rad, yaw, 1e-12);
+    EXPECT_EQ(r.outcome, sim::Outcome::Success) << turn_deg << " deg: " << r.detail;
+  }
+  // Near the map's edge the approach footprint leaves the terrain: the trial starts at the centre.
+  sim::TrialSpec edge;
+  edge.row = 0, edge.col = 1, edge.dir = terrain::Direction::S;
+  edge.approach_m = 0.3;
+  if (sim::transitionPlaceable(world, grid, 0, 1, terrain::Direction::S)) {
+    const sim::TrialResult r = sim::runTrial(world, d.get(), grid, edge);
+    EXPECT_NEAR(r.start_y_m, grid.centerY(0), 1e-9);
+  }
 }
 
 TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {

@@ -246,6 +246,41 @@ TEST(Calibration, PlattScalingMakesAnOverConfidentModelsEceSmallerOnHeldOutRows)
   EXPECT_THROW(fitPlatt({0.5, 0.6}, {1, 1}), std::invalid_argument);
 }
 
+// Closed-loop form: the robot succeeds with q = e^-b p^a, the model says p (raw forests: too low).
+TEST(Calibration, PowerFitRecoversTheExponentAndKeepsThePlannersRanking) {
+  std::mt19937 rng(5);  // test data only
+  std::uniform_real_distribution<double> u(0.2, 1.0);
+  const double true_a = 0.25, true_b = 0.005;
+  auto draw = [&](int n, std::vector<double>* p, std::vector<int>* y) {
+    for (int i = 0; i < n; ++i) {
+      const double raw = u(rng);
+      const double q = std::exp(-(true_a * -std::log(raw) + true_b));
+      p->push_back(raw);
+      y->push_back(std::uniform_real_distribution<double>(0, 1)(rng) < q);
+    }
+  };
+  std::vector<double> fit_p, test_p;
+  std::vector<int> fit_y, test_y;
+  draw(6000, &fit_p, &fit_y);
+  draw(6000, &test_p, &test_y);
+  const Calibration c = fitPower(fit_p, fit_y);
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(c.method, Calibration::Method::Power);
+  EXPECT_NEAR(c.a, true_a, 0.05);
+  EXPECT_GE(c.b, 0.0);
+  EXPECT_LT(c.b, 0.02);
+  std::vector<double> calibrated;
+  for (double p : test_p) calibrated.push_back(c.apply(p));
+  const Reliability before = reliability(test_p, test_y), after = reliability(calibrated, test_y);
+  EXPECT_GT(before.ece, 0.1);  // under-confident raw outputs
+  EXPECT_LT(after.ece, 0.25 * before.ece);
+  // -ln p' = a (-ln p) + b: a path's calibrated cost is an affine function of its raw one.
+  const double raw_path = 0.9 * 0.8 * 0.95;
+  EXPECT_NEAR(c.apply(0.9) * c.apply(0.8) * c.apply(0.95), std::exp(-(c.a * -std::log(raw_path) + 3 * c.b)), 1e-12);
+  EXPECT_LT(c.apply(0.9), c.apply(0.99));
+  EXPECT_THROW(fitPower({0.5, 0.6}, {0, 0}), std::invalid_argument);
+}
+
 TEST(Calibration, ReliabilityBinsCountEveryRow) {
   const Reliability r = reliability({0.05, 0.15, 0.95, 0.95, 1.0}, {0, 0, 1, 0, 1}, 10);
   std::int64_t n = 0;
