@@ -36,7 +36,9 @@ struct PipelineConfig {
   std::vector<std::string> robots{"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"};
   TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
   TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
-  long long trials = 2000;
+  /// 1,000, not 2,000: approach trials take 1.5-2.5 x a centre trial's simulated time (they start
+  /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores.
+  long long trials = 1000;
   /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
   /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
   double approach_m = 0.3;
@@ -47,11 +49,13 @@ struct PipelineConfig {
   /// lambda in m per nat (plan/graph.h); 0.9 on calibrated maps: an edge the robot fails one time in ten
   /// in motion is not worth a path through it (measured: README, Closed-loop validation).
   double lambda = 10.0, min_probability = 0.9;
-  double min_path_probability = 0;              ///< paths below this P are refused
+  /// Paths below this P are refused: on the held-out terrain, asguard's paths at P >= 0.8 were reached
+  /// 40 times in 41 (README, Closed-loop validation).
+  double min_path_probability = 0.8;
   /// The model the maps come from: "forest" (vote shares: no 1.0 from extrapolation), "mlp" or "tree".
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
-  int calibration_pairs = 40, calibration_rounds = 3;
+  int calibration_pairs = 30, calibration_rounds = 2;
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
   int repeats = 100, hidden = 10, max_depth = 5;

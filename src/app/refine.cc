@@ -152,6 +152,8 @@ std::vector<RefineRound> runRefine(const RefineConfig& cfg, const std::string& d
     cc.load = cfg.load;
     cc.tile_m = cfg.tile_m;
     cc.seed = vc.seed;
+    // The new trials measure what the base campaign's did: approach trials stay approach trials.
+    cc.approach_m = cfg.campaigns.empty() ? 0.0 : label::campaignApproachM(cfg.campaigns.front());
     cc.selection = label::CampaignConfig::Selection::List;
     cc.transitions = chosen;
     cc.threads = cfg.paths.threads;

@@ -125,6 +125,15 @@ std::string terrainHash(const terrain::Heightmap& map) {
   return hex(h);
 }
 
+double campaignApproachM(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / "manifest.json");
+  if (!in) return 0;
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("config") || !j["config"].is_object()) return 0;
+  const json& a = j["config"].value("approach_m", json(0.0));
+  return a.is_number() ? a.get<double>() : 0;
+}
+
 void validateConfig(const CampaignConfig& c) {
   using S = CampaignConfig::Selection;
   if (c.selection == S::Count && c.trials <= 0)

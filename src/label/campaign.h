@@ -69,6 +69,10 @@ struct CampaignSummary {
   std::string dir;
 };
 
+/// The approach_m a campaign directory ran with (its manifest's config; 0 for centre trials or when
+/// the directory has no manifest).
+double campaignApproachM(const std::string& dir);
+
 /// Validates the config (throws CampaignError naming the flag: trials <= 0, fraction outside (0, 1],
 /// threads < 1, bad shard, tile size) — before any file is touched.
 void validateConfig(const CampaignConfig& config);
