@@ -49,9 +49,13 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
     out.failures += r.failures;
     if (out.failures == 0 || out.failures == out.rows) {
       std::ostringstream o;
-      o << "calibrate: the " << out.rows << " transitions driven on " << terrain_name << " in " << round
-        << " round(s) were all " << (out.failures == 0 ? "successes" : "failures")
-        << "; nothing to fit on (more --pairs, or a harder terrain)";
+      if (out.rows == 0)
+        o << "calibrate: no path was planned on " << terrain_name << " in " << round
+          << " round(s): the maps leave no route between the pairs (a robot that fails most trials there)";
+      else
+        o << "calibrate: the " << out.rows << " transitions driven on " << terrain_name << " in " << round
+          << " round(s) were all " << (out.failures == 0 ? "successes" : "failures")
+          << "; nothing to fit on (more --pairs, or a harder terrain)";
       if (round == config.rounds) throw label::ModelError(o.str());
       if (log) log(o.str());
       out.rounds.push_back(r);
