@@ -162,7 +162,7 @@ std::vector<RefineRound> runRefine(const RefineConfig& cfg, const std::string& d
     r.trials_added = cs.progress.done;
     for (const auto& [outcome, n] : cs.progress.outcomes)
       if (outcome != sim::Outcome::Success) r.failures_added += n;
-    data.push_back(label::loadDataset((rdir / "campaign").string()));
+    data.push_back(label::loadDatasetPart((rdir / "campaign").string()));  // may be all successes
     say("round " + std::to_string(k) + ": training terrain reached " + std::to_string(r.training.reached) + " of " +
         std::to_string(r.training.planned) + "; " + std::to_string(r.trials_added) + " new trials (" +
         std::to_string(r.failures_added) + " failed)");

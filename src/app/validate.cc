@@ -67,7 +67,12 @@ namespace {
 // Pairs are drawn up front, each from its own seed: the same pairs whatever runs them.
 std::vector<PairResult> drawPairs(const std::string& robot, const label::TraversabilityMaps& maps, const ValidateConfig& cfg) {
   const plan::MapFrame frame = plan::mapFrame(maps);
-  const std::vector<plan::Tile> usable = usableTiles(plan::makeCostGrid(maps, cfg.cost));
+  // Tiles usable at any threshold (some known, non-zero edge out and in): the pairs do not depend on
+  // --min-p, so two settings or two models of one robot are compared on the same pairs, and a pair the
+  // maps cannot serve shows as refused.
+  plan::CostModel any = cfg.cost;
+  any.min_probability = 0;
+  const std::vector<plan::Tile> usable = usableTiles(plan::makeCostGrid(maps, any));
   std::vector<PairResult> pairs(static_cast<size_t>(cfg.pairs));
   for (int k = 0; k < cfg.pairs; ++k) {
     PairResult& p = pairs[k];

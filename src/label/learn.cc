@@ -94,7 +94,7 @@ void checkUsable(const Dataset& d) {
                         "; a model needs both classes");
 }
 
-Dataset loadCsv(const std::string& path) {
+Dataset loadCsv(const std::string& path, bool check = true) {
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot be read");
   Dataset d;
@@ -157,7 +157,7 @@ Dataset loadCsv(const std::string& path) {
     else throw ModelError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
     addRow(d, feats, dir, outcome);
   }
-  checkUsable(d);
+  if (check) checkUsable(d);
   return d;
 }
 
@@ -370,7 +370,7 @@ std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction
   return in;
 }
 
-Dataset loadDatasetFiles(const std::string& dir_or_csv);
+Dataset loadDatasetFiles(const std::string& dir_or_csv, bool check = true);
 
 namespace {
 // The campaign's terrain cell size from the manifest.json next to its store or CSV (0 when absent).
@@ -383,6 +383,12 @@ double manifestResolution(const fs::path& dir) {
   return r.is_number() ? r.get<double>() : 0;
 }
 }  // namespace
+
+Dataset loadDatasetPart(const std::string& dir_or_csv) {
+  Dataset d = loadDatasetFiles(dir_or_csv, false);
+  d.terrain_resolution_m = manifestResolution(fs::is_directory(dir_or_csv) ? fs::path(dir_or_csv) : fs::path(dir_or_csv).parent_path());
+  return d;
+}
 
 Dataset loadDataset(const std::string& dir_or_csv) {
   Dataset d = loadDatasetFiles(dir_or_csv);
@@ -401,14 +407,14 @@ std::optional<std::string> resolutionMismatch(const Model& model, const terrain:
   return m.str();
 }
 
-Dataset loadDatasetFiles(const std::string& dir_or_csv) {
+Dataset loadDatasetFiles(const std::string& dir_or_csv, bool check) {
   std::error_code ec;
   if (!fs::exists(dir_or_csv, ec)) throw ModelError(dir_or_csv + ": no such file or directory");
   if (fs::is_directory(dir_or_csv)) {
     const fs::path store = fs::path(dir_or_csv) / "trials.sqlite";
     if (!fs::exists(store)) {
       const fs::path csv = fs::path(dir_or_csv) / "trials.csv";
-      if (fs::exists(csv)) return loadCsv(csv.string());
+      if (fs::exists(csv)) return loadCsv(csv.string(), check);
       throw ModelError(dir_or_csv + ": no campaign here (neither trials.sqlite nor trials.csv)");
     }
     const TrialStore s = TrialStore::open(store.string());
@@ -424,10 +430,10 @@ Dataset loadDatasetFiles(const std::string& dir_or_csv) {
                             " (a campaign from another travsim version: run it again)");
       addRow(d, r.features, r.dir, r.outcome);
     }
-    checkUsable(d);
+    if (check) checkUsable(d);
     return d;
   }
-  return loadCsv(dir_or_csv);
+  return loadCsv(dir_or_csv, check);
 }
 
 Dataset mergeDatasets(const std::vector<Dataset>& parts) {

@@ -41,6 +41,9 @@ std::vector<double> modelInputs(const std::vector<double>& transition_features, 
 /// missing file, missing columns (named), non-numeric cells (line and column), no usable rows,
 /// only one class.
 Dataset loadDataset(const std::string& dir_or_csv);
+/// The same without the usability check (rows of one class, or none): a part to merge with others,
+/// such as a refinement round whose trials all succeeded.
+Dataset loadDatasetPart(const std::string& dir_or_csv);
 
 /// The rows of several datasets of one robot (e.g. a campaign and its refinement rounds), in order.
 /// Throws ModelError when robots, footprints or features differ.

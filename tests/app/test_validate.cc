@@ -179,10 +179,13 @@ TEST(Refine, ARoundAddsExactlyTheTrialsItSaysAndRetrainsOnThem) {
   EXPECT_GT(r.trials_added, 0);
   EXPECT_LE(r.trials_added, 25);
   // The round's campaign holds exactly the trials it reports, and the model trained on base + them.
-  const label::Dataset added = label::loadDataset((dir / "round_1" / "campaign").string());
+  // (Read from the store: the round's trials alone may be all successes, which no dataset accepts.)
+  const auto added = label::TrialStore::open((dir / "round_1" / "campaign" / "trials.sqlite").string()).all();
+  std::int64_t added_usable = 0;
+  for (const auto& t : added) added_usable += t.outcome != sim::Outcome::SimError;
   const label::Dataset start = label::loadDataset(base);
-  EXPECT_EQ(static_cast<std::int64_t>(added.x.size()) + added.excluded_sim_error + added.excluded_invalid, r.trials_added);
-  EXPECT_EQ(r.training_rows, static_cast<std::int64_t>(start.x.size() + added.x.size()));
+  EXPECT_EQ(static_cast<std::int64_t>(added.size()), r.trials_added);
+  EXPECT_EQ(r.training_rows, static_cast<std::int64_t>(start.x.size()) + added_usable);
   EXPECT_EQ(rounds[0].training_rows, static_cast<std::int64_t>(start.x.size()));
   EXPECT_EQ(label::loadModel(r.model_path).data_rows, r.training_rows);
   const auto j = nlohmann::json::parse(slurp((dir / "refine.json").string()));
