@@ -36,9 +36,10 @@ struct PipelineConfig {
   std::vector<std::string> robots{"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"};
   TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
   TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
-  /// 1,000, not 2,000: approach trials take 1.5-2.5 x a centre trial's simulated time (they start
-  /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores.
-  long long trials = 1000;
+  /// 1,500, not 2,000: approach trials take 1.5-2.5 x a centre trial's simulated time (they start
+  /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,000
+  /// trials: 9 m 23 s from a fresh clone, but maps that refuse most pairs).
+  long long trials = 1500;
   /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
   /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
   double approach_m = 0.3;
@@ -56,7 +57,7 @@ struct PipelineConfig {
   /// The model the maps come from: "forest" (vote shares: no 1.0 from extrapolation), "mlp" or "tree".
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
-  int calibration_pairs = 30, calibration_rounds = 2;
+  int calibration_pairs = 40, calibration_rounds = 3;
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
   int repeats = 100, hidden = 10, max_depth = 5;
