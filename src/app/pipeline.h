@@ -37,8 +37,8 @@ struct PipelineConfig {
   TerrainSource training{{}, "mixed", {20, 20}, 0.05, 1};
   TerrainSource target{{}, "mixed", {20, 20}, 0.05, 2};
   /// 1,500, not 2,000: approach trials take 1.5-2.5 x a centre trial's simulated time (they start
-  /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,000
-  /// trials: 9 m 23 s from a fresh clone, but maps that refuse most pairs).
+  /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,500:
+  /// 14 m 02 s from a fresh clone; 1,000: 9 m 23 s, but maps that refused 95 of 100 pairs).
   long long trials = 1500;
   /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
   /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
