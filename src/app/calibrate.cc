@@ -26,7 +26,8 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
         round == 1 ? raw : label::computeMaps(out.model, terrain, config.tile_m);
     ValidateConfig vc = config.paths;
     vc.seed = config.paths.seed + static_cast<std::uint64_t>(round - 1);
-    if (round == 1) vc.cost.min_probability = config.first_round_min_p;
+    // Round 1's raw P is on another scale: neither threshold means there what it means calibrated.
+    if (round == 1) vc.cost.min_probability = config.first_round_min_p, vc.min_path_probability = 0;
     const ValidateResult v = runValidation(model.robot, terrain, maps, vc);
     CalibrateRound r;
     r.round = round;

@@ -95,6 +95,9 @@ void registerValidateCommands(CLI::App& app) {
   cal->add_option("--threads", c->config.paths.threads, "Replays run at once (same numbers with any count)")->check(CLI::Range(1, 256));
   cal->add_option("--lambda", c->config.paths.cost.lambda, "Risk weight: metres of detour per nat of -ln P")->capture_default_str();
   cal->add_option("--min-p", c->config.paths.cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  cal->add_option("--min-path-p", c->config.paths.min_path_probability,
+                  "Rounds 2 on plan only paths with calibrated P at least this (the threshold the maps will be used with)")
+      ->capture_default_str();
   cal->add_option("-o,--output", c->out, "Calibrated model file (JSON)")->required();
   addRasterLoadOptions(*cal, c->load);
   cal->callback([c] {
