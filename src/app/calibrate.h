@@ -1,13 +1,14 @@
 // Closed-loop calibration: what a map value is worth when the robot drives a path through it.
 //
-// A trial measures one transition from a standing start; a path chains 15-40 of them in motion, and
-// its predicted P is their product, so the planner needs every chosen edge's p right to the third
-// decimal at the top of the scale, where a campaign has few failures to learn from. This fits a power
-// calibration (label/calibration.h: p' = e^-b p^a, which keeps the planner's ranking of paths) on the transitions actually driven along replayed paths: the edges a
-// path crossed before its failure succeeded, the failing one failed, the rest were never tried.
-// Round 1 plans with the raw model (edge threshold first_round_min_p); each further round plans with the calibration so far (its paths
-// go elsewhere) and the rows are pooled. Only the calibration terrain's replays are used: a check
-// terrain stays unseen.
+// A trial measures one transition; a path chains 15-40 of them in motion, and its predicted P is
+// their product, so the planner needs every chosen edge's p right to the third decimal at the top of
+// the scale, where a campaign has few failures to learn from. This fits a power calibration
+// (label/calibration.h: p' = e^-b p^a, which keeps the planner's ranking of paths) on the transitions
+// actually driven along replayed paths: the edges a path crossed before its failure succeeded, the
+// failing one failed, the rest were never tried. Round 1 plans with the raw model (edge threshold
+// first_round_min_p, no path threshold); each further round plans with the calibration so far (its
+// paths go elsewhere) and the rows are pooled. Only the calibration terrain's replays are used: a
+// check terrain stays unseen.
 #pragma once
 
 #include "app/validate.h"
