@@ -104,6 +104,18 @@ std::string fixed(double v, int digits = 3) {
   return o.str();
 }
 
+// Seeded pairs planned with the config's cost model, as validation and calibration drive them.
+ValidateConfig pairsConfig(const PipelineConfig& c, int pairs, std::uint64_t seed) {
+  ValidateConfig vc;
+  vc.pairs = pairs;
+  vc.min_distance_m = c.validation_min_distance_m;
+  vc.seed = seed;
+  vc.threads = c.threads;
+  vc.cost.lambda = c.lambda;
+  vc.cost.min_probability = c.min_probability;
+  return vc;
+}
+
 // Closed-loop validation of one robot's maps on the target terrain (skipped when its validate.json
 // exists). Timings are left out: summary.json must be the same for the same config.
 json validateOnTarget(const PipelineConfig& c, const std::string& robot, const terrain::Heightmap& target,
@@ -114,13 +126,7 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
     std::ifstream in(dir / "validate.json");
     v = json::parse(in);
   } else {
-    ValidateConfig vc;
-    vc.pairs = c.validation_pairs;
-    vc.min_distance_m = c.validation_min_distance_m;
-    vc.seed = c.seed;
-    vc.threads = c.threads;
-    vc.cost.lambda = c.lambda;
-    vc.cost.min_probability = c.min_probability;
+    ValidateConfig vc = pairsConfig(c, c.validation_pairs, c.seed);
     vc.min_path_probability = c.min_path_probability;
     try {
       const ValidateResult vr = runValidation(robot, target, maps, vc);
@@ -343,12 +349,7 @@ label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, 
   const fs::path info = rdir / "calibration.json";
   if (!fs::exists(file) && !fs::exists(info)) {
     CalibrateConfig cc;
-    cc.paths.pairs = c.calibration_pairs;
-    cc.paths.min_distance_m = c.validation_min_distance_m;
-    cc.paths.seed = c.seed + 1000;  // not the validation's pairs, though on another terrain anyway
-    cc.paths.threads = c.threads;
-    cc.paths.cost.lambda = c.lambda;
-    cc.paths.cost.min_probability = c.min_probability;
+    cc.paths = pairsConfig(c, c.calibration_pairs, c.seed + 1000);  // not the validation's pairs
     cc.rounds = c.calibration_rounds;
     cc.tile_m = c.tile_m;
     json j;

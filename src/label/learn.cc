@@ -94,7 +94,7 @@ void checkUsable(const Dataset& d) {
                         "; a model needs both classes");
 }
 
-Dataset loadCsv(const std::string& path, bool check = true) {
+Dataset loadCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot be read");
   Dataset d;
@@ -157,7 +157,6 @@ Dataset loadCsv(const std::string& path, bool check = true) {
     else throw ModelError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
     addRow(d, feats, dir, outcome);
   }
-  if (check) checkUsable(d);
   return d;
 }
 
@@ -370,7 +369,7 @@ std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction
   return in;
 }
 
-Dataset loadDatasetFiles(const std::string& dir_or_csv, bool check = true);
+Dataset loadDatasetFiles(const std::string& dir_or_csv);
 
 namespace {
 // The campaign's terrain cell size from the manifest.json next to its store or CSV (0 when absent).
@@ -385,14 +384,14 @@ double manifestResolution(const fs::path& dir) {
 }  // namespace
 
 Dataset loadDatasetPart(const std::string& dir_or_csv) {
-  Dataset d = loadDatasetFiles(dir_or_csv, false);
+  Dataset d = loadDatasetFiles(dir_or_csv);
   d.terrain_resolution_m = manifestResolution(fs::is_directory(dir_or_csv) ? fs::path(dir_or_csv) : fs::path(dir_or_csv).parent_path());
   return d;
 }
 
 Dataset loadDataset(const std::string& dir_or_csv) {
-  Dataset d = loadDatasetFiles(dir_or_csv);
-  d.terrain_resolution_m = manifestResolution(fs::is_directory(dir_or_csv) ? fs::path(dir_or_csv) : fs::path(dir_or_csv).parent_path());
+  Dataset d = loadDatasetPart(dir_or_csv);
+  checkUsable(d);
   return d;
 }
 
@@ -407,14 +406,14 @@ std::optional<std::string> resolutionMismatch(const Model& model, const terrain:
   return m.str();
 }
 
-Dataset loadDatasetFiles(const std::string& dir_or_csv, bool check) {
+Dataset loadDatasetFiles(const std::string& dir_or_csv) {
   std::error_code ec;
   if (!fs::exists(dir_or_csv, ec)) throw ModelError(dir_or_csv + ": no such file or directory");
   if (fs::is_directory(dir_or_csv)) {
     const fs::path store = fs::path(dir_or_csv) / "trials.sqlite";
     if (!fs::exists(store)) {
       const fs::path csv = fs::path(dir_or_csv) / "trials.csv";
-      if (fs::exists(csv)) return loadCsv(csv.string(), check);
+      if (fs::exists(csv)) return loadCsv(csv.string());
       throw ModelError(dir_or_csv + ": no campaign here (neither trials.sqlite nor trials.csv)");
     }
     const TrialStore s = TrialStore::open(store.string());
@@ -430,10 +429,9 @@ Dataset loadDatasetFiles(const std::string& dir_or_csv, bool check) {
                             " (a campaign from another travsim version: run it again)");
       addRow(d, r.features, r.dir, r.outcome);
     }
-    if (check) checkUsable(d);
     return d;
   }
-  return loadCsv(dir_or_csv, check);
+  return loadCsv(dir_or_csv);
 }
 
 Dataset mergeDatasets(const std::vector<Dataset>& parts) {
