@@ -17,6 +17,7 @@ find_package(GDAL CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
+include(GNUInstallDirs)
 
 # Warnings live on an interface target so every travsim target gets them without global flags.
 add_library(travsim_warnings INTERFACE)
@@ -42,6 +43,30 @@ add_subdirectory(src/cli)
 if(TRAVSIM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Install: the executable, its robots (found beside it: sim/robot.h modelsDir), the API description,
+# the README and a man page made from the executable's own --help texts.
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/travsim/models)
+install(FILES docs/openapi.yaml README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/travsim.1
+  COMMAND ${PROJECT_SOURCE_DIR}/cmake/manpage.sh $<TARGET_FILE:travsim> ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR}/travsim.1
+  DEPENDS travsim ${PROJECT_SOURCE_DIR}/cmake/manpage.sh
+  COMMENT "travsim.1 from travsim --help")
+add_custom_target(travsim_manpage ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/travsim.1)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/travsim.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# A .deb (cpack -G DEB in the build folder): its Depends come from the shared libraries the
+# executable links, via dpkg-shlibdeps, so they name exactly the Debian packages it needs.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME travsim)
+set(CPACK_PACKAGE_VENDOR "travsim developers")
+set(CPACK_PACKAGE_CONTACT "travsim developers <travsim@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "robot traversal simulator and traversability labelling tool (MuJoCo)")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_STRIP_FILES ON)
+include(CPack)
 if(TRAVSIM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

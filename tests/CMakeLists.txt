@@ -48,3 +48,7 @@ travsim_test(test_app app/test_validate.cc app/test_hardening.cc)
 target_link_libraries(test_app PRIVATE GDAL::GDAL)
 target_compile_definitions(test_app PRIVATE TRAVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app travsim)
+
+# cmake --install and the CPack .deb, each run from outside the build (tests/install/test_install.sh).
+add_test(NAME Install.PrefixAndDebRunFromAnyDirectory
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/install)

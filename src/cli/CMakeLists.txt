@@ -17,3 +17,4 @@ add_executable(travsim
 )
 target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label travsim_plan travsim_app travsim_service CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)
+install(TARGETS travsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -56,6 +56,7 @@ void runRobots(bool json) {
               << r.max_yaw_rate_radps << r.footprint_m[0] << " x " << r.footprint_m[1] << "\n";
   }
   if (json) std::cout << all.dump(2) << "\n";
+  else std::cout << "(built-in robots from " << sim::modelsDir() << "; TRAVSIM_MODELS_DIR overrides)\n";
 }
 
 nlohmann::json probeJson(const sim::ProbeResult& p) {

@@ -16,7 +16,8 @@ add_library(travsim_sim
   rest_pose.cc
 )
 target_include_directories(travsim_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(travsim_sim PRIVATE TRAVSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  TRAVSIM_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_DATADIR}/travsim/models")
 target_link_libraries(travsim_sim
   PUBLIC travsim_terrain mujoco::mujoco
   PRIVATE nlohmann_json::nlohmann_json GDAL::GDAL ${TRAVSIM_OSMESA} ${urdfdom_LIBRARIES} assimp::assimp travsim_warnings)

@@ -105,6 +105,14 @@ const char* locomotionName(Locomotion l) {
 
 std::string modelsDir() {
   if (const char* env = std::getenv("TRAVSIM_MODELS_DIR"); env && *env) return env;
+  // An installed travsim (cmake --install, the .deb, or either unpacked anywhere) finds its robots
+  // beside it, whatever the prefix; a build tree falls back to the source tree it was built from.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / TRAVSIM_INSTALLED_MODELS_DIR;
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
   return TRAVSIM_MODELS_DIR;
 }
 

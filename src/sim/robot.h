@@ -81,7 +81,8 @@ struct RobotSpec {
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
 };
 
-/// Directory holding the built-in robots: $TRAVSIM_MODELS_DIR if set, else the source tree's models/.
+/// Directory holding the built-in robots: $TRAVSIM_MODELS_DIR if set, else PREFIX/share/travsim/models
+/// when the running executable is PREFIX/bin/travsim and that folder exists, else the source tree's models/.
 std::string modelsDir();
 
 /// Names of the built-in robots (sub-directories of modelsDir() with a robot.json), sorted.
