@@ -17,7 +17,7 @@ check_prefix() {
   local prefix=$1 exe=$1/bin/travsim
   [[ -x "$exe" ]] || fail "$exe missing"
   cd "$scratch/elsewhere"
-  "$exe" --version | grep -q '^travsim ' || fail "$exe --version"
+  [[ $("$exe" --version) == "travsim "* ]] || fail "$exe --version"
   local dirs
   dirs=$("$exe" robots --json | sed -n 's/.*"model_dir": "\(.*\)".*/\1/p')
   [[ $(wc -l <<<"$dirs") -ge 6 ]] || fail "robots --json listed fewer than 6 robots: $dirs"
@@ -58,7 +58,9 @@ depends=$(dpkg-deb -f "$deb" Depends)
 for lib in libmujoco2.2.2 libgdal libompl libopencv-ml libosmesa6 libsqlite3; do
   grep -q "$lib" <<<"$depends" || fail "the .deb does not depend on $lib: $depends"
 done
-dpkg-deb -c "$deb" | grep -q './usr/share/travsim/models/tradr/robot.json' || fail "the .deb lacks the robots"
+# (grep -q on a pipe would end dpkg-deb with SIGPIPE under pipefail: lists go through variables)
+contents=$(dpkg-deb -c "$deb")
+grep -q './usr/share/travsim/models/tradr/robot.json' <<<"$contents" || fail "the .deb lacks the robots"
 dpkg-deb -x "$deb" "$scratch/deb"
 check_prefix "$scratch/deb/usr"
 echo "ok: $(basename "$deb"), Depends: $depends"
