@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package travsim needs to build, test and run.
 # Idempotent: when everything is present it only runs dpkg-query and exits.
+# Usage: setup-deps.sh [--tests]
 set -euo pipefail
 
 packages=(
@@ -27,6 +28,11 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# --tests: also what only the test suite runs (a real browser for the report test), so the demo
+# does not download a browser.
+if [[ "${1:-}" == "--tests" ]]; then
+  packages+=(chromium)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -52,3 +52,7 @@ add_dependencies(test_app travsim)
 # cmake --install and the CPack .deb, each run from outside the build (tests/install/test_install.sh).
 add_test(NAME Install.PrefixAndDebRunFromAnyDirectory
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/install)
+
+# report.html in headless Chromium: images load, tables fit a laptop screen, verdict lines on top.
+add_test(NAME Report.OpensInChromiumWithEveryImageAndNoOverflow
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.sh $<TARGET_FILE:travsim> ${CMAKE_CURRENT_BINARY_DIR}/tmp/report_browser)

@@ -43,6 +43,14 @@ json terrainJson(const TerrainSource& t) {
   return {{"generator", {{"kind", t.kind}, {"size_m", t.size_m}, {"resolution_m", t.resolution_m}, {"seed", t.seed}}}};
 }
 
+// For a reader: "mixed, seed 1, 20 x 20 m at 0.05 m" or the raster's path.
+std::string terrainSummary(const TerrainSource& t) {
+  if (!t.file.empty()) return t.file;
+  std::ostringstream s;
+  s << t.kind << ", seed " << t.seed << ", " << t.size_m[0] << " x " << t.size_m[1] << " m at " << t.resolution_m << " m";
+  return s.str();
+}
+
 // Typed reads with errors that name the field.
 template <typename T>
 T get(const json& j, const std::string& key, const std::string& where, T fallback) {
@@ -160,12 +168,22 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots) {
       continue;
     }
     const int planned = v["planned"].get<int>(), reached = v["reached"].get<int>(), pairs = v["pairs"].get<int>();
-    headline << "- **" << name << "**: " << (planned == 0 ? "no path for any of " + std::to_string(pairs) + " random pairs"
-                                                        : "reached the goal on " + std::to_string(reached) + " of " +
-                                                              std::to_string(planned) + " planned paths (" +
-                                                              fixed(100.0 * reached / planned, 0) + " %, predicted " +
-                                                              fixed(100 * v["mean_predicted_p"].get<double>(), 0) + " %)")
-             << "; " << demo << ".\n";
+    headline << "- **" << name << "**: ";
+    if (planned == 0) {
+      headline << "no path for any of " << pairs << " random pairs";
+    } else {
+      // How far the map's own promise is from what happened: the reader's measure of calibration.
+      const double predicted = v["mean_predicted_p"].get<double>(), rate = double(reached) / planned;
+      const double gap = predicted - rate;
+      const std::string calibration =
+          std::abs(gap) <= 0.05 ? "well calibrated"
+                                : std::string(gap > 0 ? "over" : "under") + "-confident by " + fixed(100 * std::abs(gap), 0) +
+                                      " points";
+      headline << (reached == planned ? "reached the goal on all " : "reached the goal on " + std::to_string(reached) + " of ")
+               << planned << " planned paths (" << fixed(100 * rate, 0) << " %) at a predicted " << fixed(100 * predicted, 0)
+               << " %: the map is " << calibration << "; " << planned << " of " << pairs << " random pairs got a path";
+    }
+    headline << "; " << demo << ".\n";
     vtable << "| " << name << " | " << pairs << " | " << planned << " | " << reached << " | "
            << (planned ? fixed(v["reach_rate"].get<double>()) : "-") << " | "
            << (planned ? fixed(v["mean_predicted_p"].get<double>()) : "-") << " | "
@@ -466,7 +484,7 @@ RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::p
 
 // What each robot's closed-loop calibration found on the training terrain.
 std::string calibrationTable(const json& robots) {
-  std::ostringstream md;
+  std::ostringstream md, notes;
   md << "\n## Calibration (closed loop, training terrain)\n\nEach map value is the model's P raised to the power a and "
         "times e^-b, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h).\n\n"
         "| robot | a | b | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
@@ -478,7 +496,8 @@ std::string calibrationTable(const json& robots) {
     const json& k = r["calibration"];
     md << "| " << r["robot"].get<std::string>() << " | ";
     if (k.contains("error")) {
-      md << "none: " << k["error"].get<std::string>() << " | | | | | | |\n";
+      md << "none (below) | | | | | | |\n";
+      notes << "- " << r["robot"].get<std::string>() << ": " << k["error"].get<std::string>() << "\n";
       continue;
     }
     const json& last = k["rounds"].back();
@@ -486,6 +505,7 @@ std::string calibrationTable(const json& robots) {
        << " | " << k["failed"].get<long long>() << " | " << fixed(k["ece_raw"].get<double>()) << " | "
        << fixed(k["ece"].get<double>()) << " | " << last["reached"].get<int>() << " / " << last["planned"].get<int>() << " |\n";
   }
+  if (!notes.str().empty()) md << "\nNot calibrated:\n\n" << notes.str();
   return any ? md.str() : std::string();
 }
 
@@ -494,7 +514,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
   const auto [headline, vtable] = robotVerdicts(robots);
   std::ostringstream md;
   md << "# travsim pipeline report\n\n" << headline << "\n" << c.robots.size() << " robots; training terrain "
-     << terrainJson(c.training).dump() << "; target terrain " << terrainJson(c.target).dump() << "; " << c.trials
+     << terrainSummary(c.training) << "; target terrain (held out) " << terrainSummary(c.target) << "; " << c.trials
      << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
      << " m x -ln p, edges with p < " << c.min_probability << " impassable"
@@ -525,9 +545,13 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
      << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
         "every failure).\n\n"
      << vtable << calibrationTable(robots) << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
-  for (const std::string& robot : c.robots)
+  for (const json& r : robots) {
+    const std::string robot = r["robot"].get<std::string>();
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot
        << "/maps.png)\n\n";
+    if (r.contains("validation") && !r["validation"].contains("error"))
+      md << "![" << robot << " validation paths](" << robot << "/validation/validate.png)\n\n";
+  }
   md << "## Stage timings (this run)\n\n| stage | wall s |\n|---|---|\n";
   double total = 0;
   for (const auto& [name, s] : timings) md << "| " << name << " | " << fixed(s, 1) << " |\n", total += s;
@@ -535,34 +559,77 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
   return md.str();
 }
 
-// The report's markdown as one self-contained HTML page: tables and images, no external assets.
+// Inline markdown of the report (**bold**, `code`) as HTML, text escaped.
+std::string inlineHtml(const std::string& text) {
+  std::string out;
+  bool bold = false, code = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (!code && ch == '*' && i + 1 < text.size() && text[i + 1] == '*') {
+      out += bold ? "</strong>" : "<strong>", bold = !bold, ++i;
+    } else if (ch == '`') {
+      out += code ? "</code>" : "<code>", code = !code;
+    } else if (ch == '<') out += "&lt;";
+    else if (ch == '>') out += "&gt;";
+    else if (ch == '&') out += "&amp;";
+    else out += ch;
+  }
+  if (code) out += "</code>";
+  if (bold) out += "</strong>";
+  return out;
+}
+
+// The report's markdown as one HTML page, its images beside it (relative paths): headings, lists,
+// tables (the first row a header) and images. Sized for a laptop screen; long cells wrap.
 std::string markdownToHtml(const std::string& markdown) {
   std::ostringstream html;
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>travsim pipeline report</title><style>"
-          "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
-          "td,th{border:1px solid #bbb;padding:4px 8px}img{max-width:100%}</style></head><body>\n";
+  html << "<!doctype html><html><head><meta charset=\"utf-8\">"
+          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>travsim pipeline report</title><style>"
+          "body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;line-height:1.4}"
+          "table{border-collapse:collapse;font-size:0.9em;margin:0.5em 0}"
+          "td,th{border:1px solid #bbb;padding:3px 6px;overflow-wrap:break-word}th{background:#eee}"
+          "img{max-width:100%}ul.verdicts li{margin:0.3em 0}</style></head><body>\n";
   std::istringstream lines(markdown);
-  bool in_table = false;
+  enum class Block { None, Table, List } block = Block::None;
+  bool header_row = false, first_list = true;
+  auto close = [&] {
+    if (block == Block::Table) html << "</table>\n";
+    if (block == Block::List) html << "</ul>\n";
+    block = Block::None;
+  };
   for (std::string line; std::getline(lines, line);) {
     if (line.rfind("|", 0) == 0) {
       if (line.find("|---") == 0) continue;
-      if (!in_table) html << "<table>\n", in_table = true;
+      if (block != Block::Table) close(), html << "<table>\n", block = Block::Table, header_row = true;
+      const char* cell_tag = header_row ? "th" : "td";
+      header_row = false;
       html << "<tr>";
       std::stringstream cells(line.substr(1));
-      for (std::string cell; std::getline(cells, cell, '|');) html << "<td>" << cell << "</td>";
+      for (std::string cell; std::getline(cells, cell, '|');)
+        html << "<" << cell_tag << ">" << inlineHtml(cell) << "</" << cell_tag << ">";
       html << "</tr>\n";
       continue;
     }
-    if (in_table) html << "</table>\n", in_table = false;
-    if (line.rfind("### ", 0) == 0) html << "<h3>" << line.substr(4) << "</h3>\n";
-    else if (line.rfind("## ", 0) == 0) html << "<h2>" << line.substr(3) << "</h2>\n";
-    else if (line.rfind("# ", 0) == 0) html << "<h1>" << line.substr(2) << "</h1>\n";
+    if (line.rfind("- ", 0) == 0) {
+      if (block != Block::List) {
+        close();
+        html << (first_list ? "<ul class=\"verdicts\">\n" : "<ul>\n");
+        block = Block::List, first_list = false;
+      }
+      html << "<li>" << inlineHtml(line.substr(2)) << "</li>\n";
+      continue;
+    }
+    close();
+    if (line.rfind("### ", 0) == 0) html << "<h3>" << inlineHtml(line.substr(4)) << "</h3>\n";
+    else if (line.rfind("## ", 0) == 0) html << "<h2>" << inlineHtml(line.substr(3)) << "</h2>\n";
+    else if (line.rfind("# ", 0) == 0) html << "<h1>" << inlineHtml(line.substr(2)) << "</h1>\n";
     else if (line.rfind("![", 0) == 0) {
-      const auto open = line.find('('), close = line.rfind(')');
-      html << "<p><img src=\"" << line.substr(open + 1, close - open - 1) << "\"></p>\n";
-    } else if (!line.empty()) html << "<p>" << line << "</p>\n";
+      const auto alt_end = line.find("]("), end = line.rfind(')');
+      html << "<p><img src=\"" << line.substr(alt_end + 2, end - alt_end - 2) << "\" alt=\""
+           << inlineHtml(line.substr(2, alt_end - 2)) << "\"></p>\n";
+    } else if (!line.empty()) html << "<p>" << inlineHtml(line) << "</p>\n";
   }
-  if (in_table) html << "</table>\n";
+  close();
   html << "</body></html>\n";
   return html.str();
 }
