@@ -51,7 +51,7 @@
         <joint name="latch_pitch" type="hinge" axis="0 1 0" pos="0.475 0 0.02" range="-0.7 0.7" limited="true" damping="0.5"/>
         <joint name="latch_yaw" type="hinge" axis="0 0 1" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
         <joint name="latch_roll" type="hinge" axis="1 0 0" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
-        <geom name="latch" type="capsule" fromto="0.25 0 0.02 0.70 0 0.02" size="0.02" mass="0.2"/>
+        <geom name="latch" type="capsule" fromto="0.25 0 0.02 0.70 0 0.02" size="0.02" mass="0.2" rgba="0.9 0.15 0.1 1"/>
         <geom name="rear_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6" rgba="0.15 0.35 0.8 1"/>
         <body name="rear_wheel_fl" pos="0.25 0.19 0"><joint name="rear_wheel_fl" class="star"/>
           <geom name="rear_wheel_fl_spoke0" class="spoke" fromto="0 0 0 0.00000 0 -0.17500"/>

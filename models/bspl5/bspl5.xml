@@ -17,8 +17,8 @@
       <joint type="hinge" axis="0 -1 0"/>
       <default class="motor"><joint armature="0.003" damping="0.08"/></default>
       <default class="knee"><joint armature="0.0002" damping="0.005"/></default>
-      <default class="proximal"><geom type="capsule" size="0.009" mass="0.06" rgba="0.2 0.2 0.22 1"/></default>
-      <default class="distal"><geom type="capsule" size="0.007" mass="0.065" rgba="0.55 0.55 0.6 1"/></default>
+      <default class="proximal"><geom type="capsule" size="0.009" mass="0.06" rgba="0.95 0.55 0.1 1"/></default>
+      <default class="distal"><geom type="capsule" size="0.007" mass="0.065" rgba="0.9 0.9 0.92 1"/></default>
       <default class="foot"><geom type="sphere" size="0.02" mass="0.005" contype="2" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.004 1" rgba="0.1 0.1 0.1 1"/></default>
       <default class="hip"><geom type="cylinder" size="0.035 0.03" euler="1.5707963 0 0" mass="0.5" rgba="0.15 0.15 0.15 1"/></default>
     </default>

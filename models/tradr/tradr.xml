@@ -23,7 +23,7 @@
       </default>
       <default class="flipper">
         <joint type="hinge" armature="0.05" damping="2" range="-2.6 1.6"/>
-        <geom type="mesh" mass="0.75" rgba="0.2 0.2 0.2 1"/>
+        <geom type="mesh" mass="0.75" rgba="0.95 0.78 0.1 1"/>
       </default>
     </default>
   </default>

@@ -450,7 +450,7 @@ void renderStage(const PipelineConfig& c, const std::string& robot, const terrai
   sim::placeRobot(world, d.get(), x, y, yaw);
   auto ctl = sim::makeController(world);
   sim::settle(world, d.get(), *ctl, 2.0, nullptr);
-  sim::Renderer renderer(world, c.render_width, c.render_height);
+  sim::Renderer renderer(world, c.render_width, c.render_height, sim::Quality::Figure, c.tile_m);
   sim::writePng(png.string(), renderer.render(d.get(), {}));
 }
 

@@ -48,7 +48,7 @@ void runScene(const SceneArgs& a) {
   }
   const sim::Quality q = a.quality == "fast" ? sim::Quality::Fast : sim::Quality::Figure;
   if (a.quality != "fast" && a.quality != "figure") throw UsageError("--quality must be figure or fast");
-  sim::Renderer renderer(world, a.width, a.height, q);
+  sim::Renderer renderer(world, a.width, a.height, q, a.tile_m);
   sim::CameraSpec cam;
   try {
     cam.kind = sim::parseCameraKind(a.camera);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 
 namespace travsim::sim {
@@ -20,24 +21,87 @@ CameraKind parseCameraKind(const std::string& name) {
   throw SimError("unknown camera '" + name + "' (valid: chase, top, side, free)");
 }
 
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+Rgb mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
+
+// The ground's texture, over the whole terrain: a height tint (olive low ground to pale high ground)
+// that turns rust-brown from 20 to 40 deg of slope, unknown cells grey-violet, and a dark line on
+// every tile edge (tiles counted from the north-west corner, as terrain::TileGrid does) so a reader
+// can count tiles. MuJoCo's lighting adds the relief's shading.
+int groundTexture(const mjModel* m, const World& w);
+
+void paintGround(mjModel* m, const World& w, double tile_m) {
+  const int tex = groundTexture(m, w);
+  if (tex < 0 || m->tex_type[tex] != mjTEXTURE_2D) return;
+  const int tw = m->tex_width[tex], th = m->tex_height[tex];
+  mjtByte* rgb = m->tex_rgb + m->tex_adr[tex];
+  const terrain::Heightmap& map = w.terrain;
+  const auto& g = map.geometry;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index i = 0; i < map.elevation_m.size(); ++i)
+    if (const float v = map.elevation_m.data()[i]; !std::isnan(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
+  const double span = std::max(hi - lo, 1e-6);
+  const Rgb low{0.40, 0.47, 0.30}, mid{0.63, 0.58, 0.43}, high{0.87, 0.83, 0.73}, steep{0.56, 0.33, 0.22},
+      unknown{0.47, 0.44, 0.56};
+  const double du = g.widthM() / tw, dv = g.heightM() / th, h = g.resolution_m;
+  for (int j = 0; j < th; ++j) {
+    const double from_north = (j + 0.5) * dv, y = g.heightM() - from_north;  // texture row 0: north
+    const bool row_edge = std::fmod(from_north, tile_m) < dv;
+    for (int i = 0; i < tw; ++i) {
+      const double x = (i + 0.5) * du;
+      const double z = terrain::heightAt(map, x, y);
+      Rgb c = unknown;
+      if (!std::isnan(z)) {
+        const double t = (z - lo) / span;
+        c = t < 0.5 ? mix(low, mid, 2 * t) : mix(mid, high, 2 * t - 1);
+        const double gx = (terrain::heightAt(map, x + h, y) - terrain::heightAt(map, x - h, y)) / (2 * h);
+        const double gy = (terrain::heightAt(map, x, y + h) - terrain::heightAt(map, x, y - h)) / (2 * h);
+        if (std::isfinite(gx) && std::isfinite(gy)) {
+          const double slope_deg = std::atan(std::hypot(gx, gy)) * 180 / kPi;
+          c = mix(c, steep, std::clamp((slope_deg - 20) / 20, 0.0, 1.0));
+        }
+      }
+      const double edge = (row_edge || std::fmod(x, tile_m) < du) ? 0.55 : 1.0;
+      mjtByte* p = rgb + 3 * (static_cast<size_t>(j) * tw + i);  // on an hfield, texture row 0 lies north
+      p[0] = static_cast<mjtByte>(std::lround(255 * c.r * edge));
+      p[1] = static_cast<mjtByte>(std::lround(255 * c.g * edge));
+      p[2] = static_cast<mjtByte>(std::lround(255 * c.b * edge));
+    }
+  }
+}
+
+int groundTexture(const mjModel* m, const World& w) {
+  const int mat = m->geom_matid[w.terrain_geom];
+  return mat < 0 ? -1 : m->mat_texid[mat];
+}
+
+}  // namespace
+
 struct Renderer::Impl {
   const World& world;
   ModelPtr model;  // its own copy: the buffer size and samples it sets must not touch the shared model
   int width, height;
   Quality quality;
+  double tile_m;
   OSMesaContext gl = nullptr;
   std::vector<std::uint8_t> buffer;  // OSMesa's default framebuffer (RGBA)
   mjvScene scene;
   mjrContext context;
   mjvOption option;
 
-  Impl(const World& w, int wd, int ht, Quality q) : world(w), model(copyModel(w)), width(wd), height(ht), quality(q) {}
+  Impl(const World& w, int wd, int ht, Quality q, double tile)
+      : world(w), model(copyModel(w)), width(wd), height(ht), quality(q), tile_m(tile) {}
 };
 
-Renderer::Renderer(const World& world, int width, int height, Quality quality)
-    : impl_(std::make_unique<Impl>(world, width, height, quality)) {
+Renderer::Renderer(const World& world, int width, int height, Quality quality, double tile_m)
+    : impl_(std::make_unique<Impl>(world, width, height, quality, tile_m)) {
   if (width < 16 || height < 16 || width > 4096 || height > 4096)
     throw SimError("image size " + std::to_string(width) + " x " + std::to_string(height) + " is outside 16..4096");
+  if (!(tile_m > 0 && tile_m <= 100)) throw SimError("render: tile size " + std::to_string(tile_m) + " m is outside (0, 100]");
   Impl& r = *impl_;
   r.gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!r.gl) throw SimError("cannot create an OSMesa context (is libosmesa6 installed?)");
@@ -47,6 +111,7 @@ Renderer::Renderer(const World& world, int width, int height, Quality quality)
     throw SimError("cannot make the OSMesa context current");
   }
   mjModel* m = r.model.get();
+  paintGround(m, world, tile_m);
   // MuJoCo's off-screen buffer takes its size from the model; make it fit this renderer.
   m->vis.global.offwidth = std::max(m->vis.global.offwidth, width);
   m->vis.global.offheight = std::max(m->vis.global.offheight, height);
@@ -61,7 +126,7 @@ Renderer::Renderer(const World& world, int width, int height, Quality quality)
   const bool fancy = quality == Quality::Figure;
   r.scene.flags[mjRND_SHADOW] = fancy;
   r.scene.flags[mjRND_REFLECTION] = fancy;
-  r.scene.flags[mjRND_SKYBOX] = 0;
+  r.scene.flags[mjRND_SKYBOX] = 1;
 }
 
 Renderer::~Renderer() {
@@ -81,6 +146,8 @@ void Renderer::terrainChanged() {
   std::copy(shared->geom_rbound, shared->geom_rbound + shared->ngeom, own->geom_rbound);
   std::copy(shared->hfield_size, shared->hfield_size + 4 * shared->nhfield, own->hfield_size);
   mjr_uploadHField(own, &impl_->context, 0);
+  paintGround(own, impl_->world, impl_->tile_m);
+  if (const int tex = groundTexture(own, impl_->world); tex >= 0) mjr_uploadTexture(own, &impl_->context, tex);
 }
 
 Image Renderer::render(mjData* d, const CameraSpec& spec) {

@@ -34,7 +34,8 @@ struct Image {
 class Renderer {
  public:
   /// Throws SimError when no OSMesa context can be made or the size is out of range (16..4096).
-  Renderer(const World& world, int width, int height, Quality quality = Quality::Figure);
+  /// The ground is tinted by height and slope with a grid line on every tile edge, `tile_m` apart.
+  Renderer(const World& world, int width, int height, Quality quality = Quality::Figure, double tile_m = 0.65);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

@@ -101,6 +101,8 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   const double elev = std::max(hi - lo, 1e-4);
   std::ostringstream xml;
   xml.precision(9);
+  auto texelsFor = [](double extent_m) { return std::clamp(static_cast<int>(std::ceil(extent_m / 0.04)), 64, 2048); };
+  const int texels[2] = {texelsFor(g.widthM()), texelsFor(g.heightM())};
   const double half_x = 0.5 * (g.cols - 1) * g.resolution_m, half_y = 0.5 * (g.rows - 1) * g.resolution_m;
   xml << "<mujoco model=\"travsim_" << robot.name << "\">\n"
       << "  <compiler meshdir=\"" << robot.model_dir << "\" texturedir=\"" << robot.model_dir << "\"/>\n"
@@ -109,8 +111,12 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
       << "  <asset>\n"
       << "    <hfield name=\"terrain\" nrow=\"" << g.rows << "\" ncol=\"" << g.cols << "\" size=\""
       << half_x << " " << half_y << " " << elev << " " << std::max(0.5, 0.1 * elev) << "\"/>\n"
-      << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\".45 .42 .38\" rgb2=\".52 .49 .44\" width=\"512\" height=\"512\"/>\n"
-      << "    <material name=\"ground\" texture=\"grid\" texrepeat=\"" << g.widthM() << " " << g.heightM() << "\"/>\n"
+      // One texture over the whole terrain, about 4 cm a texel; the renderer paints it (height and
+      // slope tint, tile grid: sim/renderer.h), a flat colour here costs simulation nothing.
+      << "    <texture name=\"ground\" type=\"2d\" builtin=\"flat\" rgb1=\".55 .52 .45\" width=\"" << texels[0]
+      << "\" height=\"" << texels[1] << "\"/>\n"
+      << "    <material name=\"ground\" texture=\"ground\" texrepeat=\"1 1\"/>\n"
+      << "    <texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\".42 .6 .85\" rgb2=\".9 .93 .97\" width=\"64\" height=\"384\"/>\n"
       << "  </asset>\n"
       << "  <worldbody>\n"
       << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 10\" dir=\"-0.3 -0.4 -1\" castshadow=\"true\"/>\n"
