@@ -69,7 +69,10 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
          {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)},
          {"features", terrain::featureNames()},
          {"shard", std::to_string(c.shard_index + 1) + "/" + std::to_string(c.shard_count)}};
-  if (c.approach_m > 0) j["approach_m"] = c.approach_m;  // absent: the centre start of older campaigns
+  if (c.approach_m > 0) {  // absent: the centre start of older campaigns
+    j["approach_m"] = c.approach_m;
+    j["goal_tolerance_m"] = sim::legGoalToleranceM(c.tile_m);  // absent: approach trials before 2026-12-16's 0.3 m
+  }
   switch (c.selection) {
     case CampaignConfig::Selection::Count: j["trials"] = c.trials; break;
     case CampaignConfig::Selection::Fraction: j["fraction"] = c.fraction; break;

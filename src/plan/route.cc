@@ -256,10 +256,11 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     return fail(1, dr);
   }
   r.time_s = settle_s;
-  // One continuous drive: stopping at every tile (as a trial starts) and a trial's 0.16 m at every
+  // One continuous drive: stopping at every tile (as a centre trial starts) and 0.16 m at every
   // waypoint were measured and reached fewer paths (README: replay), the long robots weaving between
-  // tile centres. The path's budget is the sum of its transitions' trial budgets plus 3 s a leg for the
-  // turns; the 4 s no-progress watchdog ends a robot that is stuck.
+  // tile centres. Every leg, the last too, ends within legGoalToleranceM of its tile centre, as an
+  // approach trial does. The path's budget is the sum of its transitions' trial budgets plus 3 s a
+  // leg for the turns; the 4 s no-progress watchdog ends a robot that is stuck.
   double budget_s = 0;
   for (size_t i = 1; i < pts.size(); ++i) {
     sim::DriveSpec spec;
@@ -270,8 +271,7 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     spec.line_from_y_m = pts[i - 1].y;
     budget_s += 3.0 * std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y) / robot.nominal_speed_mps + 3.0;
     spec.time_limit_s = budget_s;
-    const bool last = i + 1 == pts.size();
-    spec.goal_tolerance_m = last ? 0.25 * options.tile_m : std::max(0.3, 0.25 * options.tile_m);
+    spec.goal_tolerance_m = sim::legGoalToleranceM(options.tile_m);
     const sim::DriveResult dr = sim::driveToGoal(world, d.get(), *controller, spec);
     r.time_s += dr.time_s;
     r.distance_m += dr.distance_m;

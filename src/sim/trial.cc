@@ -4,6 +4,7 @@
 
 #include "common/units.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -65,6 +66,8 @@ bool transitionPlaceable(const World& w, const terrain::TileGrid& grid, int row,
   return false;
 }
 
+double legGoalToleranceM(double tile_m) { return std::max(0.3, 0.25 * tile_m); }
+
 double approachTurnFromSeed(std::uint64_t seed) {
   const double u = 0.5 * (unitFromSeed(seed, 3) + 1.0);  // [0, 1)
   return (u < 1.0 / 3 ? -0.25 : u < 2.0 / 3 ? 0.0 : 0.25) * kPi;
@@ -101,7 +104,8 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   drive.goal_y_m = r.goal_y_m;
   const double distance = std::hypot(r.goal_x_m - r.start_x_m, r.goal_y_m - r.start_y_m);
   drive.time_limit_s = spec.time_limit_s.value_or(3.0 * distance / w.robot.nominal_speed_mps);
-  drive.goal_tolerance_m = spec.goal_tolerance_m.value_or(0.25 * grid.tile_m);
+  drive.goal_tolerance_m =
+      spec.goal_tolerance_m.value_or(spec.approach_m > 0 ? legGoalToleranceM(grid.tile_m) : 0.25 * grid.tile_m);
   drive.observer = spec.observer;
   if (spec.approach_m > 0) {
     // As a replay leg drives it: along the line between the two tile centres.

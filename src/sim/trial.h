@@ -4,8 +4,10 @@
 // ground plane under its footprint and `clearance_m` above the ground's highest rise over that plane
 // (placeRobotOnGround), allowed to settle with its drives braked (at most settle_max_s; done when a
 // RestDetector says it is at rest), then driven toward B's centre. Success when the
-// base comes within goal_tolerance_m (default 0.25 x tile size, 0.16 m for 0.65 m tiles) of B's
-// centre before the time limit (default 3 x centre distance / nominal speed after settling).
+// base comes within goal_tolerance_m of B's centre before the time limit (default 3 x start-to-goal
+// distance / nominal speed after settling). The tolerance defaults to 0.25 x tile size (0.16 m for
+// 0.65 m tiles) for a centre start and to legGoalToleranceM for an approach trial, which is a leg of
+// a path as replayRoute drives it.
 #pragma once
 
 #include "sim/drive.h"
@@ -52,6 +54,12 @@ bool transitionPlaceable(const World& world, const terrain::TileGrid& grid, int 
 
 /// Runs one trial on `d` (reset inside). Throws SimError when the transition is not placeable.
 TrialResult runTrial(const World& world, mjData* d, const terrain::TileGrid& grid, const TrialSpec& spec);
+
+/// Where a path's leg counts as reached, in a replay and in an approach trial alike: within
+/// max(0.3 m, 0.25 x tile) of the next tile's centre. A follower passing B 0.2 m off its centre has
+/// reached B (0.3 m is inside a 0.65 m tile); 0.16 m failed such passes as "stuck" (17 % of the
+/// +-45 deg entries over level ground).
+double legGoalToleranceM(double tile_m);
 
 /// The approach turn of an approach trial: -45, 0 or +45 deg, uniform over the seed (a path on the
 /// 8-connected grid goes straight or turns by 45 deg at most tiles).

@@ -298,6 +298,34 @@ TEST(Trial, ApproachTrialsStartBehindTheCentreOnTheirHeadingAndReachTheTileOnFla
   }
 }
 
+// A leg is reached within legGoalToleranceM of the next tile's centre, in a replay and in an approach
+// trial alike. This trial of the pipeline's training terrain (summit_xl, tile 16,11 W, +45 deg entry
+// down a cross slope) passes B 0.2 m off its centre: reached; with the centre trial's 0.16 m it turned
+// back and ran out of time ("stuck"), a failure no replay would have had.
+TEST(Trial, AnApproachTrialPassingItsTileOffCentreHasReachedIt) {
+  EXPECT_DOUBLE_EQ(sim::legGoalToleranceM(0.65), 0.3);
+  EXPECT_DOUBLE_EQ(sim::legGoalToleranceM(2.0), 0.5);
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Mixed;
+  p.size_x_m = p.size_y_m = 20.0;
+  p.seed = 1;
+  const terrain::Heightmap m = terrain::generateTerrain(p);
+  const sim::World world = sim::buildWorld(m, sim::loadRobot("summit_xl"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
+  sim::DataPtr d = sim::makeData(world);
+  sim::TrialSpec spec;
+  spec.row = 16, spec.col = 11, spec.dir = terrain::Direction::W;
+  spec.seed = 12338523443094961893ULL;
+  spec.approach_m = 0.3;
+  spec.approach_turn_rad = sim::approachTurnFromSeed(spec.seed);
+  ASSERT_NEAR(spec.approach_turn_rad, degToRad(45.0), 1e-12);
+  const sim::TrialResult reached = sim::runTrial(world, d.get(), grid, spec);
+  EXPECT_EQ(reached.outcome, sim::Outcome::Success) << reached.detail;
+  spec.goal_tolerance_m = 0.25 * grid.tile_m;
+  const sim::TrialResult strict = sim::runTrial(world, d.get(), grid, spec);
+  EXPECT_EQ(strict.outcome, sim::Outcome::Stuck) << "with 0.16 m: " << strict.detail;
+}
+
 TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {
   const auto dir = scratchDir("campaign_diskfull");
   const std::string mnt = (dir / "tiny").string();
