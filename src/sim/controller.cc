@@ -175,7 +175,7 @@ class TrackedController final : public CommandedController {
     }
     setBeltSpeeds(m, d, left, right);
     if (spec_.flipper_mode == "auto" && d->time >= next_posture_time_) {
-      posture_ = choosePosture(s, t.v);
+      posture_ = choosePosture(s, t);
       next_posture_time_ = d->time + 0.1;
     }
     // Flipper motors are slow geared drives: the set point moves at most kFlipperRate toward the
@@ -198,7 +198,15 @@ class TrackedController final : public CommandedController {
   // (front flippers up, rear ones pushing); falling below it while pitched up is a crest to climb
   // over (both pairs down); falling below it otherwise is a descent (front flippers reaching down
   // ahead). A uniform ramp or a flight of stairs is neither: flat.
-  std::string choosePosture(const BaseState& s, double v) const {
+  std::string choosePosture(const BaseState& s, const Twist& t) const {
+    // Turning on the spot with flippers on the ground stalls the belts: the long contact patch
+    // resists the skid more than the belt motors can push (measured: a +-45 deg entry beside a rock,
+    // flippers in "approach", belts at 0 m/s for 4 s). A level robot that mostly turns lifts all four
+    // flippers (posture "turn", when the robot has one), as TRADR operators do before a pivot.
+    const double skid_speed = std::abs(t.yaw_rate) * 0.5 * spec_.track_width_m * spec_.skid_factor;
+    if (spec_.flipper_postures_rad.count("turn") && skid_speed > std::abs(t.v) && std::abs(s.pitch) < 0.15)
+      return "turn";
+    const double v = t.v;
     const double dir = v < 0 ? -1.0 : 1.0;
     const double c = std::cos(s.yaw) * dir, sn = std::sin(s.yaw) * dir;
     auto envelope = [&](double u) {

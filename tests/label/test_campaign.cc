@@ -326,6 +326,44 @@ TEST(Trial, AnApproachTrialPassingItsTileOffCentreHasReachedIt) {
   EXPECT_EQ(strict.outcome, sim::Outcome::Stuck) << "with 0.16 m: " << strict.detail;
 }
 
+// tradr entering tile 22,11 of the training terrain at +45 deg beside a rock: with its flippers in
+// "approach" (front up, rear down) the long contact patch stalled both belts for 4 s ("stuck"); a
+// level robot that mostly turns lifts all four flippers (posture "turn") and makes the tile.
+TEST(Trial, TradrLiftsItsFlippersToTurnOnTheSpotAndNoLongerStallsBesideARock) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Mixed;
+  p.size_x_m = p.size_y_m = 20.0;
+  p.seed = 1;
+  const terrain::Heightmap m = terrain::generateTerrain(p);
+  const sim::World world = sim::buildWorld(m, sim::loadRobot("tradr"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
+  sim::DataPtr d = sim::makeData(world);
+  sim::TrialSpec spec;
+  spec.row = 22, spec.col = 11, spec.dir = terrain::Direction::SE;
+  spec.seed = 12998890766801830217ULL;
+  spec.approach_m = 0.3;
+  spec.approach_turn_rad = sim::approachTurnFromSeed(spec.seed);
+  const sim::TrialResult r = sim::runTrial(world, d.get(), grid, spec);
+  EXPECT_EQ(r.outcome, sim::Outcome::Success) << r.detail;
+
+  // On the spot, on level ground: every flipper set point goes to the "turn" posture (-30 deg);
+  // driving straight on, they come back to "flat" (+5 deg).
+  terrain::GeneratorParams f;
+  f.kind = terrain::TerrainKind::Flat;
+  const sim::World flat = sim::buildWorld(terrain::generateTerrain(f), sim::loadRobot("tradr"));
+  sim::DataPtr fd = sim::makeData(flat);
+  sim::placeRobot(flat, fd.get(), 5.0, 5.0, 0.0);
+  auto controller = sim::makeController(flat);
+  ASSERT_TRUE(sim::settle(flat, fd.get(), *controller, 2.0, nullptr));
+  const mjModel* model = flat.model();
+  const std::vector<int> flippers{mj_name2id(model, mjOBJ_ACTUATOR, "flipper_fl"), mj_name2id(model, mjOBJ_ACTUATOR, "flipper_fr"),
+                                  mj_name2id(model, mjOBJ_ACTUATOR, "flipper_rl"), mj_name2id(model, mjOBJ_ACTUATOR, "flipper_rr")};
+  sim::runTwist(flat, fd.get(), *controller, 0.0, 1.2, 1.5);
+  for (int a : flippers) EXPECT_NEAR(fd->ctrl[a], degToRad(-30.0), 1e-6) << "turning, actuator " << a;
+  sim::runTwist(flat, fd.get(), *controller, 0.6, 0.0, 1.5);
+  for (int a : flippers) EXPECT_NEAR(fd->ctrl[a], degToRad(5.0), 1e-6) << "driving on, actuator " << a;
+}
+
 TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {
   const auto dir = scratchDir("campaign_diskfull");
   const std::string mnt = (dir / "tiny").string();
