@@ -10,6 +10,10 @@ endif()
 
 option(TRAVSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRAVSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(TRAVSIM_BUILD_PYTHON "Build the Python module (pybind11) in BUILD/python/travsim" ON)
+if(TRAVSIM_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static libraries go into the Python module too
+endif()
 option(TRAVSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; every target instrumented with ASan)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -39,6 +43,17 @@ add_subdirectory(src/plan)
 add_subdirectory(src/app)
 add_subdirectory(src/service)
 add_subdirectory(src/cli)
+if(TRAVSIM_BUILD_PYTHON)
+  # Debian's interpreter, for which python3-numpy and python3-pytest are installed: a python3 found
+  # first on PATH (pyenv, conda) may lack them. -DPython_EXECUTABLE=... overrides.
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  add_subdirectory(src/python)
+endif()
 
 if(TRAVSIM_FUZZ)
   add_subdirectory(fuzz)

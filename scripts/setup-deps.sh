@@ -25,13 +25,15 @@ packages=(
   liburdfdom-dev libassimp-dev
   # the labelling service (travsim serve): HTTP server and client
   libcpp-httplib-dev
+  # the Python module (pybind11, for Debian's /usr/bin/python3 with numpy)
+  pybind11-dev python3-dev python3-numpy
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )
-# --tests: also what only the test suite runs (a real browser for the report test), so the demo
-# does not download a browser.
+# --tests: also what only the test suite runs (a real browser for the report test, pytest), so the
+# demo does not download a browser.
 if [[ "${1:-}" == "--tests" ]]; then
-  packages+=(chromium)
+  packages+=(chromium python3-pytest)
 fi
 
 missing=()

@@ -56,3 +56,11 @@ add_test(NAME Install.PrefixAndDebRunFromAnyDirectory
 # report.html in headless Chromium: images load, tables fit a laptop screen, verdict lines on top.
 add_test(NAME Report.OpensInChromiumWithEveryImageAndNoOverflow
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.sh $<TARGET_FILE:travsim> ${CMAKE_CURRENT_BINARY_DIR}/tmp/report_browser)
+
+# The Python module against the CLI (pytest, Debian's interpreter; tests/python).
+if(TRAVSIM_BUILD_PYTHON)
+  add_test(NAME Python.ModuleAgreesWithTheCli
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.ModuleAgreesWithTheCli PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TRAVSIM_EXE=$<TARGET_FILE:travsim>;TRAVSIM_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp/python")
+endif()

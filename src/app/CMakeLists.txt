@@ -8,6 +8,7 @@ add_library(travsim_app
   compare.cc
   train_map.cc
   calibrate.cc
+  trial.cc
 )
 target_include_directories(travsim_app PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_app

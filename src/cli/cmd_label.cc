@@ -1,5 +1,6 @@
 // travsim trial | campaign | export | merge
 #include "common/units.h"
+#include "app/trial.h"
 #include "cli/cli_common.h"
 #include "label/label.h"
 #include "sim/sim.h"
@@ -43,7 +44,6 @@ void runTrialCmd(const TrialArgs& a) {
   const sim::World world = sim::buildWorld(map, robot);
   std::string why;
   if (!sim::transitionPlaceable(world, grid, tile[0], tile[1], dir, &why)) throw UsageError("trial: " + why);
-  sim::DataPtr data = sim::makeData(world);
   sim::TrialSpec spec;
   spec.row = tile[0], spec.col = tile[1], spec.dir = dir, spec.seed = a.seed;
   spec.approach_m = a.approach_m;
@@ -56,7 +56,7 @@ void runTrialCmd(const TrialArgs& a) {
   if (!a.frames.empty()) {
     if (!(a.fps > 0 && a.fps <= 240)) throw UsageError("--fps must be in (0, 240]");
     std::filesystem::create_directories(a.frames);
-    renderer = std::make_unique<sim::Renderer>(world, a.width, a.height, sim::Quality::Fast);
+    renderer = std::make_unique<sim::Renderer>(world, a.width, a.height, sim::Quality::Fast, a.tile_m);
     scratch = sim::makeData(world);
     spec.observer = [&](const mjData* d) {
       if (d->time + 1e-9 < next_frame_t) return;
@@ -67,9 +67,7 @@ void runTrialCmd(const TrialArgs& a) {
       sim::writePng((std::filesystem::path(a.frames) / name).string(), renderer->render(scratch.get(), {}));
     };
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const sim::TrialResult r = sim::runTrial(world, data.get(), grid, spec);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json j = app::runTrialReport(world, grid, spec);
   if (!a.frames.empty()) {
     std::cerr << "trial: " << frame << " frames in " << a.frames << " at " << a.fps << " fps";
     if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
@@ -79,38 +77,18 @@ void runTrialCmd(const TrialArgs& a) {
     }
     std::cerr << "\n";
   }
-  const auto features = terrain::transitionFeatures(map, grid, terrain::computeTileStats(map, grid), tile[0], tile[1], dir,
-                                                    sim::footprintOf(robot));
-  nlohmann::json feats;
-  const auto values = features.values();
-  for (size_t i = 0; i < values.size(); ++i) feats[terrain::featureNames()[i]] = values[i];
-  const nlohmann::json j{{"robot", robot.name},
-                         {"tile", {tile[0], tile[1]}},
-                         {"dir", terrain::directionName(dir)},
-                         {"outcome", sim::outcomeName(r.outcome)},
-                         {"detail", r.detail},
-                         {"settle_s", r.settle_s},
-                         {"time_s", r.drive.time_s},
-                         {"distance_m", r.drive.distance_m},
-                         {"max_abs_roll_rad", r.drive.max_abs_roll_rad},
-                         {"max_abs_pitch_rad", r.drive.max_abs_pitch_rad},
-                         {"mean_power_w", r.drive.mean_power_w},
-                         {"start", {r.start_x_m, r.start_y_m, r.start_yaw_rad}},
-                         {"goal", {r.goal_x_m, r.goal_y_m}},
-                         {"end", {r.drive.end.x, r.drive.end.y, r.drive.end.z, r.drive.end.yaw}},
-                         {"features", feats},
-                         {"wall_s", wall}};
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::cout << std::fixed << std::setprecision(3) << robot.name << " tile (" << tile[0] << ", " << tile[1] << ") "
-            << terrain::directionName(dir) << ": " << sim::outcomeName(r.outcome)
-            << (r.detail.empty() ? "" : " (" + r.detail + ")") << "\n  settle " << r.settle_s << " s, drive "
-            << r.drive.time_s << " s, " << r.drive.distance_m << " m, max |roll| " << r.drive.max_abs_roll_rad
-            << " rad, max |pitch| " << r.drive.max_abs_pitch_rad << " rad, mean power " << r.drive.mean_power_w
-            << " W\n  end (" << r.drive.end.x << ", " << r.drive.end.y << ", " << r.drive.end.z << ") m, yaw "
-            << r.drive.end.yaw << " rad; " << wall << " s wall\n";
+            << terrain::directionName(dir) << ": " << j["outcome"].get<std::string>()
+            << (j["detail"].get<std::string>().empty() ? "" : " (" + j["detail"].get<std::string>() + ")") << "\n  settle "
+            << j["settle_s"].get<double>() << " s, drive " << j["time_s"].get<double>() << " s, " << j["distance_m"].get<double>()
+            << " m, max |roll| " << j["max_abs_roll_rad"].get<double>() << " rad, max |pitch| "
+            << j["max_abs_pitch_rad"].get<double>() << " rad, mean power " << j["mean_power_w"].get<double>() << " W\n  end ("
+            << j["end"][0].get<double>() << ", " << j["end"][1].get<double>() << ", " << j["end"][2].get<double>() << ") m, yaw "
+            << j["end"][3].get<double>() << " rad; " << j["wall_s"].get<double>() << " s wall\n";
 }
 
 struct CampaignArgs {

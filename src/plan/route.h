@@ -67,8 +67,8 @@ std::vector<Waypoint> readLineString(const std::string& geojson_path);
 
 /// Drives the robot along the waypoints (terrain local frame) in one continuous drive: placed at the
 /// first point like a trial (facing the second, tilted like the ground, settled with braked drives),
-/// it heads for each waypoint in turn, switching within max(0.3 m, 0.25 x tile) and ending within a
-/// trial's tolerance (0.25 x tile) of the last. Time budget: the sum of the legs' trial budgets
+/// it follows each leg's line in turn, switching within sim::legGoalToleranceM (max(0.3 m, 0.25 x
+/// tile)) of a waypoint and ending within the same distance of the last, as an approach trial ends. Time budget: the sum of the legs' trial budgets
 /// (3 x leg / nominal speed) plus 3 s a leg, unused time carrying over; the no-progress watchdog (4 s)
 /// ends a stuck robot.
 struct ReplayOptions {
