@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package travsim needs to build, test and run.
 # Idempotent: when everything is present it only runs dpkg-query and exits.
-# Usage: setup-deps.sh [--tests]
+# Usage: setup-deps.sh [--tests] [--with-torch]
 set -euo pipefail
 
 packages=(
@@ -32,9 +32,15 @@ packages=(
 )
 # --tests: also what only the test suite runs (a real browser for the report test, pytest), so the
 # demo does not download a browser.
-if [[ "${1:-}" == "--tests" ]]; then
-  packages+=(chromium python3-pytest)
-fi
+# --with-torch: PyTorch (CPU) and matplotlib for examples/patches_cnn.py (large; without them that
+# example and its test skip with a line saying so).
+for arg in "$@"; do
+  case "$arg" in
+    --tests) packages+=(chromium python3-pytest) ;;
+    --with-torch) packages+=(python3-torch python3-matplotlib) ;;
+    *) echo "setup-deps: unknown option '$arg' (--tests, --with-torch)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

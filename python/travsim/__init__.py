@@ -15,6 +15,7 @@ from ._travsim import (  # noqa: F401  (the public API)
     SimulationError,
     Terrain,
     campaign,
+    envelope,
     features as _features,
     generate_terrain,
     geometric_labels,
@@ -22,12 +23,14 @@ from ._travsim import (  # noqa: F401  (the public API)
     load_model,
     load_terrain,
     maps,
+    patches,
     plan,
     render_scene,
     replay,
     robot,
     robots,
     save_terrain,
+    settle,
     terrain_from_heights,
     train,
     trial,
@@ -74,3 +77,18 @@ def plan_or_raise(maps_array, start_m, goal_m, **kwargs) -> dict:
     if not result["found"]:
         raise NoPathError(result["why_not"] or "no path")
     return result
+
+
+def load_patches(out_dir):
+    """The patches `patches()` (or `travsim patches`) wrote: (float32 N x rows x cols array, labels as a
+    dict of lists from labels.csv, one entry per patch in the same order)."""
+    import csv
+    import os
+
+    import numpy
+
+    with open(os.path.join(out_dir, "labels.csv")) as fh:
+        rows = list(csv.DictReader(fh))
+    labels = {key: [r[key] for r in rows] for key in (rows[0].keys() if rows else [])}
+    arrays = [numpy.load(os.path.join(out_dir, r["file"])) for r in rows]  # "file" is relative to out_dir
+    return (numpy.stack(arrays) if arrays else numpy.zeros((0, 0, 0), numpy.float32)), labels

@@ -5,6 +5,7 @@
 #include "app/trial.h"
 #include "common/units.h"
 #include "label/label.h"
+#include "label/pose_map.h"
 #include "plan/route.h"
 #include "sim/sim.h"
 #include "terrain/features.h"
@@ -20,6 +21,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -275,6 +277,52 @@ label::TraversabilityMaps mapsFromArray(py::array_t<float, py::array::c_style | 
   return m;
 }
 
+py::dict settleDict(const std::string& robot, const std::string& terrain_path, const std::string& out, double stride_m,
+                    int headings, const std::string& method, int threads, double max_time_s) {
+  label::PoseMapConfig c;
+  c.robot = robot, c.terrain_path = terrain_path, c.stride_m = stride_m, c.headings = headings, c.threads = threads;
+  c.max_time_s = max_time_s;
+  if (method == "physics") c.method = label::PoseMethod::Physics;
+  else if (method == "quasi-static") c.method = label::PoseMethod::QuasiStatic;
+  else throw label::PoseMapError("settle: method must be 'physics' or 'quasi-static', got '" + method + "'");
+  std::vector<label::PoseSample> samples;
+  {
+    py::gil_scoped_release release;
+    label::runPoseMap(c, out, "");
+    samples = label::loadPoseCsv(std::filesystem::path(out).replace_extension(".csv").string());
+  }
+  const auto n = static_cast<py::ssize_t>(samples.size());
+  py::array_t<int> row(n), col(n), contacts(n), stable(n);
+  py::array_t<double> x(n), y(n), heading(n), roll(n), pitch(n), height(n), spread(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const label::PoseSample& s = samples[static_cast<size_t>(i)];
+    row.mutable_at(i) = s.row, col.mutable_at(i) = s.col, x.mutable_at(i) = s.x_m, y.mutable_at(i) = s.y_m;
+    heading.mutable_at(i) = s.heading_deg, roll.mutable_at(i) = s.pose.roll_rad, pitch.mutable_at(i) = s.pose.pitch_rad;
+    height.mutable_at(i) = s.pose.height_m, contacts.mutable_at(i) = s.pose.contacts, spread.mutable_at(i) = s.pose.spread_m;
+    stable.mutable_at(i) = s.pose.stable;
+  }
+  py::dict d;
+  d["row"] = row, d["col"] = col, d["x_m"] = x, d["y_m"] = y, d["heading_deg"] = heading, d["roll_rad"] = roll;
+  d["pitch_rad"] = pitch, d["height_m"] = height, d["contacts"] = contacts, d["spread_m"] = spread, d["stable"] = stable;
+  return d;
+}
+
+std::int64_t trialPatches(const terrain::Heightmap& t, const std::string& campaign_dir, const std::string& out,
+                          std::array<double, 2> size_m, double resolution_m) {
+  label::PatchConfig c;
+  c.size_x_m = size_m[0], c.size_y_m = size_m[1], c.resolution_m = resolution_m;
+  if (!(c.size_x_m > 0 && c.size_y_m > 0 && c.resolution_m > 0) || c.size_x_m / c.resolution_m > 4096 ||
+      c.size_y_m / c.resolution_m > 4096)
+    throw label::PoseMapError("patches: size_m / resolution_m must be positive and at most 4096 samples a side");
+  py::gil_scoped_release release;
+  const std::string path = (std::filesystem::path(campaign_dir) / "trials.sqlite").string();
+  if (!std::filesystem::exists(path)) throw label::CampaignError("patches: " + path + " does not exist");
+  const label::TrialStore store = label::TrialStore::open(path);
+  const auto identity = nlohmann::json::parse(store.meta("identity").value_or("{}"), nullptr, false);
+  const double tile_m = identity.is_object() ? identity.value("tile_m", 0.65) : 0.65;
+  return label::writeTrialPatches(t, store.all(), tile_m, c, out);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_travsim, mod) {
@@ -354,6 +402,28 @@ PYBIND11_MODULE(_travsim, mod) {
         return d;
       },
       py::arg("name"), "A robot's key numbers (as `travsim robots --json`)");
+  mod.def("settle", &settleDict, py::arg("robot"), py::arg("terrain"), py::arg("out"), py::kw_only(),
+          py::arg("stride_m") = 0.0, py::arg("headings") = 1, py::arg("method") = "physics", py::arg("threads") = 1,
+          py::arg("max_time_s") = 2.0,
+          "Resting poses on every sampled cell (as `travsim settle`, writing out and its .csv): a dict of numpy columns");
+  mod.def(
+      "envelope",
+      [](const std::string& robot) {
+        sim::Envelope e;
+        {
+          py::gil_scoped_release release;
+          e = sim::runEnvelope(sim::loadRobot(robot));
+        }
+        py::dict d;
+        d["robot"] = e.robot, d["ramp_up_deg"] = e.ramp_up_deg, d["step_m"] = e.step_m, d["ditch_m"] = e.ditch_m;
+        d["flat_speed_mps"] = e.flat_speed_mps, d["turn_rate_radps"] = e.turn_rate_radps, d["sim_s"] = e.sim_s;
+        return d;
+      },
+      py::arg("robot"), "The capability envelope (as `travsim envelope`): largest ramp, step, ditch; speed; turn rate");
+  mod.def("patches", &trialPatches, py::arg("terrain"), py::arg("campaign"), py::arg("out"), py::kw_only(),
+          py::arg("size_m") = std::array<double, 2>{2, 2}, py::arg("resolution_m") = 0.05,
+          "Robot-centred height patches of a campaign's trials into out/ (as `travsim patches --campaign`); "
+          "load them with travsim.load_patches(out)");
   mod.def("trial", &trialDict, py::arg("robot"), py::arg("terrain"), py::arg("tile"), py::arg("dir"), py::kw_only(),
           py::arg("tile_m") = 0.65, py::arg("seed") = 0, py::arg("approach_m") = 0.0, py::arg("approach_turn_deg") = py::none(),
           "One trial from tile (row, col) toward dir; the dict `travsim trial --json` prints");

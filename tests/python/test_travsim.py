@@ -162,3 +162,41 @@ def test_the_quickstart_example_runs(scratch):
     assert done.returncode == 0, done.stderr
     assert "campaign:" in done.stdout and "model:" in done.stdout and ("path:" in done.stdout or "no path:" in done.stdout)
     assert (scratch / "q" / "campaign" / "trials.csv").exists()
+
+
+def test_settle_envelope_and_patches_from_python(cli, scratch):
+    t = travsim.generate_terrain("ramp", (4, 4), slope_deg=15, at_m=1.0)
+    travsim.save_terrain(t, str(scratch / "t.tif"))
+    poses = travsim.settle("summit_xl", str(scratch / "t.tif"), str(scratch / "poses.tif"), stride_m=1.0,
+                           method="quasi-static")
+    cli("settle", "--robot", "summit_xl", "--terrain", scratch / "t.tif", "--stride-m", "1.0", "--method", "quasi-static",
+        "-o", scratch / "cli_poses.tif")
+    with open(scratch / "cli_poses.csv") as fh:
+        theirs = list(csv.DictReader(fh))
+    assert len(theirs) == len(poses["roll_rad"]) > 4
+    pitch_col = next(k for k in theirs[0] if k.startswith("pitch"))
+    scale = math.pi / 180 if pitch_col.endswith("deg") else 1.0
+    assert [float(r[pitch_col]) * scale for r in theirs] == pytest.approx(list(poses["pitch_rad"]), abs=1e-5)
+    travsim.campaign("summit_xl", str(scratch / "t.tif"), str(scratch / "c"), trials=12, seed=1)
+    n = travsim.patches(t, str(scratch / "c"), str(scratch / "p"), size_m=(1.0, 1.0), resolution_m=0.1)
+    x, labels = travsim.load_patches(str(scratch / "p"))
+    assert n == 12 and x.shape == (12, 10, 10) and x.dtype == np.float32
+    assert set(labels["success"]) <= {"0", "1"}
+    with pytest.raises(ValueError, match="method"):
+        travsim.settle("summit_xl", str(scratch / "t.tif"), str(scratch / "x.tif"), method="magic")
+
+
+def test_the_cnn_example_runs_or_says_why_not(scratch):
+    import subprocess
+    import sys
+
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "patches_cnn.py")
+    done = subprocess.run([sys.executable, example, str(scratch / "cnn"), "--small"], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    try:
+        import torch  # noqa: F401
+    except ImportError:
+        assert "PyTorch is not installed" in done.stdout
+        pytest.skip("python3-torch is not installed (scripts/setup-deps.sh --with-torch): the CNN example skipped")
+    assert "MLP accuracy" in done.stdout and "CNN accuracy" in done.stdout, done.stdout
