@@ -88,9 +88,24 @@ TerrainPtr generate(const std::string& kind, std::array<double, 2> size_m, doubl
     else if (key == "ditch_depth_m") p.ditch_depth_m = num();
     else if (key == "amplitude_m") p.amplitude_m = num();
     else if (key == "base_m") p.base_m = num();
+    else if (key == "bar_width_m") p.bar_width_m = num();
+    else if (key == "bar_height_m") p.bar_height_m = num();
+    else if (key == "bar_spacing_m") p.bar_spacing_m = num();
+    else if (key == "radius_m") p.radius_m = num();
+    else if (key == "density_per_m2") p.density_per_m2 = num();
+    else if (key == "wavelength_m") p.wavelength_m = num();
+    else if (key == "octaves") p.octaves = value.cast<int>();
+    else if (key == "rock_min_height_m") p.rock_min_height_m = num();
+    else if (key == "rock_max_height_m") p.rock_max_height_m = num();
+    else if (key == "rock_min_size_m") p.rock_min_size_m = num();
+    else if (key == "rock_max_size_m") p.rock_max_size_m = num();
+    else if (key == "rock_density_per_m2") p.rock_density_per_m2 = num();
     else throw terrain::TerrainError("generate_terrain: unknown parameter '" + key +
-                                     "' (slope_deg, ramp_length_m, at_m, axis, step_height_m, rise_m, run_m, stair_count, "
-                                     "ditch_width_m, ditch_depth_m, amplitude_m, base_m)");
+                                     "' (the GeneratorParams fields of terrain/generators.h: slope_deg, ramp_length_m, "
+                                     "at_m, axis, step_height_m, rise_m, run_m, stair_count, ditch_width_m, ditch_depth_m, "
+                                     "bar_width_m, bar_height_m, bar_spacing_m, amplitude_m, radius_m, density_per_m2, "
+                                     "wavelength_m, octaves, rock_min/max_height_m, rock_min/max_size_m, "
+                                     "rock_density_per_m2, base_m)");
   }
   return std::make_shared<terrain::Heightmap>(terrain::generateTerrain(p));
 }
@@ -349,6 +364,8 @@ PYBIND11_MODULE(_travsim, mod) {
       .def_property_readonly("width_m", [](const terrain::Heightmap& t) { return t.geometry.widthM(); })
       .def_property_readonly("height_m", [](const terrain::Heightmap& t) { return t.geometry.heightM(); })
       .def_property_readonly("crs_wkt", [](const terrain::Heightmap& t) { return t.geometry.crs_wkt; })
+      .def_property_readonly("crs", [](const terrain::Heightmap& t) { return terrain::crsName(t.geometry.crs_wkt); },
+                             "The CRS's name (\"local\" for generated terrains); crs_wkt has its WKT")
       .def_property_readonly("geotransform", [](const terrain::Heightmap& t) { return t.geometry.geotransform; })
       .def_property_readonly("metadata", [](const terrain::Heightmap& t) { return t.metadata; })
       .def("__repr__", [](const terrain::Heightmap& t) {

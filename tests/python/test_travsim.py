@@ -200,3 +200,15 @@ def test_the_cnn_example_runs_or_says_why_not(scratch):
         assert "PyTorch is not installed" in done.stdout
         pytest.skip("python3-torch is not installed (scripts/setup-deps.sh --with-torch): the CNN example skipped")
     assert "MLP accuracy" in done.stdout and "CNN accuracy" in done.stdout, done.stdout
+
+
+def test_a_real_dsm_keeps_its_crs_geotransform_and_nodata(cli):
+    path = os.path.join(os.path.dirname(__file__), "..", "data", "real", "urban_dsm_1m.tif")
+    info = json.loads(cli("terrain", "info", "--json", path))
+    t = travsim.load_terrain(path)
+    g = travsim.georeference(t)
+    assert t.crs == info["crs"] and "Krovak" in t.crs and g.crs_wkt.startswith(("PROJCRS", "PROJCS"))
+    assert list(g.geotransform) == info["geotransform"] and (t.rows, t.cols) == (info["rows"], info["cols"])
+    h = t.heights
+    assert np.isnan(h).mean() == pytest.approx(info["nan_fraction"], abs=1e-12)
+    assert float(np.nanmin(h)) == info["min_m"] and float(np.nanmax(h)) == info["max_m"]
