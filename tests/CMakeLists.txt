@@ -44,7 +44,7 @@ travsim_test(test_service service/test_service.cc)
 add_dependencies(test_service travsim)
 
 set(TRAVSIM_TEST_LIBS travsim_app travsim_plan travsim_label travsim_sim travsim_terrain nlohmann_json::nlohmann_json)
-travsim_test(test_app app/test_validate.cc app/test_hardening.cc)
+travsim_test(test_app app/test_validate.cc app/test_hardening.cc app/test_dataset.cc)
 target_link_libraries(test_app PRIVATE GDAL::GDAL)
 target_compile_definitions(test_app PRIVATE TRAVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app travsim)

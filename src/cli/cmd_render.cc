@@ -1,4 +1,5 @@
-// travsim render scene | maps | paths
+// travsim render scene | maps | paths | dataset
+#include "app/dataset.h"
 #include "cli/cli_common.h"
 #include "label/label.h"
 #include "plan/plan.h"
@@ -123,6 +124,42 @@ void registerRenderCommands(CLI::App& app) {
     if (!ma->terrain.empty()) t = std::make_unique<terrain::Heightmap>(terrain::loadRaster(ma->terrain, ma->load));
     label::writeMapsPng(ma->out, maps, t.get());
     std::cout << "wrote " << ma->out << "\n";
+  });
+
+  struct DatasetArgs {
+    app::DatasetConfig config;
+    std::string terrain, maps, out;
+    terrain::RasterLoadOptions load;
+  };
+  auto da = std::make_shared<DatasetArgs>();
+  CLI::App* ds = render->add_subcommand(
+      "dataset", "Labelled camera frames: RGB, depth and per-pixel traversability from the robot's own maps");
+  ds->add_option("--robot", da->config.robot, "Built-in robot name or model directory")->required();
+  ds->add_option("--terrain", da->terrain, "Terrain raster")->required();
+  ds->add_option("--maps", da->maps, "The robot's maps.tif (travsim map): the labels")->required();
+  ds->add_option("--frames", da->config.frames, "Number of frames")->capture_default_str();
+  ds->add_option("--seed", da->config.seed, "Seed of the camera positions and headings (recorded)")->capture_default_str();
+  ds->add_option("--width", da->config.width, "Image width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
+  ds->add_option("--height", da->config.height, "Image height (px)")->capture_default_str()->check(CLI::Range(16, 4096));
+  ds->add_option("--camera-forward-m", da->config.camera_forward_m, "Camera ahead of the base centre (default: the footprint's front edge)");
+  ds->add_option("--camera-height-m", da->config.camera_height_m, "Camera above the base origin")->capture_default_str();
+  ds->add_option("--camera-pitch-deg", da->config.camera_pitch_deg, "Camera pitch below the horizon")->capture_default_str();
+  ds->add_option("--vfov-deg", da->config.vfov_deg, "Vertical field of view")->capture_default_str();
+  ds->add_option("--threshold", da->config.threshold, "P(success) from which a pixel is traversable")->capture_default_str();
+  ds->add_option("-o,--output", da->out, "Output directory (rgb/, depth/, trav/, trav_prob/, frames.jsonl, dataset.json)")->required();
+  ds->footer("Formats: src/app/dataset.h. Depth PNGs are 16-bit millimetres along the optical axis (0: no return).");
+  addRasterLoadOptions(*ds, da->load);
+  ds->callback([da] {
+    const terrain::Heightmap t = terrain::loadRaster(da->terrain, da->load);
+    const label::TraversabilityMaps maps = label::loadMapsGeoTiff(da->maps);
+    const auto t0 = std::chrono::steady_clock::now();
+    const app::DatasetSummary s = app::writeDataset(t, maps, da->config, da->out);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double all = std::max<double>(1, s.pixels_traversable + s.pixels_not_traversable + s.pixels_unknown + s.pixels_sky + s.pixels_robot);
+    std::cout << "wrote " << s.frames << " frames to " << da->out << " in " << wall << " s: traversable "
+              << 100 * s.pixels_traversable / all << " %, not traversable " << 100 * s.pixels_not_traversable / all
+              << " %, unknown " << 100 * s.pixels_unknown / all << " %, sky " << 100 * s.pixels_sky / all << " %, robot "
+              << 100 * s.pixels_robot / all << " %\n";
   });
 
   auto pa = std::make_shared<PathsArgs>();

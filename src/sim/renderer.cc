@@ -196,6 +196,56 @@ Image Renderer::render(mjData* d, const CameraSpec& spec) {
   return img;
 }
 
+DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc) {
+  Impl& r = *impl_;
+  OSMesaMakeCurrent(r.gl, r.buffer.data(), GL_UNSIGNED_BYTE, r.width, r.height);
+  mjModel* m = r.model.get();
+  const float fovy_before = m->vis.global.fovy;  // the other cameras keep the model's
+  m->vis.global.fovy = static_cast<float>(pc.vfov_deg);
+  mj_forward(m, d);
+  mjvCamera cam;
+  mjv_defaultCamera(&cam);
+  cam.type = mjCAMERA_FREE;
+  // MuJoCo's free camera sits `distance` behind `lookat` along its viewing direction.
+  const double c = std::cos(pc.pitch_down_rad);
+  const double fwd[3] = {c * std::cos(pc.yaw_rad), c * std::sin(pc.yaw_rad), -std::sin(pc.pitch_down_rad)};
+  cam.distance = 1.0;
+  cam.lookat[0] = pc.x_m + fwd[0], cam.lookat[1] = pc.y_m + fwd[1], cam.lookat[2] = pc.z_m + fwd[2];
+  cam.azimuth = pc.yaw_rad * 180 / kPi, cam.elevation = -pc.pitch_down_rad * 180 / kPi;
+  mjv_updateScene(m, d, &r.option, nullptr, &cam, mjCAT_ALL, &r.scene);
+  const mjrRect viewport{0, 0, r.width, r.height};
+  mjr_render(viewport, &r.scene, &r.context);
+  m->vis.global.fovy = fovy_before;
+  DepthImage out;
+  out.rgb.width = r.width, out.rgb.height = r.height;
+  out.rgb.rgb.resize(static_cast<size_t>(r.width) * r.height * 3);
+  std::vector<std::uint8_t> rgb(out.rgb.rgb.size());
+  std::vector<float> depth(static_cast<size_t>(r.width) * r.height);
+  mjr_readPixels(rgb.data(), depth.data(), viewport, &r.context);
+  // The depth buffer holds OpenGL's window depth; MuJoCo's clip planes are znear, zfar x extent.
+  const double extent = m->stat.extent, znear = m->vis.map.znear * extent, zfar = m->vis.map.zfar * extent;
+  // The skybox writes depth too, far beyond the terrain: anything farther than the terrain's
+  // diagonal from a camera over it is sky (no return).
+  const auto& g = r.world.terrain.geometry;
+  const double beyond = std::sqrt(g.widthM() * g.widthM() + g.heightM() * g.heightM() + 4 * m->hfield_size[2] * m->hfield_size[2]) + 1.0;
+  out.depth_m.resize(depth.size());
+  const size_t row = static_cast<size_t>(r.width) * 3;
+  for (int y = 0; y < r.height; ++y) {
+    const int src = r.height - 1 - y;  // OpenGL rows start at the bottom
+    std::copy_n(rgb.data() + src * row, row, out.rgb.rgb.data() + y * row);
+    for (int x = 0; x < r.width; ++x) {
+      const double w = depth[static_cast<size_t>(src) * r.width + x];
+      const double ndc = 2 * w - 1;
+      const double z = 2 * znear * zfar / (zfar + znear - ndc * (zfar - znear));
+      out.depth_m[static_cast<size_t>(y) * r.width + x] = w >= 1.0 || z > beyond ? 0.0f : static_cast<float>(z);
+    }
+  }
+  out.fy = 0.5 * r.height / std::tan(0.5 * pc.vfov_deg * kPi / 180);
+  out.fx = out.fy;
+  out.cx = 0.5 * r.width, out.cy = 0.5 * r.height;
+  return out;
+}
+
 void writePng(const std::string& path, const Image& image) {
   static std::once_flag once;
   std::call_once(once, [] { GDALAllRegister(); });

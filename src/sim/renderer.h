@@ -30,6 +30,22 @@ struct Image {
   std::vector<std::uint8_t> rgb;  ///< width * height * 3
 };
 
+/// A pinhole camera in the terrain's local frame: position, and where it looks (yaw about z from +x,
+/// pitch below the horizon), vertical field of view. Square pixels, principal point at the centre.
+struct PinholeCamera {
+  double x_m = 0, y_m = 0, z_m = 0;
+  double yaw_rad = 0, pitch_down_rad = 0;
+  double vfov_deg = 45;
+};
+
+/// What a pinhole render returns besides the picture: depth along the optical axis per pixel (m,
+/// rows from the top; 0 where nothing was hit: the sky) and the intrinsics in pixels.
+struct DepthImage {
+  Image rgb;
+  std::vector<float> depth_m;  ///< width * height
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+};
+
 /// Owns the GL context and MuJoCo's render context for one World; render from one thread only.
 class Renderer {
  public:
@@ -42,6 +58,8 @@ class Renderer {
 
   /// Renders the world in state d. Chase/side cameras follow the robot's base; top frames the terrain.
   Image render(mjData* d, const CameraSpec& camera);
+  /// Renders what `camera` sees, with the depth buffer turned into metres.
+  DepthImage renderPinhole(mjData* d, const PinholeCamera& camera);
   /// Re-uploads the terrain after World::terrain / hfield_data changed.
   void terrainChanged();
 

@@ -82,6 +82,19 @@ def test_maps_equal_the_cli_maps_tif_and_predict_agrees(cli, scratch):
     known = [(a, b) for a, b in mapped if not math.isnan(b)]  # maps leave unplaceable transitions unknown
     assert len(known) > 100
     assert all(a == pytest.approx(b, abs=1e-6) for a, b in known)
+    # The labelled camera frames of these maps, read by the example loader.
+    cli("render", "dataset", "--robot", "summit_xl", "--terrain", scratch / "t.tif", "--maps", scratch / "maps.tif",
+        "--frames", "2", "--width", "64", "--height", "48", "-o", scratch / "ds")
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "dataset_loader", os.path.join(os.path.dirname(__file__), "..", "..", "examples", "dataset_loader.py"))
+    loader = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(loader)
+    frames = loader.TravsimFrames(str(scratch / "ds"))
+    sample = frames[1]
+    assert len(frames) == 2 and sample["rgb"].shape == (48, 64, 3) and sample["trav"].shape == (48, 64)
+    assert set(np.unique(sample["trav"])) <= {1, 2, 3, 4, 5}
+    assert ((sample["trav"] == 4) == (sample["depth_m"] == 0)).all()
     route = travsim.plan(mine, (1.0, 1.0), (5.0, 5.0), terrain_height_m=t.height_m, min_p=0.0)
     assert route["found"] and route["tiles"][0] != route["tiles"][-1]
     assert route["success_probability"] == pytest.approx(np.prod(route["edge_p"]))

@@ -1,0 +1,203 @@
+#include "app/dataset.h"
+
+#include "common/files.h"
+#include "common/units.h"
+#include "sim/sim.h"
+#include "terrain/features.h"
+
+#include <gdal_priv.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+
+namespace travsim::app {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+double unit(std::uint64_t seed, int k) { return static_cast<double>(mix64(seed * 0x2545f4914f6cdd1dULL + k) >> 11) * 0x1.0p-53; }
+
+// One band, 8 or 16 bits, through GDAL's PNG driver (what the rest of travsim writes PNGs with).
+void writeGrayPng(const std::string& path, const void* data, int width, int height, GDALDataType type) {
+  static std::once_flag once;
+  std::call_once(once, [] { GDALAllRegister(); });
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  GDALDriver* png = GetGDALDriverManager()->GetDriverByName("PNG");
+  if (!mem || !png) throw DatasetError("GDAL has no PNG driver");
+  GDALDataset* ds = mem->Create("", width, height, 1, type, nullptr);
+  if (ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, width, height, const_cast<void*>(data), width, height, type, 0, 0,
+                                     nullptr) != CE_None) {
+    GDALClose(ds);
+    throw DatasetError(path + ": cannot fill the image");
+  }
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, nullptr, nullptr, nullptr);
+  CPLPopErrorHandler();
+  GDALClose(ds);
+  if (!out) throw DatasetError(path + ": cannot write the PNG");
+  GDALClose(out);
+  std::error_code ec;
+  fs::remove(path + ".aux.xml", ec);
+}
+
+// The direction of the 8 nearest to a heading.
+terrain::Direction directionOfHeading(double yaw_rad) {
+  double best = 1e9;
+  terrain::Direction out = terrain::Direction::E;
+  for (terrain::Direction d : terrain::kDirections) {
+    const double e = std::abs(std::remainder(yaw_rad - terrain::directionYawRad(d), 2 * kPi));
+    if (e < best) best = e, out = d;
+  }
+  return out;
+}
+
+}  // namespace
+
+DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::TraversabilityMaps& maps,
+                            const DatasetConfig& c, const std::string& out_dir) {
+  if (c.frames < 1 || c.frames > 1000000) throw DatasetError("render dataset: --frames must be in [1, 1000000]");
+  if (c.width < 16 || c.height < 16 || c.width > 4096 || c.height > 4096)
+    throw DatasetError("render dataset: image size must be 16..4096 a side");
+  if (!(c.vfov_deg > 1 && c.vfov_deg < 170)) throw DatasetError("render dataset: --vfov-deg must be in (1, 170)");
+  if (!(c.camera_height_m >= 0 && c.camera_height_m <= 10)) throw DatasetError("render dataset: --camera-height-m must be in [0, 10]");
+  if (!(std::abs(c.camera_pitch_deg) <= 89)) throw DatasetError("render dataset: --camera-pitch-deg must be in [-89, 89]");
+  if (!(c.threshold > 0 && c.threshold <= 1)) throw DatasetError("render dataset: --threshold must be in (0, 1]");
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, maps.tile_m);
+  if (grid.rows != maps.geometry.rows || grid.cols != maps.geometry.cols)
+    throw DatasetError("render dataset: the maps' " + std::to_string(maps.geometry.rows) + " x " +
+                       std::to_string(maps.geometry.cols) + " tiles do not fit this terrain's " + std::to_string(grid.rows) +
+                       " x " + std::to_string(grid.cols) + " at " + std::to_string(maps.tile_m) + " m");
+  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(c.robot));
+  sim::DataPtr d = sim::makeData(world);
+  sim::Renderer renderer(world, c.width, c.height, sim::Quality::Fast, maps.tile_m);
+  const double forward = c.camera_forward_m >= 0 ? c.camera_forward_m : 0.5 * world.robot.footprint_m[0];
+  const double pitch = degToRad(c.camera_pitch_deg);
+
+  // Tiles the maps know something about and the robot can stand on: where frames are taken.
+  std::vector<terrain::TileIndex> stands;
+  for (int r = 0; r < grid.rows; ++r)
+    for (int col = 0; col < grid.cols; ++col) {
+      bool known = false;
+      for (const auto& band : maps.p) known |= !std::isnan(band(r, col));
+      if (known) stands.push_back({r, col});
+    }
+  if (stands.empty()) throw DatasetError("render dataset: the maps know no tile of this terrain");
+
+  for (const char* sub : {"rgb", "depth", "trav", "trav_prob"}) fs::create_directories(fs::path(out_dir) / sub);
+  DatasetSummary sum;
+  std::string frames_jsonl;
+  const size_t n = static_cast<size_t>(c.width) * c.height;
+  std::vector<std::uint16_t> depth_mm(n);
+  std::vector<std::uint8_t> cls(n), prob(n);
+  for (int k = 0; k < c.frames; ++k) {
+    const std::uint64_t frame_seed = mix64(c.seed ^ mix64(static_cast<std::uint64_t>(k) + 1));
+    const terrain::TileIndex at = stands[static_cast<size_t>(unit(frame_seed, 0) * stands.size()) % stands.size()];
+    const double x = grid.centerX(at.col) + (unit(frame_seed, 1) - 0.5) * 0.5 * grid.tile_m;
+    const double y = grid.centerY(at.row) + (unit(frame_seed, 2) - 0.5) * 0.5 * grid.tile_m;
+    const double yaw = (2 * unit(frame_seed, 3) - 1) * kPi;
+    sim::placeRobotOnGround(world, d.get(), x, y, yaw);
+    mj_forward(world.model(), d.get());
+    const sim::BaseState b = sim::baseState(world, d.get());
+    sim::PinholeCamera cam;
+    cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + c.camera_height_m;
+    cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = c.vfov_deg;
+    const sim::DepthImage img = renderer.renderPinhole(d.get(), cam);
+    // Camera axes (OpenCV): x right, y down, z forward.
+    const double cp = std::cos(pitch), sp = std::sin(pitch), cy = std::cos(cam.yaw_rad), sy = std::sin(cam.yaw_rad);
+    const double fwd[3] = {cp * cy, cp * sy, -sp}, right[3] = {sy, -cy, 0}, down[3] = {-sp * cy, -sp * sy, -cp};
+    const terrain::Direction away = directionOfHeading(cam.yaw_rad);
+    const auto& band = maps.p[static_cast<size_t>(away)];
+    for (int v = 0; v < c.height; ++v)
+      for (int u = 0; u < c.width; ++u) {
+        const size_t i = static_cast<size_t>(v) * c.width + u;
+        const double z = img.depth_m[i];
+        depth_mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0), 0L, 65535L));
+        prob[i] = 255;
+        if (z <= 0) {
+          cls[i] = static_cast<std::uint8_t>(PixelClass::Sky), ++sum.pixels_sky;
+          continue;
+        }
+        const double xn = (u + 0.5 - img.cx) / img.fx, yn = (v + 0.5 - img.cy) / img.fy;
+        double p[3];
+        for (int a = 0; a < 3; ++a) p[a] = (a == 0 ? cam.x_m : a == 1 ? cam.y_m : cam.z_m) + z * (fwd[a] + xn * right[a] + yn * down[a]);
+        const double ground = world.terrainHeight(p[0], p[1]);
+        // The hfield is the ground (rocks included): a point well above it is the robot itself.
+        if (!std::isnan(ground) && p[2] > ground + 0.03) {
+          cls[i] = static_cast<std::uint8_t>(PixelClass::Robot), ++sum.pixels_robot;
+          continue;
+        }
+        const terrain::TileIndex t = grid.tileAt(p[0], p[1]);
+        const double pr = grid.contains(t) ? band(t.row, t.col) : std::nan("");
+        if (std::isnan(pr)) {
+          cls[i] = static_cast<std::uint8_t>(PixelClass::Unknown), ++sum.pixels_unknown;
+          continue;
+        }
+        prob[i] = static_cast<std::uint8_t>(std::lround(254 * pr));
+        if (pr >= c.threshold) cls[i] = static_cast<std::uint8_t>(PixelClass::Traversable), ++sum.pixels_traversable;
+        else cls[i] = static_cast<std::uint8_t>(PixelClass::NotTraversable), ++sum.pixels_not_traversable;
+      }
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    const fs::path root(out_dir);
+    sim::writePng((root / "rgb" / name).string(), img.rgb);
+    writeGrayPng((root / "depth" / name).string(), depth_mm.data(), c.width, c.height, GDT_UInt16);
+    writeGrayPng((root / "trav" / name).string(), cls.data(), c.width, c.height, GDT_Byte);
+    writeGrayPng((root / "trav_prob" / name).string(), prob.data(), c.width, c.height, GDT_Byte);
+    const json to_world = json::array({json::array({right[0], down[0], fwd[0], cam.x_m}), json::array({right[1], down[1], fwd[1], cam.y_m}),
+                                       json::array({right[2], down[2], fwd[2], cam.z_m}), json::array({0, 0, 0, 1})});
+    frames_jsonl += json{{"frame", k},
+                         {"rgb", std::string("rgb/") + name},
+                         {"depth", std::string("depth/") + name},
+                         {"trav", std::string("trav/") + name},
+                         {"trav_prob", std::string("trav_prob/") + name},
+                         {"width", c.width},
+                         {"height", c.height},
+                         {"intrinsics", {{"fx", img.fx}, {"fy", img.fy}, {"cx", img.cx}, {"cy", img.cy}}},
+                         {"camera_to_world", to_world},
+                         {"label_direction", terrain::directionName(away)},
+                         {"robot_pose", {{"x_m", b.x}, {"y_m", b.y}, {"z_m", b.z}, {"yaw_rad", b.yaw}, {"roll_rad", b.roll}, {"pitch_rad", b.pitch}}},
+                         {"seed", frame_seed}}
+                        .dump() +
+                    "\n";
+    ++sum.frames;
+  }
+  writeFileAtomically((fs::path(out_dir) / "frames.jsonl").string(), frames_jsonl);
+  const json dataset{
+      {"robot", world.robot.name},
+      {"frames", sum.frames},
+      {"seed", c.seed},
+      {"classes", {{{"id", 0}, {"name", "unused"}},
+                   {{"id", 1}, {"name", "traversable"}, {"rgb", {60, 160, 60}}},
+                   {{"id", 2}, {"name", "not_traversable"}, {"rgb", {200, 50, 40}}},
+                   {{"id", 3}, {"name", "unknown"}, {"rgb", {120, 120, 120}}},
+                   {{"id", 4}, {"name", "sky"}, {"rgb", {110, 160, 230}}},
+                   {{"id", 5}, {"name", "robot"}, {"rgb", {240, 200, 30}}}}},
+      {"label_rule", "a pixel's 3-D point (depth unprojected) lies in a tile; its class is traversable when the map's P(success) "
+                     "for leaving that tile toward the neighbour nearest the camera's heading is >= threshold, else not "
+                     "traversable; unknown off the map or where P is NaN; sky where nothing was hit; robot where the point is "
+                     "over 3 cm above the ground"},
+      {"threshold", c.threshold},
+      {"trav_prob", "round(254 x P); 255 where the pixel has no probability"},
+      {"depth", "uint16 millimetres along the optical axis; 0 = no return"},
+      {"camera", {{"forward_m", forward}, {"height_m", c.camera_height_m}, {"pitch_down_deg", c.camera_pitch_deg}, {"vfov_deg", c.vfov_deg},
+                  {"width", c.width}, {"height", c.height}, {"axes", "x right, y down, z forward (OpenCV)"}}},
+      {"maps", {{"robot", maps.robot}, {"tile_m", maps.tile_m}}},
+      {"terrain", {{"crs_wkt", terrain.geometry.crs_wkt}, {"geotransform", terrain.geometry.geotransform},
+                   {"frame", "local: x east from the west edge, y north from the south edge, m"}}},
+      {"pixels", {{"traversable", sum.pixels_traversable}, {"not_traversable", sum.pixels_not_traversable},
+                  {"unknown", sum.pixels_unknown}, {"sky", sum.pixels_sky}, {"robot", sum.pixels_robot}}}};
+  writeFileAtomically((fs::path(out_dir) / "dataset.json").string(), dataset.dump(2) + "\n");
+  return sum;
+}
+
+}  // namespace travsim::app

@@ -1,0 +1,56 @@
+// Labelled camera images: RGB, depth and per-pixel traversability from a robot-mounted camera
+// (`travsim render dataset`). The label of a pixel is the robot's own map: its 3-D point (from the
+// depth buffer, unprojected) falls in a tile, and the pixel takes that tile's P(success) toward the
+// neighbour the camera looks at.
+//
+// Output (DIR): rgb/NNNNNN.png; depth/NNNNNN.png (16-bit, millimetres along the optical axis, 0 = no
+// return); trav/NNNNNN.png (8-bit class id, dataset.json's class table); trav_prob/NNNNNN.png (8-bit,
+// round(254 x P), 255 where the pixel has no probability); frames.jsonl (one JSON object per frame:
+// files, intrinsics, camera-to-world 4 x 4 in the terrain's local frame with OpenCV axes: x right, y
+// down, z forward; robot pose; seed); dataset.json (classes, palette, camera, threshold rule, robot,
+// maps, terrain CRS and geotransform, frame count).
+#pragma once
+
+#include "common/errors.h"
+#include "label/maps.h"
+#include "terrain/heightmap.h"
+
+#include <cstdint>
+#include <string>
+
+namespace travsim::app {
+
+class DatasetError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// Class ids in trav/*.png.
+enum class PixelClass : std::uint8_t { Traversable = 1, NotTraversable = 2, Unknown = 3, Sky = 4, Robot = 5 };
+
+struct DatasetConfig {
+  std::string robot;
+  int frames = 10;
+  std::uint64_t seed = 0;
+  int width = 320, height = 240;
+  /// Camera mount on the robot's base: ahead of its centre and above it (m), looking down (deg).
+  /// Defaults are a front RGB-D camera's: at the footprint's front edge, 0.35 m up, 20 deg down.
+  double camera_forward_m = -1;  ///< < 0: half the footprint length
+  double camera_height_m = 0.35;
+  double camera_pitch_deg = 20;
+  double vfov_deg = 45;          ///< 58 deg horizontal at 4:3
+  double threshold = 0.5;        ///< P >= threshold: traversable
+};
+
+struct DatasetSummary {
+  int frames = 0;
+  std::int64_t pixels_traversable = 0, pixels_not_traversable = 0, pixels_unknown = 0, pixels_sky = 0, pixels_robot = 0;
+};
+
+/// Renders `config.frames` frames at seeded positions and headings on tiles the maps know, into
+/// `out_dir`. The same config gives byte-identical files. Throws DatasetError for a bad config,
+/// MapsError when the maps do not fit the terrain.
+DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::TraversabilityMaps& maps,
+                            const DatasetConfig& config, const std::string& out_dir);
+
+}  // namespace travsim::app

@@ -1,0 +1,157 @@
+// Labelled camera frames (`travsim render dataset`): depth is metric, labels come from the map under
+// each pixel, the same seed gives the same bytes, and the sky has no depth.
+#include "app/dataset.h"
+#include "sim/sim.h"
+#include "terrain/features.h"
+#include "terrain/generators.h"
+#include "test_util.h"
+
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace travsim {
+namespace {
+
+using testing::scratchDir;
+
+terrain::Heightmap bumpyGround() {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Bumps;
+  p.size_x_m = p.size_y_m = 8.0;
+  p.seed = 4;
+  return terrain::generateTerrain(p);
+}
+
+// P = 1 everywhere but on the tiles of columns 5 and 6, which no direction may leave.
+label::TraversabilityMaps wallMaps(const terrain::Heightmap& t) {
+  const terrain::TileGrid grid = terrain::makeTileGrid(t.geometry, 0.65);
+  label::TraversabilityMaps m;
+  m.robot = "summit_xl", m.tile_m = 0.65, m.terrain_height_m = t.geometry.heightM();
+  m.geometry.rows = grid.rows, m.geometry.cols = grid.cols, m.geometry.resolution_m = 0.65;
+  for (auto& band : m.p) {
+    band.setConstant(grid.rows, grid.cols, 1.0f);
+    band.col(5).setZero();
+    band.col(6).setZero();
+  }
+  return m;
+}
+
+std::vector<int> readPng(const std::string& path, int* w, int* h) {
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  EXPECT_NE(ds, nullptr) << path;
+  if (!ds) return {};
+  *w = ds->GetRasterXSize(), *h = ds->GetRasterYSize();
+  std::vector<int> v(static_cast<size_t>(*w) * *h);
+  EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, *w, *h, v.data(), *w, *h, GDT_Int32, 0, 0, nullptr), CE_None);
+  GDALClose(ds);
+  return v;
+}
+
+std::string bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Dataset, DepthAtTheImageCentreIsTheRayDistanceToTheGround) {
+  const terrain::Heightmap t = bumpyGround();
+  const sim::World world = sim::buildWorld(t, sim::loadRobot("summit_xl"));
+  sim::DataPtr d = sim::makeData(world);
+  sim::placeRobot(world, d.get(), 1.0, 1.0, 0.0);  // out of the way
+  sim::Renderer renderer(world, 161, 121, sim::Quality::Fast);  // odd sizes: the centre pixel is on the axis
+  for (double pitch_deg : {15.0, 30.0, 60.0}) {
+    sim::PinholeCamera cam;
+    cam.x_m = 4.0, cam.y_m = 2.5, cam.z_m = 1.2, cam.yaw_rad = 1.2, cam.pitch_down_rad = pitch_deg * M_PI / 180;
+    const sim::DepthImage img = renderer.renderPinhole(d.get(), cam);
+    const double z = img.depth_m[60 * 161 + 80];
+    const mjtNum pnt[3] = {cam.x_m, cam.y_m, cam.z_m};
+    const double c = std::cos(cam.pitch_down_rad);
+    const mjtNum vec[3] = {c * std::cos(cam.yaw_rad), c * std::sin(cam.yaw_rad), -std::sin(cam.pitch_down_rad)};
+    int geom = -1;
+    const double ray = mj_ray(world.model(), d.get(), pnt, vec, nullptr, 1, -1, &geom);
+    ASSERT_GT(ray, 0) << "the ray misses the terrain at pitch " << pitch_deg;
+    EXPECT_EQ(geom, world.terrain_geom);
+    EXPECT_NEAR(z, ray, 0.01 * ray) << "pitch " << pitch_deg << " deg";
+  }
+}
+
+TEST(Dataset, PixelsOnImpassableTilesAreNotTraversableAndTheSkyHasNoDepth) {
+  const terrain::Heightmap t = bumpyGround();
+  const label::TraversabilityMaps maps = wallMaps(t);
+  const terrain::TileGrid grid = terrain::makeTileGrid(t.geometry, 0.65);
+  const auto dir = scratchDir("dataset_labels");
+  app::DatasetConfig c;
+  c.robot = "summit_xl", c.frames = 6, c.seed = 3, c.width = 160, c.height = 120;
+  const app::DatasetSummary s = app::writeDataset(t, maps, c, dir.string());
+  EXPECT_EQ(s.frames, 6);
+  EXPECT_GT(s.pixels_not_traversable, 0);
+  EXPECT_GT(s.pixels_traversable, 0);
+  EXPECT_GT(s.pixels_sky, 0);  // 20 deg down with 45 deg of view: the horizon is in the picture
+
+  std::ifstream in(dir / "frames.jsonl");
+  int checked_wall = 0, checked_open = 0;
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json f = nlohmann::json::parse(line);
+    int w = 0, h = 0;
+    const std::vector<int> cls = readPng((dir / f["trav"].get<std::string>()).string(), &w, &h);
+    const std::vector<int> depth = readPng((dir / f["depth"].get<std::string>()).string(), &w, &h);
+    ASSERT_EQ(w, 160);
+    for (size_t i = 0; i < cls.size(); ++i) ASSERT_EQ(cls[i] == 4, depth[i] == 0) << "pixel " << i;  // sky <=> no depth
+    // Project every tile centre (on the ground) through the stored intrinsics and extrinsics; where
+    // the pixel's depth says the point is what the camera sees, its class is the tile's.
+    const auto& k = f["intrinsics"];
+    const auto& m = f["camera_to_world"];
+    for (int r = 0; r < grid.rows; ++r)
+      for (int col = 0; col < grid.cols; ++col) {
+        const double wx = grid.centerX(col), wy = grid.centerY(r), wz = terrain::heightAt(t, wx, wy);
+        double rel[3] = {wx - m[0][3].get<double>(), wy - m[1][3].get<double>(), wz - m[2][3].get<double>()};
+        double cam[3];
+        for (int a = 0; a < 3; ++a) cam[a] = m[0][a].get<double>() * rel[0] + m[1][a].get<double>() * rel[1] + m[2][a].get<double>() * rel[2];
+        if (cam[2] < 0.3) continue;
+        const double u = k["fx"].get<double>() * cam[0] / cam[2] + k["cx"].get<double>();
+        const double v = k["fy"].get<double>() * cam[1] / cam[2] + k["cy"].get<double>();
+        if (u < 1 || v < 1 || u >= w - 1 || v >= h - 1) continue;
+        const size_t i = static_cast<size_t>(v) * w + static_cast<size_t>(u);
+        if (std::abs(depth[i] / 1000.0 - cam[2]) > 0.05) continue;  // hidden behind a bump
+        const bool wall = col == 5 || col == 6;
+        EXPECT_EQ(cls[i], wall ? 2 : 1) << "frame " << f["frame"] << " tile " << r << "," << col;
+        (wall ? checked_wall : checked_open)++;
+      }
+  }
+  EXPECT_GT(checked_wall, 3);
+  EXPECT_GT(checked_open, 20);
+}
+
+TEST(Dataset, TheSameSeedGivesTheSameBytesAndBadConfigsAreRefused) {
+  const terrain::Heightmap t = bumpyGround();
+  const label::TraversabilityMaps maps = wallMaps(t);
+  app::DatasetConfig c;
+  c.robot = "tradr", c.frames = 2, c.seed = 9, c.width = 96, c.height = 72;
+  const auto a = scratchDir("dataset_a"), b = scratchDir("dataset_b");
+  app::writeDataset(t, maps, c, a.string());
+  app::writeDataset(t, maps, c, b.string());
+  for (const char* f : {"frames.jsonl", "dataset.json", "rgb/000001.png", "depth/000001.png", "trav/000001.png", "trav_prob/000001.png"})
+    EXPECT_EQ(bytes(a / f), bytes(b / f)) << f;
+  c.seed = 10;
+  const auto other = scratchDir("dataset_c");
+  app::writeDataset(t, maps, c, other.string());
+  EXPECT_NE(bytes(a / "rgb/000001.png"), bytes(other / "rgb/000001.png"));
+  app::DatasetConfig bad = c;
+  bad.frames = 0;
+  EXPECT_THROW(app::writeDataset(t, maps, bad, other.string()), app::DatasetError);
+  bad = c, bad.vfov_deg = 200;
+  EXPECT_THROW(app::writeDataset(t, maps, bad, other.string()), app::DatasetError);
+  label::TraversabilityMaps small = maps;
+  small.geometry.cols -= 1;
+  EXPECT_THROW(app::writeDataset(t, small, c, other.string()), app::DatasetError);
+}
+
+}  // namespace
+}  // namespace travsim
