@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <mutex>
 
@@ -61,10 +62,17 @@ terrain::Direction directionOfHeading(double yaw_rad) {
   return out;
 }
 
-}  // namespace
 
-DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::TraversabilityMaps& maps,
-                            const DatasetConfig& c, const std::string& out_dir) {
+// What labels a pixel: P(success) (or a 0/1 label) at a ground point seen looking along `heading`;
+// NaN unknown. `stands` are the tiles frames may be taken on.
+struct Labeller {
+  std::function<double(double x_m, double y_m, terrain::Direction away)> at;
+  std::vector<terrain::TileIndex> stands;
+  double tile_m = 0.65;
+  json source;
+};
+
+void checkConfig(const DatasetConfig& c) {
   if (c.frames < 1 || c.frames > 1000000) throw DatasetError("render dataset: --frames must be in [1, 1000000]");
   if (c.width < 16 || c.height < 16 || c.width > 4096 || c.height > 4096)
     throw DatasetError("render dataset: image size must be 16..4096 a side");
@@ -72,55 +80,88 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
   if (!(c.camera_height_m >= 0 && c.camera_height_m <= 10)) throw DatasetError("render dataset: --camera-height-m must be in [0, 10]");
   if (!(std::abs(c.camera_pitch_deg) <= 89)) throw DatasetError("render dataset: --camera-pitch-deg must be in [-89, 89]");
   if (!(c.threshold > 0 && c.threshold <= 1)) throw DatasetError("render dataset: --threshold must be in (0, 1]");
-  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, maps.tile_m);
-  if (grid.rows != maps.geometry.rows || grid.cols != maps.geometry.cols)
-    throw DatasetError("render dataset: the maps' " + std::to_string(maps.geometry.rows) + " x " +
-                       std::to_string(maps.geometry.cols) + " tiles do not fit this terrain's " + std::to_string(grid.rows) +
-                       " x " + std::to_string(grid.cols) + " at " + std::to_string(maps.tile_m) + " m");
+  if (!c.path_m.empty() && !(c.every_m >= 0.01 && c.every_m <= 100)) throw DatasetError("render dataset: --every-m must be in [0.01, 100]");
+  if (!c.path_m.empty() && c.path_m.size() < 2) throw DatasetError("render dataset: a path needs at least two points");
+}
+
+struct FramePose {
+  double x = 0, y = 0, yaw = 0;
+  std::uint64_t seed = 0;
+};
+
+// Every `every` metres along the polyline, heading along the segment.
+std::vector<FramePose> posesAlongPath(const std::vector<std::array<double, 2>>& path, double every, std::uint64_t seed) {
+  std::vector<FramePose> out;
+  double carried = 0;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const double dx = path[i][0] - path[i - 1][0], dy = path[i][1] - path[i - 1][1], len = std::hypot(dx, dy);
+    if (len <= 0) continue;
+    double s = carried;  // distance along this segment of the next frame
+    for (; s <= len + 1e-9; s += every)
+      out.push_back({path[i - 1][0] + dx * s / len, path[i - 1][1] + dy * s / len, std::atan2(dy, dx),
+                     mix64(seed ^ mix64(out.size() + 1))});
+    carried = s - len;
+  }
+  return out;
+}
+
+DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& lab, const DatasetConfig& c,
+                           const std::string& out_dir) {
+  checkConfig(c);
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, lab.tile_m);
   const sim::World world = sim::buildWorld(terrain, sim::loadRobot(c.robot));
   sim::DataPtr d = sim::makeData(world);
-  sim::Renderer renderer(world, c.width, c.height, sim::Quality::Fast, maps.tile_m);
+  sim::Renderer renderer(world, c.width, c.height, sim::Quality::Fast, lab.tile_m);
   const double forward = c.camera_forward_m >= 0 ? c.camera_forward_m : 0.5 * world.robot.footprint_m[0];
   const double pitch = degToRad(c.camera_pitch_deg);
 
-  // Tiles the maps know something about and the robot can stand on: where frames are taken.
-  std::vector<terrain::TileIndex> stands;
-  for (int r = 0; r < grid.rows; ++r)
-    for (int col = 0; col < grid.cols; ++col) {
-      bool known = false;
-      for (const auto& band : maps.p) known |= !std::isnan(band(r, col));
-      if (known) stands.push_back({r, col});
+  std::vector<FramePose> poses;
+  if (!c.path_m.empty()) {
+    poses = posesAlongPath(c.path_m, c.every_m, c.seed);
+    for (const FramePose& p : poses)
+      if (!world.insideTerrain(p.x, p.y)) throw DatasetError("render dataset: the path leaves the terrain");
+  } else {
+    if (lab.stands.empty()) throw DatasetError("render dataset: the labels know no tile of this terrain");
+    for (int k = 0; k < c.frames; ++k) {
+      const std::uint64_t frame_seed = mix64(c.seed ^ mix64(static_cast<std::uint64_t>(k) + 1));
+      const terrain::TileIndex at = lab.stands[static_cast<size_t>(unit(frame_seed, 0) * lab.stands.size()) % lab.stands.size()];
+      poses.push_back({grid.centerX(at.col) + (unit(frame_seed, 1) - 0.5) * 0.5 * grid.tile_m,
+                       grid.centerY(at.row) + (unit(frame_seed, 2) - 0.5) * 0.5 * grid.tile_m,
+                       (2 * unit(frame_seed, 3) - 1) * kPi, frame_seed});
     }
-  if (stands.empty()) throw DatasetError("render dataset: the maps know no tile of this terrain");
-
-  for (const char* sub : {"rgb", "depth", "trav", "trav_prob"}) fs::create_directories(fs::path(out_dir) / sub);
+  }
+  for (const char* sub : {"rgb", "depth", "trav", "trav_prob", "segment"}) fs::create_directories(fs::path(out_dir) / sub);
   DatasetSummary sum;
   std::string frames_jsonl;
   const size_t n = static_cast<size_t>(c.width) * c.height;
   std::vector<std::uint16_t> depth_mm(n);
   std::vector<std::uint8_t> cls(n), prob(n);
-  for (int k = 0; k < c.frames; ++k) {
-    const std::uint64_t frame_seed = mix64(c.seed ^ mix64(static_cast<std::uint64_t>(k) + 1));
-    const terrain::TileIndex at = stands[static_cast<size_t>(unit(frame_seed, 0) * stands.size()) % stands.size()];
-    const double x = grid.centerX(at.col) + (unit(frame_seed, 1) - 0.5) * 0.5 * grid.tile_m;
-    const double y = grid.centerY(at.row) + (unit(frame_seed, 2) - 0.5) * 0.5 * grid.tile_m;
-    const double yaw = (2 * unit(frame_seed, 3) - 1) * kPi;
-    sim::placeRobotOnGround(world, d.get(), x, y, yaw);
+  std::vector<std::uint16_t> segment(n);
+  for (int k = 0; k < static_cast<int>(poses.size()); ++k) {
+    const FramePose& pose = poses[static_cast<size_t>(k)];
+    const std::uint64_t frame_seed = pose.seed;
+    // Domain randomisation (dataset.json lists the ranges): sun, intensity, exposure.
+    const double sun_az = 2 * kPi * unit(frame_seed, 4), sun_el = degToRad(25 + 45 * unit(frame_seed, 5));
+    const double intensity = 0.55 + 0.4 * unit(frame_seed, 6), exposure = 0.85 + 0.3 * unit(frame_seed, 7);
+    const double toward[3] = {-std::cos(sun_el) * std::cos(sun_az), -std::cos(sun_el) * std::sin(sun_az), -std::sin(sun_el)};
+    renderer.setSun(toward, intensity);
+    sim::placeRobotOnGround(world, d.get(), pose.x, pose.y, pose.yaw);
     mj_forward(world.model(), d.get());
     const sim::BaseState b = sim::baseState(world, d.get());
     sim::PinholeCamera cam;
     cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + c.camera_height_m;
     cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = c.vfov_deg;
-    const sim::DepthImage img = renderer.renderPinhole(d.get(), cam);
+    sim::DepthImage img = renderer.renderPinhole(d.get(), cam, true);
+    for (std::uint8_t& v : img.rgb.rgb) v = static_cast<std::uint8_t>(std::clamp(std::lround(v * exposure), 0L, 255L));
     // Camera axes (OpenCV): x right, y down, z forward.
     const double cp = std::cos(pitch), sp = std::sin(pitch), cy = std::cos(cam.yaw_rad), sy = std::sin(cam.yaw_rad);
     const double fwd[3] = {cp * cy, cp * sy, -sp}, right[3] = {sy, -cy, 0}, down[3] = {-sp * cy, -sp * sy, -cp};
     const terrain::Direction away = directionOfHeading(cam.yaw_rad);
-    const auto& band = maps.p[static_cast<size_t>(away)];
     for (int v = 0; v < c.height; ++v)
       for (int u = 0; u < c.width; ++u) {
         const size_t i = static_cast<size_t>(v) * c.width + u;
         const double z = img.depth_m[i];
+        segment[i] = static_cast<std::uint16_t>(img.geom[i] + 1);
         depth_mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0), 0L, 65535L));
         prob[i] = 255;
         if (z <= 0) {
@@ -130,14 +171,12 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
         const double xn = (u + 0.5 - img.cx) / img.fx, yn = (v + 0.5 - img.cy) / img.fy;
         double p[3];
         for (int a = 0; a < 3; ++a) p[a] = (a == 0 ? cam.x_m : a == 1 ? cam.y_m : cam.z_m) + z * (fwd[a] + xn * right[a] + yn * down[a]);
-        const double ground = world.terrainHeight(p[0], p[1]);
-        // The hfield is the ground (rocks included): a point well above it is the robot itself.
-        if (!std::isnan(ground) && p[2] > ground + 0.03) {
+        // MuJoCo's segmentation says what the pixel shows: the hfield (ground and rocks) or a robot part.
+        if (img.geom[i] >= 0 && img.geom[i] != world.terrain_geom) {
           cls[i] = static_cast<std::uint8_t>(PixelClass::Robot), ++sum.pixels_robot;
           continue;
         }
-        const terrain::TileIndex t = grid.tileAt(p[0], p[1]);
-        const double pr = grid.contains(t) ? band(t.row, t.col) : std::nan("");
+        const double pr = lab.at(p[0], p[1], away);
         if (std::isnan(pr)) {
           cls[i] = static_cast<std::uint8_t>(PixelClass::Unknown), ++sum.pixels_unknown;
           continue;
@@ -153,6 +192,7 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
     writeGrayPng((root / "depth" / name).string(), depth_mm.data(), c.width, c.height, GDT_UInt16);
     writeGrayPng((root / "trav" / name).string(), cls.data(), c.width, c.height, GDT_Byte);
     writeGrayPng((root / "trav_prob" / name).string(), prob.data(), c.width, c.height, GDT_Byte);
+    writeGrayPng((root / "segment" / name).string(), segment.data(), c.width, c.height, GDT_UInt16);
     const json to_world = json::array({json::array({right[0], down[0], fwd[0], cam.x_m}), json::array({right[1], down[1], fwd[1], cam.y_m}),
                                        json::array({right[2], down[2], fwd[2], cam.z_m}), json::array({0, 0, 0, 1})});
     frames_jsonl += json{{"frame", k},
@@ -160,6 +200,9 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
                          {"depth", std::string("depth/") + name},
                          {"trav", std::string("trav/") + name},
                          {"trav_prob", std::string("trav_prob/") + name},
+                         {"segment", std::string("segment/") + name},
+                         {"sun", {{"azimuth_deg", sun_az * 180 / kPi}, {"elevation_deg", sun_el * 180 / kPi}, {"intensity", intensity}}},
+                         {"exposure", exposure},
                          {"width", c.width},
                          {"height", c.height},
                          {"intrinsics", {{"fx", img.fx}, {"fy", img.fy}, {"cx", img.cx}, {"cy", img.cy}}},
@@ -172,8 +215,20 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
     ++sum.frames;
   }
   writeFileAtomically((fs::path(out_dir) / "frames.jsonl").string(), frames_jsonl);
+  json geoms = json::array();
+  const mjModel* m = world.model();
+  for (int g = 0; g < m->ngeom; ++g) {
+    const char* gname = mj_id2name(m, mjOBJ_GEOM, g);
+    const char* bname = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[g]);
+    geoms.push_back({{"segment_id", g + 1}, {"geom", gname ? gname : ""}, {"body", bname ? bname : ""},
+                     {"kind", g == world.terrain_geom ? "terrain" : "robot"}});
+  }
   const json dataset{
       {"robot", world.robot.name},
+      {"segment_geoms", geoms},
+      {"randomisation", {{"sun_azimuth_deg", {0, 360}}, {"sun_elevation_deg", {25, 70}}, {"sun_intensity", {0.55, 0.95}},
+                         {"exposure", {0.85, 1.15}}, {"per", "frame, from the frame's seed"}}},
+      {"labels", lab.source},
       {"frames", sum.frames},
       {"seed", c.seed},
       {"classes", {{{"id", 0}, {"name", "unused"}},
@@ -185,19 +240,64 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
       {"label_rule", "a pixel's 3-D point (depth unprojected) lies in a tile; its class is traversable when the map's P(success) "
                      "for leaving that tile toward the neighbour nearest the camera's heading is >= threshold, else not "
                      "traversable; unknown off the map or where P is NaN; sky where nothing was hit; robot where the point is "
-                     "over 3 cm above the ground"},
+                     "a robot geom in MuJoCo's segmentation render"},
       {"threshold", c.threshold},
       {"trav_prob", "round(254 x P); 255 where the pixel has no probability"},
       {"depth", "uint16 millimetres along the optical axis; 0 = no return"},
       {"camera", {{"forward_m", forward}, {"height_m", c.camera_height_m}, {"pitch_down_deg", c.camera_pitch_deg}, {"vfov_deg", c.vfov_deg},
                   {"width", c.width}, {"height", c.height}, {"axes", "x right, y down, z forward (OpenCV)"}}},
-      {"maps", {{"robot", maps.robot}, {"tile_m", maps.tile_m}}},
       {"terrain", {{"crs_wkt", terrain.geometry.crs_wkt}, {"geotransform", terrain.geometry.geotransform},
                    {"frame", "local: x east from the west edge, y north from the south edge, m"}}},
       {"pixels", {{"traversable", sum.pixels_traversable}, {"not_traversable", sum.pixels_not_traversable},
                   {"unknown", sum.pixels_unknown}, {"sky", sum.pixels_sky}, {"robot", sum.pixels_robot}}}};
   writeFileAtomically((fs::path(out_dir) / "dataset.json").string(), dataset.dump(2) + "\n");
   return sum;
+}
+
+}  // namespace
+
+DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::TraversabilityMaps& maps,
+                            const DatasetConfig& c, const std::string& out_dir) {
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, maps.tile_m);
+  if (grid.rows != maps.geometry.rows || grid.cols != maps.geometry.cols)
+    throw DatasetError("render dataset: the maps' " + std::to_string(maps.geometry.rows) + " x " +
+                       std::to_string(maps.geometry.cols) + " tiles do not fit this terrain's " + std::to_string(grid.rows) +
+                       " x " + std::to_string(grid.cols) + " at " + std::to_string(maps.tile_m) + " m");
+  Labeller lab;
+  lab.tile_m = maps.tile_m;
+  lab.source = {{"kind", "maps"}, {"robot", maps.robot}, {"tile_m", maps.tile_m}};
+  lab.at = [&maps, grid](double x, double y, terrain::Direction away) {
+    const terrain::TileIndex t = grid.tileAt(x, y);
+    return grid.contains(t) ? static_cast<double>(maps.p[static_cast<size_t>(away)](t.row, t.col)) : std::nan("");
+  };
+  for (int r = 0; r < grid.rows; ++r)
+    for (int col = 0; col < grid.cols; ++col) {
+      bool known = false;
+      for (const auto& band : maps.p) known |= !std::isnan(band(r, col));
+      if (known) lab.stands.push_back({r, col});
+    }
+  return writeFrames(terrain, lab, c, out_dir);
+}
+
+DatasetSummary writeDatasetFromLabels(const terrain::Heightmap& terrain, const terrain::Heightmap& labels,
+                                      const DatasetConfig& c, const std::string& out_dir) {
+  const auto& g = labels.geometry;
+  if (g.rows != terrain.geometry.rows || g.cols != terrain.geometry.cols)
+    throw DatasetError("render dataset: the labels' " + std::to_string(g.rows) + " x " + std::to_string(g.cols) +
+                       " cells do not match the terrain's " + std::to_string(terrain.geometry.rows) + " x " +
+                       std::to_string(terrain.geometry.cols));
+  Labeller lab;
+  lab.source = {{"kind", "geometric labels"}, {"values", "1 traversable, 0 not, NaN unknown, per terrain cell"}};
+  lab.at = [&labels](double x, double y, terrain::Direction) {
+    const auto& lg = labels.geometry;
+    const int col = static_cast<int>(std::floor(x / lg.resolution_m)), row = static_cast<int>(std::floor(lg.rows - y / lg.resolution_m));
+    return row >= 0 && col >= 0 && row < lg.rows && col < lg.cols ? static_cast<double>(labels.elevation_m(row, col)) : std::nan("");
+  };
+  const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, lab.tile_m);
+  for (int r = 0; r < grid.rows; ++r)
+    for (int col = 0; col < grid.cols; ++col)
+      if (!std::isnan(lab.at(grid.centerX(col), grid.centerY(r), terrain::Direction::N))) lab.stands.push_back({r, col});
+  return writeFrames(terrain, lab, c, out_dir);
 }
 
 }  // namespace travsim::app

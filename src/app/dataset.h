@@ -3,7 +3,12 @@
 // depth buffer, unprojected) falls in a tile, and the pixel takes that tile's P(success) toward the
 // neighbour the camera looks at.
 //
-// Output (DIR): rgb/NNNNNN.png; depth/NNNNNN.png (16-bit, millimetres along the optical axis, 0 = no
+// Frames are taken at seeded positions and headings on tiles the labels know, or every `every_m`
+// along a path. Domain randomisation, seeded per frame: the sun's azimuth (uniform), elevation
+// (25..70 deg) and intensity (0.55..0.95), and an exposure factor (0.85..1.15) on the RGB.
+//
+// Output (DIR): rgb/NNNNNN.png; segment/NNNNNN.png (16-bit: model geom id + 1 under each pixel from
+// MuJoCo's segmentation render, 0 = nothing; dataset.json's geoms table names them); depth/NNNNNN.png (16-bit, millimetres along the optical axis, 0 = no
 // return); trav/NNNNNN.png (8-bit class id, dataset.json's class table); trav_prob/NNNNNN.png (8-bit,
 // round(254 x P), 255 where the pixel has no probability); frames.jsonl (one JSON object per frame:
 // files, intrinsics, camera-to-world 4 x 4 in the terrain's local frame with OpenCV axes: x right, y
@@ -15,8 +20,10 @@
 #include "label/maps.h"
 #include "terrain/heightmap.h"
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace travsim::app {
 
@@ -30,6 +37,10 @@ enum class PixelClass : std::uint8_t { Traversable = 1, NotTraversable = 2, Unkn
 
 struct DatasetConfig {
   std::string robot;
+  /// Instead of seeded positions: points along this path (terrain local frame, m), one frame every
+  /// every_m, heading along the path.
+  std::vector<std::array<double, 2>> path_m;
+  double every_m = 0.5;
   int frames = 10;
   std::uint64_t seed = 0;
   int width = 320, height = 240;
@@ -47,10 +58,15 @@ struct DatasetSummary {
   std::int64_t pixels_traversable = 0, pixels_not_traversable = 0, pixels_unknown = 0, pixels_sky = 0, pixels_robot = 0;
 };
 
-/// Renders `config.frames` frames at seeded positions and headings on tiles the maps know, into
-/// `out_dir`. The same config gives byte-identical files. Throws DatasetError for a bad config,
-/// MapsError when the maps do not fit the terrain.
+/// Renders `config.frames` frames at seeded positions and headings on tiles the maps know (or along
+/// config.path_m), into `out_dir`. The same config gives byte-identical files. Throws DatasetError
+/// for a bad config or maps that do not fit the terrain.
 DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::TraversabilityMaps& maps,
                             const DatasetConfig& config, const std::string& out_dir);
+
+/// The same with geometric labels (`travsim terrain labels`: 1 traversable, 0 not, NaN unknown per
+/// cell) instead of maps: a pixel takes its point's cell's label.
+DatasetSummary writeDatasetFromLabels(const terrain::Heightmap& terrain, const terrain::Heightmap& labels,
+                                      const DatasetConfig& config, const std::string& out_dir);
 
 }  // namespace travsim::app

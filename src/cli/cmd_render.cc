@@ -128,7 +128,7 @@ void registerRenderCommands(CLI::App& app) {
 
   struct DatasetArgs {
     app::DatasetConfig config;
-    std::string terrain, maps, out;
+    std::string terrain, maps, labels, path, out;
     terrain::RasterLoadOptions load;
   };
   auto da = std::make_shared<DatasetArgs>();
@@ -136,7 +136,10 @@ void registerRenderCommands(CLI::App& app) {
       "dataset", "Labelled camera frames: RGB, depth and per-pixel traversability from the robot's own maps");
   ds->add_option("--robot", da->config.robot, "Built-in robot name or model directory")->required();
   ds->add_option("--terrain", da->terrain, "Terrain raster")->required();
-  ds->add_option("--maps", da->maps, "The robot's maps.tif (travsim map): the labels")->required();
+  ds->add_option("--maps", da->maps, "The robot's maps.tif (travsim map): the labels ...");
+  ds->add_option("--labels", da->labels, "... or geometric labels (travsim terrain labels: 1, 0, NaN per cell)");
+  ds->add_option("--path", da->path, "Frames along this path (GeoJSON LineString, the terrain's CRS) instead of seeded places");
+  ds->add_option("--every-m", da->config.every_m, "With --path: one frame every this many metres")->capture_default_str();
   ds->add_option("--frames", da->config.frames, "Number of frames")->capture_default_str();
   ds->add_option("--seed", da->config.seed, "Seed of the camera positions and headings (recorded)")->capture_default_str();
   ds->add_option("--width", da->config.width, "Image width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
@@ -150,10 +153,18 @@ void registerRenderCommands(CLI::App& app) {
   ds->footer("Formats: src/app/dataset.h. Depth PNGs are 16-bit millimetres along the optical axis (0: no return).");
   addRasterLoadOptions(*ds, da->load);
   ds->callback([da] {
+    if (da->maps.empty() == da->labels.empty()) throw UsageError("render dataset: give exactly one of --maps and --labels");
     const terrain::Heightmap t = terrain::loadRaster(da->terrain, da->load);
-    const label::TraversabilityMaps maps = label::loadMapsGeoTiff(da->maps);
+    app::DatasetConfig config = da->config;
+    if (!da->path.empty())
+      for (const plan::Waypoint& w : plan::readLineString(da->path)) {
+        const auto local = t.geometry.fromCrs(w.x, w.y);
+        config.path_m.push_back({local[0], local[1]});
+      }
     const auto t0 = std::chrono::steady_clock::now();
-    const app::DatasetSummary s = app::writeDataset(t, maps, da->config, da->out);
+    const app::DatasetSummary s =
+        da->maps.empty() ? app::writeDatasetFromLabels(t, terrain::loadRaster(da->labels), config, da->out)
+                         : app::writeDataset(t, label::loadMapsGeoTiff(da->maps), config, da->out);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double all = std::max<double>(1, s.pixels_traversable + s.pixels_not_traversable + s.pixels_unknown + s.pixels_sky + s.pixels_robot);
     std::cout << "wrote " << s.frames << " frames to " << da->out << " in " << wall << " s: traversable "

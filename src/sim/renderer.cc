@@ -196,7 +196,19 @@ Image Renderer::render(mjData* d, const CameraSpec& spec) {
   return img;
 }
 
-DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc) {
+void Renderer::setSun(const double direction[3], double intensity) {
+  mjModel* m = impl_->model.get();
+  const int sun = mj_name2id(m, mjOBJ_LIGHT, "sun");
+  if (sun < 0) return;
+  const double n = std::sqrt(direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2]);
+  if (!(n > 0)) throw SimError("setSun: the direction must not be zero");
+  for (int k = 0; k < 3; ++k) {
+    m->light_dir[3 * sun + k] = direction[k] / n;
+    m->light_diffuse[3 * sun + k] = static_cast<float>(std::clamp(intensity, 0.0, 1.0));
+  }
+}
+
+DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc, bool segmentation) {
   Impl& r = *impl_;
   OSMesaMakeCurrent(r.gl, r.buffer.data(), GL_UNSIGNED_BYTE, r.width, r.height);
   mjModel* m = r.model.get();
@@ -238,6 +250,30 @@ DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc) {
       const double ndc = 2 * w - 1;
       const double z = 2 * znear * zfar / (zfar + znear - ndc * (zfar - znear));
       out.depth_m[static_cast<size_t>(y) * r.width + x] = w >= 1.0 || z > beyond ? 0.0f : static_cast<float>(z);
+    }
+  }
+  if (segmentation) {
+    // Each scene geom drawn in the colour segid + 1 (MuJoCo's IDCOLOR); no lighting, no sky.
+    const mjtByte shadow = r.scene.flags[mjRND_SHADOW], reflection = r.scene.flags[mjRND_REFLECTION], sky = r.scene.flags[mjRND_SKYBOX];
+    r.scene.flags[mjRND_SEGMENT] = 1, r.scene.flags[mjRND_IDCOLOR] = 1;
+    r.scene.flags[mjRND_SHADOW] = 0, r.scene.flags[mjRND_REFLECTION] = 0, r.scene.flags[mjRND_SKYBOX] = 0;
+    mjr_render(viewport, &r.scene, &r.context);
+    mjr_readPixels(rgb.data(), nullptr, viewport, &r.context);
+    r.scene.flags[mjRND_SEGMENT] = 0, r.scene.flags[mjRND_IDCOLOR] = 0;
+    r.scene.flags[mjRND_SHADOW] = shadow, r.scene.flags[mjRND_REFLECTION] = reflection, r.scene.flags[mjRND_SKYBOX] = sky;
+    std::vector<int> geom_of_segid(static_cast<size_t>(r.scene.ngeom) + 1, -1);
+    for (int i = 0; i < r.scene.ngeom; ++i) {
+      const mjvGeom& g = r.scene.geoms[i];
+      if (g.objtype == mjOBJ_GEOM && g.segid >= 0 && g.segid < r.scene.ngeom) geom_of_segid[static_cast<size_t>(g.segid)] = g.objid;
+    }
+    out.geom.assign(depth.size(), -1);
+    for (int y = 0; y < r.height; ++y) {
+      const int src = r.height - 1 - y;
+      for (int x = 0; x < r.width; ++x) {
+        const std::uint8_t* p = rgb.data() + (static_cast<size_t>(src) * r.width + x) * 3;
+        const int id = p[0] + (p[1] << 8) + (p[2] << 16) - 1;
+        if (id >= 0 && id < r.scene.ngeom) out.geom[static_cast<size_t>(y) * r.width + x] = geom_of_segid[static_cast<size_t>(id)];
+      }
     }
   }
   out.fy = 0.5 * r.height / std::tan(0.5 * pc.vfov_deg * kPi / 180);

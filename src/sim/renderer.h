@@ -43,6 +43,7 @@ struct PinholeCamera {
 struct DepthImage {
   Image rgb;
   std::vector<float> depth_m;  ///< width * height
+  std::vector<int> geom;       ///< MuJoCo's segmentation: the model geom seen per pixel, -1 none (when asked for)
   double fx = 0, fy = 0, cx = 0, cy = 0;
 };
 
@@ -58,8 +59,12 @@ class Renderer {
 
   /// Renders the world in state d. Chase/side cameras follow the robot's base; top frames the terrain.
   Image render(mjData* d, const CameraSpec& camera);
-  /// Renders what `camera` sees, with the depth buffer turned into metres.
-  DepthImage renderPinhole(mjData* d, const PinholeCamera& camera);
+  /// Renders what `camera` sees, with the depth buffer turned into metres; with `segmentation`, a
+  /// second pass of MuJoCo's segmentation render gives the geom under each pixel.
+  DepthImage renderPinhole(mjData* d, const PinholeCamera& camera, bool segmentation = false);
+  /// The sun (the world's directional light): direction it shines toward (normalised here) and its
+  /// diffuse intensity (0..1), for the renders after this call.
+  void setSun(const double direction[3], double intensity);
   /// Re-uploads the terrain after World::terrain / hfield_data changed.
   void terrainChanged();
 

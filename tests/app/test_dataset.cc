@@ -155,3 +155,49 @@ TEST(Dataset, TheSameSeedGivesTheSameBytesAndBadConfigsAreRefused) {
 
 }  // namespace
 }  // namespace travsim
+
+namespace travsim {
+namespace {
+
+// The robot's own parts are labelled from MuJoCo's segmentation (a camera over the base sees them);
+// frames along a path come every every_m, heading along it; geometric labels work like maps.
+TEST(Dataset, RobotPixelsAreRobotGeomsAndPathsGiveAFrameEveryStep) {
+  const terrain::Heightmap t = bumpyGround();
+  app::DatasetConfig c;
+  c.robot = "tradr", c.frames = 2, c.seed = 5, c.width = 96, c.height = 72;
+  c.camera_forward_m = 0, c.camera_height_m = 0.5, c.camera_pitch_deg = 35, c.vfov_deg = 90;
+  const auto dir = scratchDir("dataset_robot");
+  const app::DatasetSummary s = app::writeDataset(t, wallMaps(t), c, dir.string());
+  EXPECT_GT(s.pixels_robot, 0);
+  const nlohmann::json ds = nlohmann::json::parse(bytes(dir / "dataset.json"));
+  int w = 0, h = 0;
+  const std::vector<int> cls = readPng((dir / "trav/000000.png").string(), &w, &h);
+  const std::vector<int> seg = readPng((dir / "segment/000000.png").string(), &w, &h);
+  for (size_t i = 0; i < cls.size(); ++i) {
+    if (seg[i] == 0) {
+      EXPECT_EQ(cls[i], 4) << i;
+      continue;
+    }
+    const std::string kind = ds["segment_geoms"][seg[i] - 1]["kind"];
+    EXPECT_EQ(kind == "robot", cls[i] == 5) << "pixel " << i << " segment " << seg[i];
+  }
+
+  app::DatasetConfig along = c;
+  along.path_m = {{1.0, 1.0}, {6.0, 1.0}, {6.0, 4.0}};  // 8 m
+  along.every_m = 1.0;
+  const app::DatasetSummary p = app::writeDataset(t, wallMaps(t), along, scratchDir("dataset_path").string());
+  EXPECT_EQ(p.frames, 9);
+
+  terrain::Heightmap labels = t;  // geometric-labels mode: west half 1, east half 0
+  for (int r = 0; r < labels.rows(); ++r)
+    for (int col = 0; col < labels.cols(); ++col) labels.elevation_m(r, col) = col < labels.cols() / 2 ? 1.0f : 0.0f;
+  const app::DatasetSummary g = app::writeDatasetFromLabels(t, labels, c, scratchDir("dataset_geo").string());
+  EXPECT_GT(g.pixels_traversable + g.pixels_not_traversable, 0);
+  terrain::Heightmap wrong = labels;
+  wrong.elevation_m.resize(10, 10);
+  wrong.geometry.rows = wrong.geometry.cols = 10;
+  EXPECT_THROW(app::writeDatasetFromLabels(t, wrong, c, scratchDir("dataset_bad").string()), app::DatasetError);
+}
+
+}  // namespace
+}  // namespace travsim
