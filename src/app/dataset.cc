@@ -1,6 +1,7 @@
 #include "app/dataset.h"
 
 #include "common/files.h"
+#include "label/label.h"
 #include "common/units.h"
 #include "sim/sim.h"
 #include "terrain/features.h"
@@ -137,6 +138,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
   std::vector<std::uint16_t> depth_mm(n);
   std::vector<std::uint8_t> cls(n), prob(n);
   std::vector<std::uint16_t> segment(n);
+  const std::string terrain_id = label::terrainHash(terrain);
   for (int k = 0; k < static_cast<int>(poses.size()); ++k) {
     const FramePose& pose = poses[static_cast<size_t>(k)];
     const std::uint64_t frame_seed = pose.seed;
@@ -209,6 +211,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
                          {"camera_to_world", to_world},
                          {"label_direction", terrain::directionName(away)},
                          {"robot_pose", {{"x_m", b.x}, {"y_m", b.y}, {"z_m", b.z}, {"yaw_rad", b.yaw}, {"roll_rad", b.roll}, {"pitch_rad", b.pitch}}},
+                         {"terrain", terrain_id},
                          {"seed", frame_seed}}
                         .dump() +
                     "\n";
@@ -246,7 +249,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
       {"depth", "uint16 millimetres along the optical axis; 0 = no return"},
       {"camera", {{"forward_m", forward}, {"height_m", c.camera_height_m}, {"pitch_down_deg", c.camera_pitch_deg}, {"vfov_deg", c.vfov_deg},
                   {"width", c.width}, {"height", c.height}, {"axes", "x right, y down, z forward (OpenCV)"}}},
-      {"terrain", {{"crs_wkt", terrain.geometry.crs_wkt}, {"geotransform", terrain.geometry.geotransform},
+      {"terrain", {{"id", terrain_id}, {"crs_wkt", terrain.geometry.crs_wkt}, {"geotransform", terrain.geometry.geotransform},
                    {"frame", "local: x east from the west edge, y north from the south edge, m"}}},
       {"pixels", {{"traversable", sum.pixels_traversable}, {"not_traversable", sum.pixels_not_traversable},
                   {"unknown", sum.pixels_unknown}, {"sky", sum.pixels_sky}, {"robot", sum.pixels_robot}}}};
