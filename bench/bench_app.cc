@@ -1,4 +1,6 @@
-// Closed-loop validation speed: pairs planned and replayed in MuJoCo per second.
+// Closed-loop validation speed: pairs planned and replayed in MuJoCo per second. Labelled camera
+// frames (render dataset) per second at 640 x 480.
+#include "app/dataset.h"
 #include "app/validate.h"
 #include "terrain/terrain.h"
 
@@ -47,6 +49,28 @@ void BM_ValidateFlat20m(benchmark::State& state) {
   state.counters["pairs_per_s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ValidateFlat20m)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// Frames of `render dataset` on a mixed 20 x 20 m terrain with maps of P 0.9 everywhere: two renders
+// (picture, segmentation), the per-pixel labelling and five PNG files a frame.
+void BM_DatasetFrames640x480(benchmark::State& state) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Mixed;
+  p.size_x_m = p.size_y_m = 20.0;
+  p.seed = 2;
+  const terrain::Heightmap t = terrain::generateTerrain(p);
+  const terrain::TileGrid grid = terrain::makeTileGrid(t.geometry, 0.65);
+  label::TraversabilityMaps maps;
+  maps.robot = "summit_xl", maps.tile_m = 0.65, maps.terrain_height_m = t.geometry.heightM();
+  maps.geometry = terrain::localGeometry(grid.rows, grid.cols, 0.65);
+  for (auto& band : maps.p) band.setConstant(grid.rows, grid.cols, 0.9f);
+  app::DatasetConfig c;
+  c.robot = "summit_xl", c.frames = static_cast<int>(state.range(0)), c.width = 640, c.height = 480;
+  const std::string out = "/tmp/travsim_bench_dataset";
+  int frames = 0;
+  for (auto _ : state) frames += app::writeDataset(t, maps, c, out).frames;
+  state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DatasetFrames640x480)->Arg(20)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

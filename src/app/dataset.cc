@@ -43,7 +43,10 @@ void writeGrayPng(const std::string& path, const void* data, int width, int heig
     throw DatasetError(path + ": cannot fill the image");
   }
   CPLPushErrorHandler(CPLQuietErrorHandler);
-  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, nullptr, nullptr, nullptr);
+  // zlib level 1: a frame's five PNGs at level 6 took most of its time; level 1 files are ~15 % larger.
+  char zlevel[] = "ZLEVEL=1";
+  char* options[] = {zlevel, nullptr};
+  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, options, nullptr, nullptr);
   CPLPopErrorHandler();
   GDALClose(ds);
   if (!out) throw DatasetError(path + ": cannot write the PNG");
@@ -190,7 +193,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
     char name[16];
     std::snprintf(name, sizeof name, "%06d.png", k);
     const fs::path root(out_dir);
-    sim::writePng((root / "rgb" / name).string(), img.rgb);
+    sim::writePng((root / "rgb" / name).string(), img.rgb, 1);
     writeGrayPng((root / "depth" / name).string(), depth_mm.data(), c.width, c.height, GDT_UInt16);
     writeGrayPng((root / "trav" / name).string(), cls.data(), c.width, c.height, GDT_Byte);
     writeGrayPng((root / "trav_prob" / name).string(), prob.data(), c.width, c.height, GDT_Byte);
@@ -217,6 +220,10 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
                     "\n";
     ++sum.frames;
   }
+  const std::int64_t ground = sum.pixels_traversable + sum.pixels_not_traversable + sum.pixels_unknown + sum.pixels_robot;
+  if (ground == 0)
+    throw DatasetError("render dataset: every frame saw only sky (camera pitch " + std::to_string(c.camera_pitch_deg) +
+                       " deg, vertical view " + std::to_string(c.vfov_deg) + " deg): point the camera down (--camera-pitch-deg)");
   writeFileAtomically((fs::path(out_dir) / "frames.jsonl").string(), frames_jsonl);
   json geoms = json::array();
   const mjModel* m = world.model();

@@ -282,7 +282,7 @@ DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc, bool segm
   return out;
 }
 
-void writePng(const std::string& path, const Image& image) {
+void writePng(const std::string& path, const Image& image, int zlib_level) {
   static std::once_flag once;
   std::call_once(once, [] { GDALAllRegister(); });
   std::error_code ec;
@@ -300,7 +300,9 @@ void writePng(const std::string& path, const Image& image) {
       throw SimError(path + ": cannot fill the image");
     }
   CPLPushErrorHandler(CPLQuietErrorHandler);
-  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, nullptr, nullptr, nullptr);
+  const std::string zlevel = "ZLEVEL=" + std::to_string(std::clamp(zlib_level, 1, 9));
+  char* options[] = {const_cast<char*>(zlevel.c_str()), nullptr};
+  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, options, nullptr, nullptr);
   CPLPopErrorHandler();
   GDALClose(ds);
   if (!out) throw SimError(path + ": cannot write the PNG");

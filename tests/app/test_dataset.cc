@@ -148,6 +148,8 @@ TEST(Dataset, TheSameSeedGivesTheSameBytesAndBadConfigsAreRefused) {
   EXPECT_THROW(app::writeDataset(t, maps, bad, other.string()), app::DatasetError);
   bad = c, bad.vfov_deg = 200;
   EXPECT_THROW(app::writeDataset(t, maps, bad, other.string()), app::DatasetError);
+  bad = c, bad.camera_pitch_deg = -80;  // looking up: nothing but sky
+  EXPECT_THROW(app::writeDataset(t, maps, bad, other.string()), app::DatasetError);
   label::TraversabilityMaps small = maps;
   small.geometry.cols -= 1;
   EXPECT_THROW(app::writeDataset(t, small, c, other.string()), app::DatasetError);
