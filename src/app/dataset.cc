@@ -76,13 +76,23 @@ struct Labeller {
   json source;
 };
 
+// The config with every camera field filled: flags, else the robot's sidecar, else the defaults.
+DatasetConfig withCamera(DatasetConfig c, const sim::RobotSpec& robot) {
+  if (!c.camera_forward_m) c.camera_forward_m = robot.camera_forward_m >= 0 ? robot.camera_forward_m : 0.5 * robot.footprint_m[0];
+  if (!c.camera_height_m) c.camera_height_m = robot.camera_height_m;
+  if (!c.camera_pitch_deg) c.camera_pitch_deg = robot.camera_pitch_deg;
+  if (!c.vfov_deg) c.vfov_deg = robot.camera_vfov_deg;
+  return c;
+}
+
 void checkConfig(const DatasetConfig& c) {
   if (c.frames < 1 || c.frames > 1000000) throw DatasetError("render dataset: --frames must be in [1, 1000000]");
   if (c.width < 16 || c.height < 16 || c.width > 4096 || c.height > 4096)
     throw DatasetError("render dataset: image size must be 16..4096 a side");
-  if (!(c.vfov_deg > 1 && c.vfov_deg < 170)) throw DatasetError("render dataset: --vfov-deg must be in (1, 170)");
-  if (!(c.camera_height_m >= 0 && c.camera_height_m <= 10)) throw DatasetError("render dataset: --camera-height-m must be in [0, 10]");
-  if (!(std::abs(c.camera_pitch_deg) <= 89)) throw DatasetError("render dataset: --camera-pitch-deg must be in [-89, 89]");
+  if (!(*c.vfov_deg > 1 && *c.vfov_deg < 170)) throw DatasetError("render dataset: --vfov-deg must be in (1, 170)");
+  if (!(*c.camera_height_m >= 0 && *c.camera_height_m <= 10)) throw DatasetError("render dataset: --camera-height-m must be in [0, 10]");
+  if (!(std::abs(*c.camera_pitch_deg) <= 89)) throw DatasetError("render dataset: --camera-pitch-deg must be in [-89, 89]");
+  if (!(*c.camera_forward_m >= -10 && *c.camera_forward_m <= 10)) throw DatasetError("render dataset: --camera-forward-m must be in [-10, 10]");
   if (!(c.threshold > 0 && c.threshold <= 1)) throw DatasetError("render dataset: --threshold must be in (0, 1]");
   if (!c.path_m.empty() && !(c.every_m >= 0.01 && c.every_m <= 100)) throw DatasetError("render dataset: --every-m must be in [0.01, 100]");
   if (!c.path_m.empty() && c.path_m.size() < 2) throw DatasetError("render dataset: a path needs at least two points");
@@ -109,15 +119,16 @@ std::vector<FramePose> posesAlongPath(const std::vector<std::array<double, 2>>& 
   return out;
 }
 
-DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& lab, const DatasetConfig& c,
+DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& lab, const DatasetConfig& config,
                            const std::string& out_dir) {
+  const sim::RobotSpec robot = sim::loadRobot(config.robot);
+  const DatasetConfig c = withCamera(config, robot);
   checkConfig(c);
   const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, lab.tile_m);
-  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(c.robot));
+  const sim::World world = sim::buildWorld(terrain, robot);
   sim::DataPtr d = sim::makeData(world);
   sim::Renderer renderer(world, c.width, c.height, sim::Quality::Fast, lab.tile_m);
-  const double forward = c.camera_forward_m >= 0 ? c.camera_forward_m : 0.5 * world.robot.footprint_m[0];
-  const double pitch = degToRad(c.camera_pitch_deg);
+  const double forward = *c.camera_forward_m, pitch = degToRad(*c.camera_pitch_deg);
 
   std::vector<FramePose> poses;
   if (!c.path_m.empty()) {
@@ -154,8 +165,8 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
     mj_forward(world.model(), d.get());
     const sim::BaseState b = sim::baseState(world, d.get());
     sim::PinholeCamera cam;
-    cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + c.camera_height_m;
-    cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = c.vfov_deg;
+    cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + *c.camera_height_m;
+    cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = *c.vfov_deg;
     sim::DepthImage img = renderer.renderPinhole(d.get(), cam, true);
     for (std::uint8_t& v : img.rgb.rgb) v = static_cast<std::uint8_t>(std::clamp(std::lround(v * exposure), 0L, 255L));
     // Camera axes (OpenCV): x right, y down, z forward.
@@ -222,8 +233,8 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
   }
   const std::int64_t ground = sum.pixels_traversable + sum.pixels_not_traversable + sum.pixels_unknown + sum.pixels_robot;
   if (ground == 0)
-    throw DatasetError("render dataset: every frame saw only sky (camera pitch " + std::to_string(c.camera_pitch_deg) +
-                       " deg, vertical view " + std::to_string(c.vfov_deg) + " deg): point the camera down (--camera-pitch-deg)");
+    throw DatasetError("render dataset: every frame saw only sky (camera pitch " + std::to_string(*c.camera_pitch_deg) +
+                       " deg, vertical view " + std::to_string(*c.vfov_deg) + " deg): point the camera down (--camera-pitch-deg)");
   writeFileAtomically((fs::path(out_dir) / "frames.jsonl").string(), frames_jsonl);
   json geoms = json::array();
   const mjModel* m = world.model();
@@ -254,7 +265,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
       {"threshold", c.threshold},
       {"trav_prob", "round(254 x P); 255 where the pixel has no probability"},
       {"depth", "uint16 millimetres along the optical axis; 0 = no return"},
-      {"camera", {{"forward_m", forward}, {"height_m", c.camera_height_m}, {"pitch_down_deg", c.camera_pitch_deg}, {"vfov_deg", c.vfov_deg},
+      {"camera", {{"forward_m", forward}, {"height_m", *c.camera_height_m}, {"pitch_down_deg", *c.camera_pitch_deg}, {"vfov_deg", *c.vfov_deg},
                   {"width", c.width}, {"height", c.height}, {"axes", "x right, y down, z forward (OpenCV)"}}},
       {"terrain", {{"id", terrain_id}, {"crs_wkt", terrain.geometry.crs_wkt}, {"geotransform", terrain.geometry.geotransform},
                    {"frame", "local: x east from the west edge, y north from the south edge, m"}}},

@@ -22,6 +22,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,12 +45,10 @@ struct DatasetConfig {
   int frames = 10;
   std::uint64_t seed = 0;
   int width = 320, height = 240;
-  /// Camera mount on the robot's base: ahead of its centre and above it (m), looking down (deg).
-  /// Defaults are a front RGB-D camera's: at the footprint's front edge, 0.35 m up, 20 deg down.
-  double camera_forward_m = -1;  ///< < 0: half the footprint length
-  double camera_height_m = 0.35;
-  double camera_pitch_deg = 20;
-  double vfov_deg = 45;          ///< 58 deg horizontal at 4:3
+  /// Camera mount on the robot's base: ahead of its centre and above it (m), looking down (deg), and
+  /// its vertical field of view. Unset: the robot's sidecar "camera" block, else a front RGB-D
+  /// camera's defaults (the footprint's front edge, 0.35 m up, 20 deg down, 45 deg: 58 deg across at 4:3).
+  std::optional<double> camera_forward_m, camera_height_m, camera_pitch_deg, vfov_deg;
   double threshold = 0.5;        ///< P >= threshold: traversable
 };
 

@@ -144,10 +144,11 @@ void registerRenderCommands(CLI::App& app) {
   ds->add_option("--seed", da->config.seed, "Seed of the camera positions and headings (recorded)")->capture_default_str();
   ds->add_option("--width", da->config.width, "Image width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
   ds->add_option("--height", da->config.height, "Image height (px)")->capture_default_str()->check(CLI::Range(16, 4096));
-  ds->add_option("--camera-forward-m", da->config.camera_forward_m, "Camera ahead of the base centre (default: the footprint's front edge)");
-  ds->add_option("--camera-height-m", da->config.camera_height_m, "Camera above the base origin")->capture_default_str();
-  ds->add_option("--camera-pitch-deg", da->config.camera_pitch_deg, "Camera pitch below the horizon")->capture_default_str();
-  ds->add_option("--vfov-deg", da->config.vfov_deg, "Vertical field of view")->capture_default_str();
+  ds->add_option("--camera-forward-m", da->config.camera_forward_m,
+                 "Camera ahead of the base centre (default: the robot's camera block, else its footprint's front edge)");
+  ds->add_option("--camera-height-m", da->config.camera_height_m, "Camera above the base origin (default: the robot's, else 0.35)");
+  ds->add_option("--camera-pitch-deg", da->config.camera_pitch_deg, "Camera pitch below the horizon (default: the robot's, else 20)");
+  ds->add_option("--vfov-deg", da->config.vfov_deg, "Vertical field of view (default: the robot's, else 45)");
   ds->add_option("--threshold", da->config.threshold, "P(success) from which a pixel is traversable")->capture_default_str();
   ds->add_option("-o,--output", da->out, "Output directory (rgb/, depth/, trav/, trav_prob/, frames.jsonl, dataset.json)")->required();
   ds->footer("Formats: src/app/dataset.h. Depth PNGs are 16-bit millimetres along the optical axis (0: no return).");

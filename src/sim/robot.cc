@@ -292,6 +292,10 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   if (r.locomotion == Locomotion::Tracks) readTracks(s, file, r);
   if (r.locomotion == Locomotion::Legs) readLegs(s, file, r);
   readController(s, file, r);
+  r.camera_forward_m = s.numberOr("camera.forward_m", r.camera_forward_m, -1, 10);
+  r.camera_height_m = s.numberOr("camera.height_m", r.camera_height_m, 0, 10);
+  r.camera_pitch_deg = s.numberOr("camera.pitch_deg", r.camera_pitch_deg, -89, 89);
+  r.camera_vfov_deg = s.numberOr("camera.vfov_deg", r.camera_vfov_deg, 1, 170);
   std::ostringstream hash;
   hash << std::hex << fnv1a(readFile(r.mjcf_path), fnv1a(text));
   r.sidecar_hash = hash.str();

@@ -76,6 +76,10 @@ struct RobotSpec {
   double gait_frequency_hz = 2.0;
   double swing_amplitude_rad = 0.3;  ///< fore-aft toe swing at full stride
   double lift_amplitude_rad = 0.35;  ///< mean-motor-angle change that lifts a swinging foot
+  /// The robot's camera (sidecar "camera": forward_m, height_m, pitch_deg, vfov_deg; all optional),
+  /// for `render dataset`: ahead of the base centre, above the base origin, pitched down. forward < 0:
+  /// the footprint's front edge.
+  double camera_forward_m = -1, camera_height_m = 0.35, camera_pitch_deg = 20, camera_vfov_deg = 45;
   double posture_kp = 1.0;   ///< fraction of body roll/pitch the legs' extensions correct (m/m)
   double posture_kd = 0.05;  ///< s: the same on the roll/pitch rates
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests

@@ -203,3 +203,35 @@ TEST(Dataset, RobotPixelsAreRobotGeomsAndPathsGiveAFrameEveryStep) {
 
 }  // namespace
 }  // namespace travsim
+
+namespace travsim {
+namespace {
+
+// The camera comes from the flags, else the robot's sidecar "camera" block, else the defaults.
+TEST(Dataset, TheCameraComesFromTheFlagsThenTheRobotsCameraBlock) {
+  const auto robot_dir = scratchDir("dataset_robot_camera") / "summit_cam";
+  std::filesystem::copy(sim::loadRobot("summit_xl").model_dir, robot_dir, std::filesystem::copy_options::recursive);
+  nlohmann::json side = nlohmann::json::parse(bytes(robot_dir / "robot.json"));
+  side["camera"] = {{"height_m", 1.1}, {"pitch_deg", 40}};
+  std::ofstream(robot_dir / "robot.json") << side.dump(2);
+  const terrain::Heightmap t = bumpyGround();
+  app::DatasetConfig c;
+  c.robot = robot_dir.string(), c.frames = 1, c.width = 64, c.height = 48;
+  const auto a = scratchDir("dataset_cam_a");
+  app::writeDataset(t, wallMaps(t), c, a.string());
+  const nlohmann::json from_robot = nlohmann::json::parse(bytes(a / "dataset.json"))["camera"];
+  EXPECT_DOUBLE_EQ(from_robot["height_m"].get<double>(), 1.1);
+  EXPECT_DOUBLE_EQ(from_robot["pitch_down_deg"].get<double>(), 40);
+  EXPECT_DOUBLE_EQ(from_robot["vfov_deg"].get<double>(), 45);  // not in the block: the default
+  EXPECT_DOUBLE_EQ(from_robot["forward_m"].get<double>(), 0.5 * sim::loadRobot("summit_xl").footprint_m[0]);
+  c.camera_height_m = 0.6;
+  const auto b = scratchDir("dataset_cam_b");
+  app::writeDataset(t, wallMaps(t), c, b.string());
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(bytes(b / "dataset.json"))["camera"]["height_m"].get<double>(), 0.6);
+  side["camera"] = {{"pitch_deg", 95}};
+  std::ofstream(robot_dir / "robot.json") << side.dump(2);
+  EXPECT_THROW(sim::loadRobot(robot_dir.string()), sim::RobotError);
+}
+
+}  // namespace
+}  // namespace travsim
