@@ -96,11 +96,14 @@ void checkConfig(const DatasetConfig& c) {
   if (!(c.threshold > 0 && c.threshold <= 1)) throw DatasetError("render dataset: --threshold must be in (0, 1]");
   if (!c.path_m.empty() && !(c.every_m >= 0.01 && c.every_m <= 100)) throw DatasetError("render dataset: --every-m must be in [0.01, 100]");
   if (!c.path_m.empty() && c.path_m.size() < 2) throw DatasetError("render dataset: a path needs at least two points");
+  if (!c.path_m.empty() && c.trial) throw DatasetError("render dataset: give a path or a trial, not both");
+  if (c.trial && !(c.every_s >= 0.01 && c.every_s <= 10)) throw DatasetError("render dataset: --every-s must be in [0.01, 10]");
 }
 
 struct FramePose {
   double x = 0, y = 0, yaw = 0;
   std::uint64_t seed = 0;
+  std::vector<double> qpos;  ///< a trial's state: the robot as it was (else placed at x, y, yaw)
 };
 
 // Every `every` metres along the polyline, heading along the segment.
@@ -131,7 +134,25 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
   const double forward = *c.camera_forward_m, pitch = degToRad(*c.camera_pitch_deg);
 
   std::vector<FramePose> poses;
-  if (!c.path_m.empty()) {
+  if (c.trial) {
+    std::string why;
+    if (!sim::transitionPlaceable(world, grid, c.trial->row, c.trial->col, c.trial->dir, &why))
+      throw DatasetError("render dataset: trial: " + why);
+    sim::TrialSpec spec;
+    spec.row = c.trial->row, spec.col = c.trial->col, spec.dir = c.trial->dir, spec.seed = c.seed;
+    spec.approach_m = c.trial->approach_m, spec.approach_turn_rad = sim::approachTurnFromSeed(c.seed);
+    double next_s = 0;
+    const mjModel* m = world.model();
+    spec.observer = [&](const mjData* s) {
+      if (s->time + 1e-9 < next_s) return;
+      next_s += c.every_s;
+      FramePose p;
+      p.seed = mix64(c.seed ^ mix64(poses.size() + 1));
+      p.qpos.assign(s->qpos, s->qpos + m->nq);
+      poses.push_back(std::move(p));
+    };
+    sim::runTrial(world, d.get(), grid, spec);
+  } else if (!c.path_m.empty()) {
     poses = posesAlongPath(c.path_m, c.every_m, c.seed);
     for (const FramePose& p : poses)
       if (!world.insideTerrain(p.x, p.y)) throw DatasetError("render dataset: the path leaves the terrain");
@@ -161,7 +182,11 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
     const double intensity = 0.55 + 0.4 * unit(frame_seed, 6), exposure = 0.85 + 0.3 * unit(frame_seed, 7);
     const double toward[3] = {-std::cos(sun_el) * std::cos(sun_az), -std::cos(sun_el) * std::sin(sun_az), -std::sin(sun_el)};
     renderer.setSun(toward, intensity);
-    sim::placeRobotOnGround(world, d.get(), pose.x, pose.y, pose.yaw);
+    if (pose.qpos.empty()) {
+      sim::placeRobotOnGround(world, d.get(), pose.x, pose.y, pose.yaw);
+    } else {
+      std::copy(pose.qpos.begin(), pose.qpos.end(), d->qpos);  // the picture needs positions only
+    }
     mj_forward(world.model(), d.get());
     const sim::BaseState b = sim::baseState(world, d.get());
     sim::PinholeCamera cam;

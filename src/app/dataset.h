@@ -3,8 +3,8 @@
 // depth buffer, unprojected) falls in a tile, and the pixel takes that tile's P(success) toward the
 // neighbour the camera looks at.
 //
-// Frames are taken at seeded positions and headings on tiles the labels know, or every `every_m`
-// along a path. Domain randomisation, seeded per frame: the sun's azimuth (uniform), elevation
+// Frames are taken at seeded positions and headings on tiles the labels know, every `every_m`
+// along a path, or every `every_s` of a trial as it runs. Domain randomisation, seeded per frame: the sun's azimuth (uniform), elevation
 // (25..70 deg) and intensity (0.55..0.95), and an exposure factor (0.85..1.15) on the RGB.
 //
 // Output (DIR): rgb/NNNNNN.png; segment/NNNNNN.png (16-bit: model geom id + 1 under each pixel from
@@ -18,6 +18,7 @@
 
 #include "common/errors.h"
 #include "label/maps.h"
+#include "terrain/features.h"
 #include "terrain/heightmap.h"
 
 #include <array>
@@ -42,6 +43,15 @@ struct DatasetConfig {
   /// every_m, heading along the path.
   std::vector<std::array<double, 2>> path_m;
   double every_m = 0.5;
+  /// Or: the frames of a trial (tile row, col toward dir, seeded by `seed`, approach_m as in
+  /// campaigns), one every every_s of simulated time, the robot as the trial moved it.
+  struct Trial {
+    int row = 0, col = 0;
+    terrain::Direction dir = terrain::Direction::N;
+    double approach_m = 0.3;
+  };
+  std::optional<Trial> trial;
+  double every_s = 0.25;
   int frames = 10;
   std::uint64_t seed = 0;
   int width = 320, height = 240;

@@ -128,7 +128,8 @@ void registerRenderCommands(CLI::App& app) {
 
   struct DatasetArgs {
     app::DatasetConfig config;
-    std::string terrain, maps, labels, path, out;
+    std::string terrain, maps, labels, path, trial, trial_dir, out;
+    double approach_m = 0.3;
     terrain::RasterLoadOptions load;
   };
   auto da = std::make_shared<DatasetArgs>();
@@ -140,6 +141,10 @@ void registerRenderCommands(CLI::App& app) {
   ds->add_option("--labels", da->labels, "... or geometric labels (travsim terrain labels: 1, 0, NaN per cell)");
   ds->add_option("--path", da->path, "Frames along this path (GeoJSON LineString, the terrain's CRS) instead of seeded places");
   ds->add_option("--every-m", da->config.every_m, "With --path: one frame every this many metres")->capture_default_str();
+  ds->add_option("--trial", da->trial, "Or the frames of a trial from tile ROW,COL ...");
+  ds->add_option("--dir", da->trial_dir, "... toward this neighbour (N, NE, ...), seeded by --seed");
+  ds->add_option("--approach-m", da->approach_m, "With --trial: its approach distance (0: centre start)")->capture_default_str();
+  ds->add_option("--every-s", da->config.every_s, "With --trial: one frame every this many simulated seconds")->capture_default_str();
   ds->add_option("--frames", da->config.frames, "Number of frames")->capture_default_str();
   ds->add_option("--seed", da->config.seed, "Seed of the camera positions and headings (recorded)")->capture_default_str();
   ds->add_option("--width", da->config.width, "Image width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
@@ -157,6 +162,11 @@ void registerRenderCommands(CLI::App& app) {
     if (da->maps.empty() == da->labels.empty()) throw UsageError("render dataset: give exactly one of --maps and --labels");
     const terrain::Heightmap t = terrain::loadRaster(da->terrain, da->load);
     app::DatasetConfig config = da->config;
+    if (da->trial.empty() != da->trial_dir.empty()) throw UsageError("render dataset: --trial and --dir go together");
+    if (!da->trial.empty()) {
+      const auto tile = parseTile(da->trial);
+      config.trial = app::DatasetConfig::Trial{tile[0], tile[1], terrain::parseDirection(da->trial_dir), da->approach_m};
+    }
     if (!da->path.empty())
       for (const plan::Waypoint& w : plan::readLineString(da->path)) {
         const auto local = t.geometry.fromCrs(w.x, w.y);

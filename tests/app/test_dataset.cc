@@ -190,6 +190,20 @@ TEST(Dataset, RobotPixelsAreRobotGeomsAndPathsGiveAFrameEveryStep) {
   const app::DatasetSummary p = app::writeDataset(t, wallMaps(t), along, scratchDir("dataset_path").string());
   EXPECT_EQ(p.frames, 9);
 
+  app::DatasetConfig during = c;  // the frames of a trial: the robot moves from frame to frame
+  during.trial = app::DatasetConfig::Trial{5, 5, terrain::Direction::E, 0.3};
+  during.every_s = 0.5;
+  const auto tdir = scratchDir("dataset_trial");
+  const app::DatasetSummary tr = app::writeDataset(t, wallMaps(t), during, tdir.string());
+  EXPECT_GE(tr.frames, 3);
+  std::ifstream frames(tdir / "frames.jsonl");
+  std::vector<double> xs;
+  for (std::string line; std::getline(frames, line);) xs.push_back(nlohmann::json::parse(line)["robot_pose"]["x_m"].get<double>());
+  ASSERT_EQ(static_cast<int>(xs.size()), tr.frames);
+  EXPECT_GT(xs.back() - xs.front(), 0.3) << "heading east, the robot drove on";
+  during.path_m = along.path_m;
+  EXPECT_THROW(app::writeDataset(t, wallMaps(t), during, tdir.string()), app::DatasetError);
+
   terrain::Heightmap labels = t;  // geometric-labels mode: west half 1, east half 0
   for (int r = 0; r < labels.rows(); ++r)
     for (int col = 0; col < labels.cols(); ++col) labels.elevation_m(r, col) = col < labels.cols() / 2 ? 1.0f : 0.0f;
