@@ -4,6 +4,7 @@
 #include "sim/sim.h"
 #include "terrain/features.h"
 #include "terrain/generators.h"
+#include "terrain/raster_io.h"
 #include "test_util.h"
 
 #include <gdal_priv.h>
@@ -32,7 +33,7 @@ label::TraversabilityMaps wallMaps(const terrain::Heightmap& t) {
   const terrain::TileGrid grid = terrain::makeTileGrid(t.geometry, 0.65);
   label::TraversabilityMaps m;
   m.robot = "summit_xl", m.tile_m = 0.65, m.terrain_height_m = t.geometry.heightM();
-  m.geometry.rows = grid.rows, m.geometry.cols = grid.cols, m.geometry.resolution_m = 0.65;
+  m.geometry = terrain::localGeometry(grid.rows, grid.cols, 0.65);
   for (auto& band : m.p) {
     band.setConstant(grid.rows, grid.cols, 1.0f);
     band.col(5).setZero();
@@ -245,6 +246,35 @@ TEST(Dataset, TheCameraComesFromTheFlagsThenTheRobotsCameraBlock) {
   side["camera"] = {{"pitch_deg", 95}};
   std::ofstream(robot_dir / "robot.json") << side.dump(2);
   EXPECT_THROW(sim::loadRobot(robot_dir.string()), sim::RobotError);
+}
+
+}  // namespace
+}  // namespace travsim
+
+namespace travsim {
+namespace {
+
+TEST(DatasetCli, BadInputIsExitTwoWithAMessage) {
+  const auto dir = scratchDir("dataset_cli");
+  const terrain::Heightmap t = bumpyGround();
+  terrain::writeHeightmap((dir / "t.tif").string(), t);
+  label::writeMapsGeoTiff((dir / "maps.tif").string(), wallMaps(t));
+  const std::string base = "render dataset --robot summit_xl --terrain " + (dir / "t.tif").string() + " -o " + (dir / "ds").string();
+  const std::string maps = " --maps " + (dir / "maps.tif").string();
+  std::ofstream(dir / "away.geojson") << R"({"type":"LineString","coordinates":[[1,1],[40,40]]})";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"", "give exactly one of --maps and --labels"},
+           {maps + " --camera-pitch-deg -80 --frames 3", "every frame saw only sky"},
+           {maps + " --frames 0", "--frames must be in [1, 1000000]"},
+           {maps + " --path " + (dir / "away.geojson").string(), "the path leaves the terrain"},
+           {maps + " --trial 1,1", "--trial and --dir go together"}}) {
+    const auto r = testing::runTravsim(base + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << ": " << r.output;
+  }
+  const auto ok = testing::runTravsim(base + maps + " --frames 2 --width 64 --height 48");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "ds" / "frames.jsonl"));
 }
 
 }  // namespace
