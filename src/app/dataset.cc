@@ -1,19 +1,18 @@
 #include "app/dataset.h"
 
 #include "common/files.h"
+#include "common/hash.h"
 #include "label/label.h"
 #include "common/units.h"
 #include "sim/sim.h"
 #include "terrain/features.h"
 
-#include <gdal_priv.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <filesystem>
-#include <mutex>
 
 namespace travsim::app {
 namespace {
@@ -21,39 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+// Frame k's seed: every random choice of that frame (place, heading, sun, exposure) comes from it.
+std::uint64_t frameSeed(std::uint64_t seed, std::size_t k) { return mix64(seed ^ mix64(static_cast<std::uint64_t>(k) + 1)); }
 double unit(std::uint64_t seed, int k) { return static_cast<double>(mix64(seed * 0x2545f4914f6cdd1dULL + k) >> 11) * 0x1.0p-53; }
-
-// One band, 8 or 16 bits, through GDAL's PNG driver (what the rest of travsim writes PNGs with).
-void writeGrayPng(const std::string& path, const void* data, int width, int height, GDALDataType type) {
-  static std::once_flag once;
-  std::call_once(once, [] { GDALAllRegister(); });
-  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
-  GDALDriver* png = GetGDALDriverManager()->GetDriverByName("PNG");
-  if (!mem || !png) throw DatasetError("GDAL has no PNG driver");
-  GDALDataset* ds = mem->Create("", width, height, 1, type, nullptr);
-  if (ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, width, height, const_cast<void*>(data), width, height, type, 0, 0,
-                                     nullptr) != CE_None) {
-    GDALClose(ds);
-    throw DatasetError(path + ": cannot fill the image");
-  }
-  CPLPushErrorHandler(CPLQuietErrorHandler);
-  // zlib level 1: a frame's five PNGs at level 6 took most of its time; level 1 files are ~15 % larger.
-  char zlevel[] = "ZLEVEL=1";
-  char* options[] = {zlevel, nullptr};
-  GDALDataset* out = png->CreateCopy(path.c_str(), ds, FALSE, options, nullptr, nullptr);
-  CPLPopErrorHandler();
-  GDALClose(ds);
-  if (!out) throw DatasetError(path + ": cannot write the PNG");
-  GDALClose(out);
-  std::error_code ec;
-  fs::remove(path + ".aux.xml", ec);
-}
 
 // The direction of the 8 nearest to a heading.
 terrain::Direction directionOfHeading(double yaw_rad) {
@@ -116,7 +85,7 @@ std::vector<FramePose> posesAlongPath(const std::vector<std::array<double, 2>>& 
     double s = carried;  // distance along this segment of the next frame
     for (; s <= len + 1e-9; s += every)
       out.push_back({path[i - 1][0] + dx * s / len, path[i - 1][1] + dy * s / len, std::atan2(dy, dx),
-                     mix64(seed ^ mix64(out.size() + 1))});
+                     frameSeed(seed, out.size()), {}});
     carried = s - len;
   }
   return out;
@@ -147,7 +116,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
       if (s->time + 1e-9 < next_s) return;
       next_s += c.every_s;
       FramePose p;
-      p.seed = mix64(c.seed ^ mix64(poses.size() + 1));
+      p.seed = frameSeed(c.seed, poses.size());
       p.qpos.assign(s->qpos, s->qpos + m->nq);
       poses.push_back(std::move(p));
     };
@@ -159,11 +128,11 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
   } else {
     if (lab.stands.empty()) throw DatasetError("render dataset: the labels know no tile of this terrain");
     for (int k = 0; k < c.frames; ++k) {
-      const std::uint64_t frame_seed = mix64(c.seed ^ mix64(static_cast<std::uint64_t>(k) + 1));
+      const std::uint64_t frame_seed = frameSeed(c.seed, static_cast<std::size_t>(k));
       const terrain::TileIndex at = lab.stands[static_cast<size_t>(unit(frame_seed, 0) * lab.stands.size()) % lab.stands.size()];
       poses.push_back({grid.centerX(at.col) + (unit(frame_seed, 1) - 0.5) * 0.5 * grid.tile_m,
                        grid.centerY(at.row) + (unit(frame_seed, 2) - 0.5) * 0.5 * grid.tile_m,
-                       (2 * unit(frame_seed, 3) - 1) * kPi, frame_seed});
+                       (2 * unit(frame_seed, 3) - 1) * kPi, frame_seed, {}});
     }
   }
   for (const char* sub : {"rgb", "depth", "trav", "trav_prob", "segment"}) fs::create_directories(fs::path(out_dir) / sub);
@@ -230,10 +199,11 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
     std::snprintf(name, sizeof name, "%06d.png", k);
     const fs::path root(out_dir);
     sim::writePng((root / "rgb" / name).string(), img.rgb, 1);
-    writeGrayPng((root / "depth" / name).string(), depth_mm.data(), c.width, c.height, GDT_UInt16);
-    writeGrayPng((root / "trav" / name).string(), cls.data(), c.width, c.height, GDT_Byte);
-    writeGrayPng((root / "trav_prob" / name).string(), prob.data(), c.width, c.height, GDT_Byte);
-    writeGrayPng((root / "segment" / name).string(), segment.data(), c.width, c.height, GDT_UInt16);
+    // zlib level 1: level 6 made a 640 x 480 frame 13 % slower (6.9 against 7.8 frames/s).
+    sim::writeGrayPng((root / "depth" / name).string(), depth_mm, c.width, c.height, 1);
+    sim::writeGrayPng((root / "trav" / name).string(), cls, c.width, c.height, 1);
+    sim::writeGrayPng((root / "trav_prob" / name).string(), prob, c.width, c.height, 1);
+    sim::writeGrayPng((root / "segment" / name).string(), segment, c.width, c.height, 1);
     const json to_world = json::array({json::array({right[0], down[0], fwd[0], cam.x_m}), json::array({right[1], down[1], fwd[1], cam.y_m}),
                                        json::array({right[2], down[2], fwd[2], cam.z_m}), json::array({0, 0, 0, 1})});
     frames_jsonl += json{{"frame", k},

@@ -48,10 +48,9 @@ std::string hex(std::uint64_t v) {
 void seededShuffle(std::vector<PlannedTrial>& v, std::uint64_t seed) {
   std::uint64_t state = seed ^ 0x63616d706169676eULL;
   auto next = [&] {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
+    const std::uint64_t z = mix64(state);
+    state += 0x9e3779b97f4a7c15ULL;
+    return z;
   };
   for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[next() % i]);
 }

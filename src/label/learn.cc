@@ -29,13 +29,6 @@ namespace {
 
 constexpr float kMlpTarget = 0.95f;  // inside the (-1, 1) range of the symmetric sigmoid
 
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 struct SplitRng {
   std::uint64_t state;
   std::uint64_t next() { return mix64(state++); }

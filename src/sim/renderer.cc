@@ -32,7 +32,10 @@ Rgb mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.
 // that turns rust-brown from 20 to 40 deg of slope, unknown cells grey-violet, and a dark line on
 // every tile edge (tiles counted from the north-west corner, as terrain::TileGrid does) so a reader
 // can count tiles. MuJoCo's lighting adds the relief's shading.
-int groundTexture(const mjModel* m, const World& w);
+int groundTexture(const mjModel* m, const World& w) {
+  const int mat = m->geom_matid[w.terrain_geom];
+  return mat < 0 ? -1 : m->mat_texid[mat];
+}
 
 void paintGround(mjModel* m, const World& w, double tile_m) {
   const int tex = groundTexture(m, w);
@@ -72,11 +75,6 @@ void paintGround(mjModel* m, const World& w, double tile_m) {
       p[2] = static_cast<mjtByte>(std::lround(255 * c.b * edge));
     }
   }
-}
-
-int groundTexture(const mjModel* m, const World& w) {
-  const int mat = m->geom_matid[w.terrain_geom];
-  return mat < 0 ? -1 : m->mat_texid[mat];
 }
 
 }  // namespace
@@ -282,7 +280,11 @@ DepthImage Renderer::renderPinhole(mjData* d, const PinholeCamera& pc, bool segm
   return out;
 }
 
-void writePng(const std::string& path, const Image& image, int zlib_level) {
+namespace {
+
+// Pixel-interleaved bands of one GDAL type into a PNG through GDAL's MEM and PNG drivers.
+void writePngBands(const std::string& path, const void* data, int width, int height, int bands, GDALDataType type,
+                   int zlib_level) {
   static std::once_flag once;
   std::call_once(once, [] { GDALAllRegister(); });
   std::error_code ec;
@@ -291,11 +293,13 @@ void writePng(const std::string& path, const Image& image, int zlib_level) {
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
   GDALDriver* png = GetGDALDriverManager()->GetDriverByName("PNG");
   if (!mem || !png) throw SimError("GDAL has no PNG driver");
-  GDALDataset* ds = mem->Create("", image.width, image.height, 3, GDT_Byte, nullptr);
-  for (int b = 0; b < 3; ++b)
-    if (ds->GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, image.width, image.height,
-                                           const_cast<std::uint8_t*>(image.rgb.data()) + b, image.width,
-                                           image.height, GDT_Byte, 3, 3 * image.width, nullptr) != CE_None) {
+  const int size = GDALGetDataTypeSizeBytes(type);
+  GDALDataset* ds = mem->Create("", width, height, bands, type, nullptr);
+  for (int b = 0; b < bands; ++b)
+    if (ds->GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, width, height,
+                                           const_cast<std::uint8_t*>(static_cast<const std::uint8_t*>(data)) + b * size,
+                                           width, height, type, bands * size,
+                                           static_cast<GSpacing>(bands) * size * width, nullptr) != CE_None) {
       GDALClose(ds);
       throw SimError(path + ": cannot fill the image");
     }
@@ -308,6 +312,22 @@ void writePng(const std::string& path, const Image& image, int zlib_level) {
   if (!out) throw SimError(path + ": cannot write the PNG");
   GDALClose(out);
   std::filesystem::remove(path + ".aux.xml", ec);
+}
+
+}  // namespace
+
+void writePng(const std::string& path, const Image& image, int zlib_level) {
+  writePngBands(path, image.rgb.data(), image.width, image.height, 3, GDT_Byte, zlib_level);
+}
+
+void writeGrayPng(const std::string& path, const std::vector<std::uint8_t>& pixels, int width, int height, int zlib_level) {
+  if (pixels.size() != static_cast<size_t>(width) * height) throw SimError(path + ": pixel count does not match the size");
+  writePngBands(path, pixels.data(), width, height, 1, GDT_Byte, zlib_level);
+}
+
+void writeGrayPng(const std::string& path, const std::vector<std::uint16_t>& pixels, int width, int height, int zlib_level) {
+  if (pixels.size() != static_cast<size_t>(width) * height) throw SimError(path + ": pixel count does not match the size");
+  writePngBands(path, pixels.data(), width, height, 1, GDT_UInt16, zlib_level);
 }
 
 }  // namespace travsim::sim

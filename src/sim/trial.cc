@@ -2,6 +2,7 @@
 
 #include "sim/controller.h"
 
+#include "common/hash.h"
 #include "common/units.h"
 
 #include <algorithm>
@@ -10,13 +11,6 @@
 
 namespace travsim::sim {
 namespace {
-
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 double unitFromSeed(std::uint64_t seed, int k) {  // in [-1, 1)
   return static_cast<double>(mix64(seed + 0x51ed2701ULL * (k + 1)) >> 11) * 0x1.0p-52 - 1.0;

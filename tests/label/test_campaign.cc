@@ -298,6 +298,15 @@ TEST(Trial, ApproachTrialsStartBehindTheCentreOnTheirHeadingAndReachTheTileOnFla
   }
 }
 
+// The pipeline's default training terrain (mixed, seed 1, 20 x 20 m at 0.05 m), where the traced trials ran.
+terrain::Heightmap pipelineTrainingTerrain() {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Mixed;
+  p.size_x_m = p.size_y_m = 20.0;
+  p.seed = 1;
+  return terrain::generateTerrain(p);
+}
+
 // A leg is reached within legGoalToleranceM of the next tile's centre, in a replay and in an approach
 // trial alike. This trial of the pipeline's training terrain (summit_xl, tile 16,11 W, +45 deg entry
 // down a cross slope) passes B 0.2 m off its centre: reached; with the centre trial's 0.16 m it turned
@@ -305,11 +314,7 @@ TEST(Trial, ApproachTrialsStartBehindTheCentreOnTheirHeadingAndReachTheTileOnFla
 TEST(Trial, AnApproachTrialPassingItsTileOffCentreHasReachedIt) {
   EXPECT_DOUBLE_EQ(sim::legGoalToleranceM(0.65), 0.3);
   EXPECT_DOUBLE_EQ(sim::legGoalToleranceM(2.0), 0.5);
-  terrain::GeneratorParams p;
-  p.kind = terrain::TerrainKind::Mixed;
-  p.size_x_m = p.size_y_m = 20.0;
-  p.seed = 1;
-  const terrain::Heightmap m = terrain::generateTerrain(p);
+  const terrain::Heightmap m = pipelineTrainingTerrain();
   const sim::World world = sim::buildWorld(m, sim::loadRobot("summit_xl"));
   const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
   sim::DataPtr d = sim::makeData(world);
@@ -330,11 +335,7 @@ TEST(Trial, AnApproachTrialPassingItsTileOffCentreHasReachedIt) {
 // "approach" (front up, rear down) the long contact patch stalled both belts for 4 s ("stuck"); a
 // level robot that mostly turns lifts all four flippers (posture "turn") and makes the tile.
 TEST(Trial, TradrLiftsItsFlippersToTurnOnTheSpotAndNoLongerStallsBesideARock) {
-  terrain::GeneratorParams p;
-  p.kind = terrain::TerrainKind::Mixed;
-  p.size_x_m = p.size_y_m = 20.0;
-  p.seed = 1;
-  const terrain::Heightmap m = terrain::generateTerrain(p);
+  const terrain::Heightmap m = pipelineTrainingTerrain();
   const sim::World world = sim::buildWorld(m, sim::loadRobot("tradr"));
   const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
   sim::DataPtr d = sim::makeData(world);
