@@ -65,12 +65,13 @@ void BM_DatasetFrames640x480(benchmark::State& state) {
   for (auto& band : maps.p) band.setConstant(grid.rows, grid.cols, 0.9f);
   app::DatasetConfig c;
   c.robot = "summit_xl", c.frames = static_cast<int>(state.range(0)), c.width = 640, c.height = 480;
+  c.threads = static_cast<int>(state.range(1));
   const std::string out = "/tmp/travsim_bench_dataset";
   int frames = 0;
   for (auto _ : state) frames += app::writeDataset(t, maps, c, out).frames;
   state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DatasetFrames640x480)->Arg(20)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_DatasetFrames640x480)->Args({20, 1})->Args({100, 2})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

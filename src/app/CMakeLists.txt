@@ -14,4 +14,4 @@ add_library(travsim_app
 target_include_directories(travsim_app PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_app
   PUBLIC travsim_plan travsim_label travsim_sim travsim_terrain
-  PRIVATE nlohmann_json::nlohmann_json Threads::Threads travsim_warnings)
+  PRIVATE nlohmann_json::nlohmann_json Threads::Threads travsim_opencv travsim_warnings)

@@ -8,11 +8,18 @@
 #include "terrain/features.h"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <functional>
 #include <filesystem>
+#include <fstream>
 
 namespace travsim::app {
 namespace {
@@ -136,95 +143,131 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
     }
   }
   for (const char* sub : {"rgb", "depth", "trav", "trav_prob", "segment"}) fs::create_directories(fs::path(out_dir) / sub);
+  const std::string terrain_id = label::terrainHash(terrain);
+  // Every frame depends on its own pose and seed only, so workers (each with its own GL context and
+  // mjData) take frames in any order and the files are the same for any thread count.
+  std::vector<std::string> lines(poses.size());
+  std::vector<DatasetSummary> sums(poses.size());
+  const int workers = std::clamp(c.threads, 1, static_cast<int>(poses.size()));
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&](sim::Renderer& renderer, mjData* d) {
+    const size_t n = static_cast<size_t>(c.width) * c.height;
+    std::vector<std::uint16_t> depth_mm(n), segment(n);
+    std::vector<std::uint8_t> cls(n), prob(n);
+    for (size_t k = next++; k < poses.size() && !failed; k = next++) {
+      DatasetSummary& sum = sums[k];
+      const FramePose& pose = poses[k];
+      const std::uint64_t frame_seed = pose.seed;
+      // Domain randomisation (dataset.json lists the ranges): sun, intensity, exposure.
+      const double sun_az = 2 * kPi * unit(frame_seed, 4), sun_el = degToRad(25 + 45 * unit(frame_seed, 5));
+      const double intensity = 0.55 + 0.4 * unit(frame_seed, 6), exposure = 0.85 + 0.3 * unit(frame_seed, 7);
+      const double toward[3] = {-std::cos(sun_el) * std::cos(sun_az), -std::cos(sun_el) * std::sin(sun_az), -std::sin(sun_el)};
+      renderer.setSun(toward, intensity);
+      if (pose.qpos.empty()) {
+        sim::placeRobotOnGround(world, d, pose.x, pose.y, pose.yaw);
+      } else {
+        std::copy(pose.qpos.begin(), pose.qpos.end(), d->qpos);  // the picture needs positions only
+      }
+      mj_forward(world.model(), d);
+      const sim::BaseState b = sim::baseState(world, d);
+      sim::PinholeCamera cam;
+      cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + *c.camera_height_m;
+      cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = *c.vfov_deg;
+      sim::DepthImage img = renderer.renderPinhole(d, cam, true);
+      std::array<std::uint8_t, 256> exposed;
+      for (int v = 0; v < 256; ++v) exposed[static_cast<size_t>(v)] = static_cast<std::uint8_t>(std::clamp(std::lround(v * exposure), 0L, 255L));
+      for (std::uint8_t& v : img.rgb.rgb) v = exposed[v];
+      // Camera axes (OpenCV): x right, y down, z forward.
+      const double cp = std::cos(pitch), sp = std::sin(pitch), cy = std::cos(cam.yaw_rad), sy = std::sin(cam.yaw_rad);
+      const double fwd[3] = {cp * cy, cp * sy, -sp}, right[3] = {sy, -cy, 0}, down[3] = {-sp * cy, -sp * sy, -cp};
+      const terrain::Direction away = directionOfHeading(cam.yaw_rad);
+      for (int v = 0; v < c.height; ++v)
+        for (int u = 0; u < c.width; ++u) {
+          const size_t i = static_cast<size_t>(v) * c.width + u;
+          const double z = img.depth_m[i];
+          segment[i] = static_cast<std::uint16_t>(img.geom[i] + 1);
+          depth_mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0), 0L, 65535L));
+          prob[i] = 255;
+          if (z <= 0) {
+            cls[i] = static_cast<std::uint8_t>(PixelClass::Sky), ++sum.pixels_sky;
+            continue;
+          }
+          const double xn = (u + 0.5 - img.cx) / img.fx, yn = (v + 0.5 - img.cy) / img.fy;
+          double p[3];
+          for (int a = 0; a < 3; ++a) p[a] = (a == 0 ? cam.x_m : a == 1 ? cam.y_m : cam.z_m) + z * (fwd[a] + xn * right[a] + yn * down[a]);
+          // MuJoCo's segmentation says what the pixel shows: the hfield (ground and rocks) or a robot part.
+          if (img.geom[i] >= 0 && img.geom[i] != world.terrain_geom) {
+            cls[i] = static_cast<std::uint8_t>(PixelClass::Robot), ++sum.pixels_robot;
+            continue;
+          }
+          const double pr = lab.at(p[0], p[1], away);
+          if (std::isnan(pr)) {
+            cls[i] = static_cast<std::uint8_t>(PixelClass::Unknown), ++sum.pixels_unknown;
+            continue;
+          }
+          prob[i] = static_cast<std::uint8_t>(std::lround(254 * pr));
+          if (pr >= c.threshold) cls[i] = static_cast<std::uint8_t>(PixelClass::Traversable), ++sum.pixels_traversable;
+          else cls[i] = static_cast<std::uint8_t>(PixelClass::NotTraversable), ++sum.pixels_not_traversable;
+        }
+      char name[32];
+      std::snprintf(name, sizeof name, "%06zu.png", k);
+      const fs::path root(out_dir);
+      sim::writePng((root / "rgb" / name).string(), img.rgb, 1);
+      // zlib level 1: level 6 made a 640 x 480 frame 13 % slower (6.9 against 7.8 frames/s).
+      sim::writeGrayPng((root / "depth" / name).string(), depth_mm, c.width, c.height, 1);
+      sim::writeGrayPng((root / "trav" / name).string(), cls, c.width, c.height, 1);
+      sim::writeGrayPng((root / "trav_prob" / name).string(), prob, c.width, c.height, 1);
+      sim::writeGrayPng((root / "segment" / name).string(), segment, c.width, c.height, 1);
+      const json to_world = json::array({json::array({right[0], down[0], fwd[0], cam.x_m}), json::array({right[1], down[1], fwd[1], cam.y_m}),
+                                         json::array({right[2], down[2], fwd[2], cam.z_m}), json::array({0, 0, 0, 1})});
+      lines[k] = json{{"frame", k},
+                      {"rgb", std::string("rgb/") + name},
+                      {"depth", std::string("depth/") + name},
+                      {"trav", std::string("trav/") + name},
+                      {"trav_prob", std::string("trav_prob/") + name},
+                      {"segment", std::string("segment/") + name},
+                      {"sun", {{"azimuth_deg", sun_az * 180 / kPi}, {"elevation_deg", sun_el * 180 / kPi}, {"intensity", intensity}}},
+                      {"exposure", exposure},
+                      {"width", c.width},
+                      {"height", c.height},
+                      {"intrinsics", {{"fx", img.fx}, {"fy", img.fy}, {"cx", img.cx}, {"cy", img.cy}}},
+                      {"camera_to_world", to_world},
+                      {"label_direction", terrain::directionName(away)},
+                      {"robot_pose", {{"x_m", b.x}, {"y_m", b.y}, {"z_m", b.z}, {"yaw_rad", b.yaw}, {"roll_rad", b.roll}, {"pitch_rad", b.pitch}}},
+                      {"terrain", terrain_id},
+                      {"seed", frame_seed}}
+                     .dump() +
+                "\n";
+      sum.frames = 1;
+    }
+  };
+  auto guarded = [&](sim::Renderer* renderer, mjData* d) {
+    try {
+      if (renderer) return work(*renderer, d);
+      sim::Renderer own(world, c.width, c.height, sim::Quality::Fast, lab.tile_m);
+      sim::DataPtr own_data = sim::makeData(world);
+      work(own, own_data.get());
+    } catch (...) {
+      failed = true;
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(guarded, nullptr, nullptr);
+  guarded(&renderer, d.get());
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   DatasetSummary sum;
   std::string frames_jsonl;
-  const size_t n = static_cast<size_t>(c.width) * c.height;
-  std::vector<std::uint16_t> depth_mm(n);
-  std::vector<std::uint8_t> cls(n), prob(n);
-  std::vector<std::uint16_t> segment(n);
-  const std::string terrain_id = label::terrainHash(terrain);
-  for (int k = 0; k < static_cast<int>(poses.size()); ++k) {
-    const FramePose& pose = poses[static_cast<size_t>(k)];
-    const std::uint64_t frame_seed = pose.seed;
-    // Domain randomisation (dataset.json lists the ranges): sun, intensity, exposure.
-    const double sun_az = 2 * kPi * unit(frame_seed, 4), sun_el = degToRad(25 + 45 * unit(frame_seed, 5));
-    const double intensity = 0.55 + 0.4 * unit(frame_seed, 6), exposure = 0.85 + 0.3 * unit(frame_seed, 7);
-    const double toward[3] = {-std::cos(sun_el) * std::cos(sun_az), -std::cos(sun_el) * std::sin(sun_az), -std::sin(sun_el)};
-    renderer.setSun(toward, intensity);
-    if (pose.qpos.empty()) {
-      sim::placeRobotOnGround(world, d.get(), pose.x, pose.y, pose.yaw);
-    } else {
-      std::copy(pose.qpos.begin(), pose.qpos.end(), d->qpos);  // the picture needs positions only
-    }
-    mj_forward(world.model(), d.get());
-    const sim::BaseState b = sim::baseState(world, d.get());
-    sim::PinholeCamera cam;
-    cam.x_m = b.x + forward * std::cos(b.yaw), cam.y_m = b.y + forward * std::sin(b.yaw), cam.z_m = b.z + *c.camera_height_m;
-    cam.yaw_rad = b.yaw, cam.pitch_down_rad = pitch, cam.vfov_deg = *c.vfov_deg;
-    sim::DepthImage img = renderer.renderPinhole(d.get(), cam, true);
-    for (std::uint8_t& v : img.rgb.rgb) v = static_cast<std::uint8_t>(std::clamp(std::lround(v * exposure), 0L, 255L));
-    // Camera axes (OpenCV): x right, y down, z forward.
-    const double cp = std::cos(pitch), sp = std::sin(pitch), cy = std::cos(cam.yaw_rad), sy = std::sin(cam.yaw_rad);
-    const double fwd[3] = {cp * cy, cp * sy, -sp}, right[3] = {sy, -cy, 0}, down[3] = {-sp * cy, -sp * sy, -cp};
-    const terrain::Direction away = directionOfHeading(cam.yaw_rad);
-    for (int v = 0; v < c.height; ++v)
-      for (int u = 0; u < c.width; ++u) {
-        const size_t i = static_cast<size_t>(v) * c.width + u;
-        const double z = img.depth_m[i];
-        segment[i] = static_cast<std::uint16_t>(img.geom[i] + 1);
-        depth_mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0), 0L, 65535L));
-        prob[i] = 255;
-        if (z <= 0) {
-          cls[i] = static_cast<std::uint8_t>(PixelClass::Sky), ++sum.pixels_sky;
-          continue;
-        }
-        const double xn = (u + 0.5 - img.cx) / img.fx, yn = (v + 0.5 - img.cy) / img.fy;
-        double p[3];
-        for (int a = 0; a < 3; ++a) p[a] = (a == 0 ? cam.x_m : a == 1 ? cam.y_m : cam.z_m) + z * (fwd[a] + xn * right[a] + yn * down[a]);
-        // MuJoCo's segmentation says what the pixel shows: the hfield (ground and rocks) or a robot part.
-        if (img.geom[i] >= 0 && img.geom[i] != world.terrain_geom) {
-          cls[i] = static_cast<std::uint8_t>(PixelClass::Robot), ++sum.pixels_robot;
-          continue;
-        }
-        const double pr = lab.at(p[0], p[1], away);
-        if (std::isnan(pr)) {
-          cls[i] = static_cast<std::uint8_t>(PixelClass::Unknown), ++sum.pixels_unknown;
-          continue;
-        }
-        prob[i] = static_cast<std::uint8_t>(std::lround(254 * pr));
-        if (pr >= c.threshold) cls[i] = static_cast<std::uint8_t>(PixelClass::Traversable), ++sum.pixels_traversable;
-        else cls[i] = static_cast<std::uint8_t>(PixelClass::NotTraversable), ++sum.pixels_not_traversable;
-      }
-    char name[16];
-    std::snprintf(name, sizeof name, "%06d.png", k);
-    const fs::path root(out_dir);
-    sim::writePng((root / "rgb" / name).string(), img.rgb, 1);
-    // zlib level 1: level 6 made a 640 x 480 frame 13 % slower (6.9 against 7.8 frames/s).
-    sim::writeGrayPng((root / "depth" / name).string(), depth_mm, c.width, c.height, 1);
-    sim::writeGrayPng((root / "trav" / name).string(), cls, c.width, c.height, 1);
-    sim::writeGrayPng((root / "trav_prob" / name).string(), prob, c.width, c.height, 1);
-    sim::writeGrayPng((root / "segment" / name).string(), segment, c.width, c.height, 1);
-    const json to_world = json::array({json::array({right[0], down[0], fwd[0], cam.x_m}), json::array({right[1], down[1], fwd[1], cam.y_m}),
-                                       json::array({right[2], down[2], fwd[2], cam.z_m}), json::array({0, 0, 0, 1})});
-    frames_jsonl += json{{"frame", k},
-                         {"rgb", std::string("rgb/") + name},
-                         {"depth", std::string("depth/") + name},
-                         {"trav", std::string("trav/") + name},
-                         {"trav_prob", std::string("trav_prob/") + name},
-                         {"segment", std::string("segment/") + name},
-                         {"sun", {{"azimuth_deg", sun_az * 180 / kPi}, {"elevation_deg", sun_el * 180 / kPi}, {"intensity", intensity}}},
-                         {"exposure", exposure},
-                         {"width", c.width},
-                         {"height", c.height},
-                         {"intrinsics", {{"fx", img.fx}, {"fy", img.fy}, {"cx", img.cx}, {"cy", img.cy}}},
-                         {"camera_to_world", to_world},
-                         {"label_direction", terrain::directionName(away)},
-                         {"robot_pose", {{"x_m", b.x}, {"y_m", b.y}, {"z_m", b.z}, {"yaw_rad", b.yaw}, {"roll_rad", b.roll}, {"pitch_rad", b.pitch}}},
-                         {"terrain", terrain_id},
-                         {"seed", frame_seed}}
-                        .dump() +
-                    "\n";
-    ++sum.frames;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    frames_jsonl += lines[k];
+    sum.frames += sums[k].frames;
+    sum.pixels_traversable += sums[k].pixels_traversable, sum.pixels_not_traversable += sums[k].pixels_not_traversable;
+    sum.pixels_unknown += sums[k].pixels_unknown, sum.pixels_sky += sums[k].pixels_sky, sum.pixels_robot += sums[k].pixels_robot;
   }
   const std::int64_t ground = sum.pixels_traversable + sum.pixels_not_traversable + sum.pixels_unknown + sum.pixels_robot;
   if (ground == 0)
@@ -314,6 +357,71 @@ DatasetSummary writeDatasetFromLabels(const terrain::Heightmap& terrain, const t
     for (int col = 0; col < grid.cols; ++col)
       if (!std::isnan(lab.at(grid.centerX(col), grid.centerY(r), terrain::Direction::N))) lab.stands.push_back({r, col});
   return writeFrames(terrain, lab, c, out_dir);
+}
+
+void writeDatasetMosaic(const std::string& dataset_dir, const std::string& png_path, int frames, int cell_width) {
+  const fs::path root(dataset_dir);
+  std::ifstream meta_in(root / "dataset.json");
+  if (!meta_in) throw DatasetError(dataset_dir + ": no dataset.json (not a travsim render dataset output)");
+  json meta;
+  try {
+    meta = json::parse(meta_in);
+  } catch (const json::exception& e) {
+    throw DatasetError((root / "dataset.json").string() + ": not valid JSON: " + e.what());
+  }
+  std::vector<json> index;
+  std::ifstream lines(root / "frames.jsonl");
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) index.push_back(json::parse(line));
+  if (index.empty()) throw DatasetError(dataset_dir + ": frames.jsonl lists no frame");
+  if (frames < 1 || cell_width < 16 || cell_width > 4096) throw DatasetError("dataset mosaic: frames >= 1 and a cell 16..4096 px wide");
+  std::array<cv::Vec3b, 256> palette{};  // BGR per class id
+  for (const json& k : meta.at("classes"))
+    if (k.contains("rgb")) palette[k.at("id").get<size_t>() & 255] = {k["rgb"][2].get<std::uint8_t>(), k["rgb"][1].get<std::uint8_t>(), k["rgb"][0].get<std::uint8_t>()};
+  const int rows = std::min<int>(frames, static_cast<int>(index.size()));
+  cv::Mat mosaic;
+  for (int r = 0; r < rows; ++r) {
+    const json& f = index[static_cast<size_t>(r) * index.size() / rows];
+    auto read = [&](const char* key, int flags) {
+      const std::string file = (root / f.at(key).get<std::string>()).string();
+      cv::Mat m = cv::imread(file, flags);
+      if (m.empty()) throw DatasetError(file + ": cannot be read");
+      return m;
+    };
+    const cv::Mat rgb = read("rgb", cv::IMREAD_COLOR), cls = read("trav", cv::IMREAD_UNCHANGED), depth = read("depth", cv::IMREAD_UNCHANGED);
+    cv::Mat grey, labelled(rgb.size(), CV_8UC3);
+    cv::cvtColor(rgb, grey, cv::COLOR_BGR2GRAY);
+    for (int y = 0; y < rgb.rows; ++y)
+      for (int x = 0; x < rgb.cols; ++x) {
+        const cv::Vec3b c = palette[cls.at<std::uint8_t>(y, x)];
+        const int g = grey.at<std::uint8_t>(y, x);
+        for (int a = 0; a < 3; ++a) labelled.at<cv::Vec3b>(y, x)[a] = static_cast<std::uint8_t>((2 * c[a] + g) / 3);
+      }
+    double far_mm = 1;
+    cv::minMaxLoc(depth, nullptr, &far_mm);
+    cv::Mat depth8, depth_colour;
+    depth.convertTo(depth8, CV_8U, 255.0 / std::max(far_mm, 1.0));
+    cv::applyColorMap(255 - depth8, depth_colour, cv::COLORMAP_TURBO);
+    depth_colour.setTo(cv::Scalar(0, 0, 0), depth == 0);
+    const int cell_height = cell_width * rgb.rows / rgb.cols;
+    std::vector<cv::Mat> cells;
+    for (const cv::Mat* m : std::array<const cv::Mat*, 3>{&rgb, &labelled, &depth_colour}) {
+      cv::Mat small;
+      cv::resize(*m, small, {cell_width, cell_height}, 0, 0, cv::INTER_AREA);
+      cells.push_back(small);
+    }
+    cv::Mat row;
+    cv::hconcat(cells, row);
+    if (mosaic.empty()) mosaic = row;
+    else cv::vconcat(mosaic, row, mosaic);
+  }
+  for (int col = 0; col < 3; ++col)
+    cv::putText(mosaic, std::array<const char*, 3>{"RGB", "traversability (robot's maps)", "depth"}[static_cast<size_t>(col)],
+                {col * cell_width + 6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  std::vector<std::uint8_t> rgb_bytes(mosaic.total() * 3);
+  cv::Mat as_rgb(mosaic.rows, mosaic.cols, CV_8UC3, rgb_bytes.data());
+  cv::cvtColor(mosaic, as_rgb, cv::COLOR_BGR2RGB);
+  sim::writePng(png_path, sim::Image{mosaic.cols, mosaic.rows, std::move(rgb_bytes)});
 }
 
 }  // namespace travsim::app

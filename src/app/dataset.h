@@ -60,6 +60,8 @@ struct DatasetConfig {
   /// camera's defaults (the footprint's front edge, 0.35 m up, 20 deg down, 45 deg: 58 deg across at 4:3).
   std::optional<double> camera_forward_m, camera_height_m, camera_pitch_deg, vfov_deg;
   double threshold = 0.5;        ///< P >= threshold: traversable
+  /// Frames rendered at once, each worker with its own GL context; the files do not depend on it.
+  int threads = 1;
 };
 
 struct DatasetSummary {
@@ -77,5 +79,11 @@ DatasetSummary writeDataset(const terrain::Heightmap& terrain, const label::Trav
 /// cell) instead of maps: a pixel takes its point's cell's label.
 DatasetSummary writeDatasetFromLabels(const terrain::Heightmap& terrain, const terrain::Heightmap& labels,
                                       const DatasetConfig& config, const std::string& out_dir);
+
+/// A picture of a dataset for a reader: one row per frame (`frames` of them, spread over the set),
+/// RGB | traversability classes in dataset.json's palette over the grey picture | depth (near
+/// warm, far cool, black no return), each `cell_width` px wide. Throws DatasetError when `dataset_dir`
+/// holds no readable dataset.
+void writeDatasetMosaic(const std::string& dataset_dir, const std::string& png_path, int frames = 3, int cell_width = 320);
 
 }  // namespace travsim::app

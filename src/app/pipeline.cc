@@ -1,6 +1,7 @@
 #include "app/pipeline.h"
 
 #include "app/calibrate.h"
+#include "app/dataset.h"
 #include "app/train_map.h"
 
 #include "common/json_number.h"
@@ -210,7 +211,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "approach_m", "map_model", "calibration_pairs",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
-               "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height"},
+               "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
            path);
   PipelineConfig c;
   c.robots = get<std::vector<std::string>>(j, "robots", path, c.robots);
@@ -236,6 +237,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.max_depth = get<int>(j, "max_depth", path, c.max_depth);
   c.render_width = get<int>(j, "render_width", path, c.render_width);
   c.render_height = get<int>(j, "render_height", path, c.render_height);
+  c.dataset_frames = get<int>(j, "dataset_frames", path, c.dataset_frames);
   auto range = [&](const char* field, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))
       throw PipelineError(path + ": field '" + field + "' = " + fixed(v, 6) + " is outside [" + fixed(lo, 3) + ", " + fixed(hi, 3) + "]");
@@ -259,6 +261,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   range("max_depth", c.max_depth, 1, 64);
   range("render_width", c.render_width, 16, 4096);
   range("render_height", c.render_height, 16, 4096);
+  range("dataset_frames", c.dataset_frames, 0, 1000000);
   return c;
 }
 
@@ -270,7 +273,8 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
               {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
               {"repeats", c.repeats}, {"hidden", c.hidden},
-              {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height}}
+              {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height},
+              {"dataset_frames", c.dataset_frames}}
       .dump(2);
 }
 
@@ -312,6 +316,9 @@ void checkOrRecordConfig(const PipelineConfig& c, const fs::path& root) {
       throw PipelineError(config_file.string() + ": corrupt; remove it or choose another directory");
     }
     old.erase("threads");
+    // Keys that only add outputs, from a run before they existed: that run goes on with them.
+    for (const char* added : {"dataset_frames"})
+      if (!old.contains(added)) old[added] = identity[added];
     if (old != identity)
       throw PipelineError(root.string() + " holds a pipeline run with another config; choose another directory (or delete it)");
   }
@@ -509,7 +516,44 @@ std::string calibrationTable(const json& robots) {
   return any ? md.str() : std::string();
 }
 
-std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison,
+// The first robot's labelled camera frames of the target terrain, from its maps (app/dataset.h), and
+// their mosaic; skipped when dataset/dataset.json exists (it is written last).
+json datasetStage(const PipelineConfig& c, const terrain::Heightmap& target, const fs::path& root) {
+  const std::string robot = c.robots.front();
+  const fs::path dir = root / "dataset", meta = dir / "dataset.json";
+  json out{{"robot", robot}, {"dir", "dataset"}, {"mosaic", "dataset_mosaic.png"}};
+  if (!fs::exists(meta)) {
+    DatasetConfig d;
+    d.robot = robot, d.frames = c.dataset_frames, d.seed = c.seed, d.threads = c.threads;
+    d.width = c.render_width, d.height = c.render_height;
+    writeDataset(target, label::loadMapsGeoTiff((root / robot / "maps.tif").string()), d, dir.string());
+  }
+  if (!fs::exists(root / "dataset_mosaic.png")) writeDatasetMosaic(dir.string(), (root / "dataset_mosaic.png").string());
+  std::ifstream in(meta);
+  const json m = json::parse(in);
+  out["frames"] = m.at("frames");
+  out["pixels"] = m.at("pixels");
+  return out;
+}
+
+std::string datasetSection(const json& d) {
+  if (d.is_null()) return {};
+  const json& p = d["pixels"];
+  const double all = std::max<double>(1, p["traversable"].get<double>() + p["not_traversable"].get<double>() + p["unknown"].get<double>() +
+                                             p["sky"].get<double>() + p["robot"].get<double>());
+  auto share = [&](const char* k) { return fixed(100 * p[k].get<double>() / all, 1) + " %"; };
+  std::ostringstream md;
+  md << "\n## Camera dataset\n\n" << d["frames"].get<int>() << " labelled frames of the target terrain from "
+     << d["robot"].get<std::string>() << "'s front camera in `dataset/` (`travsim render dataset`: rgb/, depth/ in mm, trav/ classes, "
+        "trav_prob/, segment/, frames.jsonl with each camera's intrinsics and pose, dataset.json with the class table): "
+        "a pixel is traversable where the robot's map gives P >= 0.5 for leaving its tile away from the camera. Pixels: "
+     << "traversable " << share("traversable") << ", not traversable " << share("not_traversable") << ", unknown " << share("unknown")
+     << ", sky " << share("sky") << ", robot " << share("robot") << ". Three frames (RGB | classes | depth):\n\n"
+     << "![camera dataset](dataset_mosaic.png)\n";
+  return md.str();
+}
+
+std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison, const json& dataset,
                            const std::vector<std::pair<std::string, double>>& timings) {
   const auto [headline, vtable] = robotVerdicts(robots);
   std::ostringstream md;
@@ -552,6 +596,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
     if (r.contains("validation") && !r["validation"].contains("error"))
       md << "![" << robot << " validation paths](" << robot << "/validation/validate.png)\n\n";
   }
+  md << datasetSection(dataset) << "\n";
   md << "## Stage timings (this run)\n\n| stage | wall s |\n|---|---|\n";
   double total = 0;
   for (const auto& [name, s] : timings) md << "| " << name << " | " << fixed(s, 1) << " |\n", total += s;
@@ -669,11 +714,13 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
     robots.push_back(run.summary);
   }
   stages.run("figures", [&] { label::writePathsPng((root / "paths.png").string(), target, figure_paths); });
+  json dataset;
+  if (c.dataset_frames > 0) stages.run("camera dataset", [&] { dataset = datasetStage(c, target, root); });
 
   // Report: the numbers in summary.json (same seed, same numbers), the story in report.md/html.
   writeFileAtomically((root / "summary.json").string(),
-                      json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}}.dump(2) + "\n");
-  const std::string md = reportMarkdown(c, robots, comparison.str(), stages.timings());
+                      json{{"config", json::parse(pipelineConfigJson(c))}, {"robots", robots}, {"dataset", dataset}}.dump(2) + "\n");
+  const std::string md = reportMarkdown(c, robots, comparison.str(), dataset, stages.timings());
   writeFileAtomically((root / "report.md").string(), md);
   writeFileAtomically((root / "report.html").string(), markdownToHtml(md));
   stages.say("report: " + (root / "report.md").string() + ", " + (root / "report.html").string());

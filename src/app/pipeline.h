@@ -62,6 +62,9 @@ struct PipelineConfig {
   double validation_min_distance_m = 8.0;
   int repeats = 100, hidden = 10, max_depth = 5;
   int render_width = 640, render_height = 480;
+  /// Labelled camera frames (app/dataset.h) of the target terrain from the first robot's maps, at the
+  /// render size; 0: none. 200 take about 10 s on 2 cores.
+  int dataset_frames = 200;
 };
 
 /// The built-in default (above), as documented in the README.

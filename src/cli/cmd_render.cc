@@ -7,6 +7,7 @@
 #include "terrain/terrain.h"
 
 #include <chrono>
+#include <thread>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -128,7 +129,7 @@ void registerRenderCommands(CLI::App& app) {
 
   struct DatasetArgs {
     app::DatasetConfig config;
-    std::string terrain, maps, labels, path, trial, trial_dir, out;
+    std::string terrain, maps, labels, path, trial, trial_dir, out, mosaic;
     double approach_m = 0.3;
     terrain::RasterLoadOptions load;
   };
@@ -154,8 +155,11 @@ void registerRenderCommands(CLI::App& app) {
   ds->add_option("--camera-height-m", da->config.camera_height_m, "Camera above the base origin (default: the robot's, else 0.35)");
   ds->add_option("--camera-pitch-deg", da->config.camera_pitch_deg, "Camera pitch below the horizon (default: the robot's, else 20)");
   ds->add_option("--vfov-deg", da->config.vfov_deg, "Vertical field of view (default: the robot's, else 45)");
+  da->config.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ds->add_option("--threads", da->config.threads, "Frames rendered at once (the files do not depend on it)")->capture_default_str()->check(CLI::Range(1, 256));
   ds->add_option("--threshold", da->config.threshold, "P(success) from which a pixel is traversable")->capture_default_str();
   ds->add_option("-o,--output", da->out, "Output directory (rgb/, depth/, trav/, trav_prob/, frames.jsonl, dataset.json)")->required();
+  ds->add_option("--mosaic", da->mosaic, "Also a PNG of three frames: RGB | classes | depth");
   ds->footer("Formats: src/app/dataset.h. Depth PNGs are 16-bit millimetres along the optical axis (0: no return).");
   addRasterLoadOptions(*ds, da->load);
   ds->callback([da] {
@@ -182,6 +186,10 @@ void registerRenderCommands(CLI::App& app) {
               << 100 * s.pixels_traversable / all << " %, not traversable " << 100 * s.pixels_not_traversable / all
               << " %, unknown " << 100 * s.pixels_unknown / all << " %, sky " << 100 * s.pixels_sky / all << " %, robot "
               << 100 * s.pixels_robot / all << " %\n";
+    if (!da->mosaic.empty()) {
+      app::writeDatasetMosaic(da->out, da->mosaic);
+      std::cout << "mosaic: " << da->mosaic << "\n";
+    }
   });
 
   auto pa = std::make_shared<PathsArgs>();

@@ -73,7 +73,7 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes an 8-bit RGB PNG (via GDAL); creates parent directories. Throws SimError. `zlib_level`
+/// Writes an 8-bit RGB PNG (OpenCV imgcodecs); creates parent directories. Throws SimError. `zlib_level`
 /// 1..9 trades file size for time (6 is zlib's default; 1 is several times faster).
 void writePng(const std::string& path, const Image& image, int zlib_level = 6);
 /// One-band PNGs, 8 or 16 bits (labels, depth in mm), rows from the top; same rules as writePng.

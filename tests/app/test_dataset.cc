@@ -130,16 +130,24 @@ TEST(Dataset, PixelsOnImpassableTilesAreNotTraversableAndTheSkyHasNoDepth) {
   EXPECT_GT(checked_open, 20);
 }
 
-TEST(Dataset, TheSameSeedGivesTheSameBytesAndBadConfigsAreRefused) {
+TEST(Dataset, TheSameSeedGivesTheSameBytesForAnyThreadCountAndBadConfigsAreRefused) {
   const terrain::Heightmap t = bumpyGround();
   const label::TraversabilityMaps maps = wallMaps(t);
   app::DatasetConfig c;
-  c.robot = "tradr", c.frames = 2, c.seed = 9, c.width = 96, c.height = 72;
+  c.robot = "tradr", c.frames = 5, c.seed = 9, c.width = 96, c.height = 72;
   const auto a = scratchDir("dataset_a"), b = scratchDir("dataset_b");
   app::writeDataset(t, maps, c, a.string());
-  app::writeDataset(t, maps, c, b.string());
-  for (const char* f : {"frames.jsonl", "dataset.json", "rgb/000001.png", "depth/000001.png", "trav/000001.png", "trav_prob/000001.png"})
-    EXPECT_EQ(bytes(a / f), bytes(b / f)) << f;
+  app::DatasetConfig three_workers = c;
+  three_workers.threads = 3;  // each with its own GL context, taking frames in whatever order
+  app::writeDataset(t, maps, three_workers, b.string());
+  for (const char* f : {"frames.jsonl", "dataset.json"}) EXPECT_EQ(bytes(a / f), bytes(b / f)) << f;
+  for (const char* sub : {"rgb", "depth", "trav", "trav_prob", "segment"})
+    for (const char* frame : {"000000.png", "000001.png", "000004.png"}) {
+      const auto f = std::filesystem::path(sub) / frame;
+      ASSERT_TRUE(std::filesystem::exists(a / f)) << f;
+      EXPECT_EQ(bytes(a / f), bytes(b / f)) << f;
+    }
+  EXPECT_FALSE(std::filesystem::exists(b / "rgb/000005.png"));
   c.seed = 10;
   const auto other = scratchDir("dataset_c");
   app::writeDataset(t, maps, c, other.string());
@@ -154,6 +162,32 @@ TEST(Dataset, TheSameSeedGivesTheSameBytesAndBadConfigsAreRefused) {
   label::TraversabilityMaps small = maps;
   small.geometry.cols -= 1;
   EXPECT_THROW(app::writeDataset(t, small, c, other.string()), app::DatasetError);
+}
+
+// The mosaic a report shows: three frames, RGB | classes | depth, from the files of a dataset.
+TEST(Dataset, TheMosaicShowsThreeFramesInThreeColumnsAndNeedsADataset) {
+  const terrain::Heightmap t = bumpyGround();
+  app::DatasetConfig c;
+  c.robot = "summit_xl", c.frames = 4, c.seed = 3, c.width = 160, c.height = 120;
+  const auto dir = scratchDir("dataset_mosaic");
+  app::writeDataset(t, wallMaps(t), c, (dir / "set").string());
+  app::writeDatasetMosaic((dir / "set").string(), (dir / "mosaic.png").string(), 3, 100);
+  GDALAllRegister();
+  GDALDataset* png = static_cast<GDALDataset*>(GDALOpen((dir / "mosaic.png").string().c_str(), GA_ReadOnly));
+  ASSERT_NE(png, nullptr);
+  EXPECT_EQ(png->GetRasterXSize(), 300);
+  EXPECT_EQ(png->GetRasterYSize(), 3 * 75);
+  EXPECT_EQ(png->GetRasterCount(), 3);
+  // The depth column's sky (top of the top row: the camera looks 20 deg down with 45 deg of view) is black.
+  std::uint8_t sky_depth[3], sky_rgb[3];
+  for (int b = 0; b < 3; ++b) {
+    ASSERT_EQ(png->GetRasterBand(b + 1)->RasterIO(GF_Read, 250, 22, 1, 1, &sky_depth[b], 1, 1, GDT_Byte, 0, 0, nullptr), CE_None);
+    ASSERT_EQ(png->GetRasterBand(b + 1)->RasterIO(GF_Read, 50, 22, 1, 1, &sky_rgb[b], 1, 1, GDT_Byte, 0, 0, nullptr), CE_None);
+  }
+  GDALClose(png);
+  EXPECT_EQ(sky_depth[0] + sky_depth[1] + sky_depth[2], 0);
+  EXPECT_GT(sky_rgb[2], sky_rgb[0]);  // the sky in the picture is blue
+  EXPECT_THROW(app::writeDatasetMosaic(dir.string(), (dir / "none.png").string()), app::DatasetError);
 }
 
 }  // namespace

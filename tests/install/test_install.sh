@@ -42,7 +42,7 @@ cat > "$scratch/elsewhere/pipeline.json" <<'JSON'
   "target_terrain": {"generator": {"kind": "mixed", "size_m": [6, 6], "seed": 4}},
   "start_m": [2.0, 2.0], "goal_m": [4.5, 4.5], "min_probability": 0.3,
   "calibration_pairs": 4, "calibration_rounds": 1, "validation_pairs": 2, "validation_min_distance_m": 2,
-  "render_width": 96, "render_height": 72 }
+  "render_width": 96, "render_height": 72, "dataset_frames": 12 }
 JSON
 (cd "$scratch/elsewhere" && "$scratch/prefix/bin/travsim" pipeline --config pipeline.json --threads 2 -o run >/dev/null)
 for f in report.md report.html summary.json summit_xl/maps.tif summit_xl/scene.png; do

@@ -15,7 +15,7 @@ cat > config.json <<'JSON'
   "target_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 4}},
   "start_m": [2.3, 2.3], "goal_m": [5.0, 5.0], "min_probability": 0.3,
   "calibration_pairs": 4, "calibration_rounds": 1, "validation_pairs": 3, "validation_min_distance_m": 3,
-  "render_width": 320, "render_height": 240 }
+  "render_width": 320, "render_height": 240, "dataset_frames": 12 }
 JSON
 "$exe" pipeline --config config.json --threads 2 -o run >/dev/null 2>pipeline.log || { cat pipeline.log; fail "pipeline"; }
 
