@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package travsim needs to build, test and run.
 # Idempotent: when everything is present it only runs dpkg-query and exits.
-# Usage: setup-deps.sh [--tests] [--with-torch]
+# Usage: setup-deps.sh [--tests] [--with-torch] [--with-slurm]
 set -euo pipefail
 
 packages=(
@@ -25,6 +25,8 @@ packages=(
   liburdfdom-dev libassimp-dev
   # the labelling service (travsim serve): HTTP server and client
   libcpp-httplib-dev
+  # scale-out: campaigns and pose maps across MPI ranks (mpirun -n N travsim campaign ...)
+  libopenmpi-dev openmpi-bin
   # the Python module (pybind11, for Debian's /usr/bin/python3 with numpy)
   pybind11-dev python3-dev python3-numpy
   # tests and benchmarks
@@ -34,11 +36,13 @@ packages=(
 # demo does not download a browser.
 # --with-torch: PyTorch (CPU) and matplotlib for examples/patches_cnn.py (large; without them that
 # example and its test skip with a line saying so).
+# --with-slurm: Slurm and munge, for bench/slurm_one_node.sh (a one-node cluster to try scripts/slurm/).
 for arg in "$@"; do
   case "$arg" in
     --tests) packages+=(chromium python3-pytest) ;;
     --with-torch) packages+=(python3-torch python3-matplotlib) ;;
-    *) echo "setup-deps: unknown option '$arg' (--tests, --with-torch)" >&2; exit 2 ;;
+    --with-slurm) packages+=(slurm-wlm munge) ;;
+    *) echo "setup-deps: unknown option '$arg' (--tests, --with-torch, --with-slurm)" >&2; exit 2 ;;
   esac
 done
 

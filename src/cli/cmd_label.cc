@@ -132,6 +132,7 @@ void runCampaignCmd(CampaignArgs& a, const std::string& command) {
     std::ostringstream line;
     line << std::fixed << std::setprecision(1) << p.done << "/" << p.total << " trials, " << p.trials_per_s
          << " trials/s, ETA " << formatDuration(p.eta_s) << ", success " << ok << " %";
+    if (p.workers > 0) line << " (" << p.workers << " MPI worker ranks)";
     if (tty) {
       const int width = 30, filled = static_cast<int>(frac * width);
       std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << line.str()

@@ -1,6 +1,8 @@
 // travsim: the command-line front end. Each command group lives in its own cmd_*.cc file; this file
 // only assembles them and turns every failure into one message and an exit code.
 #include "cli/cli_common.h"
+#include "common/cluster.h"
+#include "label/campaign.h"
 #include "cli/version.h"
 #include "label/store.h"
 #include "app/pipeline.h"
@@ -47,6 +49,17 @@ bool isBadInput(const std::exception& e) { return dynamic_cast<const travsim::In
 
 int main(int argc, char** argv) {
   using namespace travsim::cli;
+  // Under mpirun every rank but 0 only runs the trials rank 0 hands out (common/cluster.h).
+  const travsim::cluster::Session mpi(&argc, &argv);
+  if (travsim::cluster::launched() && travsim::cluster::rank() > 0) {
+    try {
+      travsim::label::serveClusterJobs();
+    } catch (const std::exception& e) {
+      std::cerr << "travsim: MPI rank " << travsim::cluster::rank() << " failed: " << e.what() << "\n";
+      return kExitFailure;
+    }
+    return kExitOk;
+  }
   CLI::App app{"travsim " TRAVSIM_VERSION
                " - robot traversal simulator and labelling tool (MuJoCo)\n"
                "Exit codes: 0 ok, 2 bad usage or bad input, 3 no path (plan), 1 anything else."};

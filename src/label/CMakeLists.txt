@@ -8,6 +8,7 @@ add_library(travsim_label
   maps.cc
   figures.cc
   pose_map.cc
+  cluster_jobs.cc
 )
 target_include_directories(travsim_label PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(travsim_label PRIVATE TRAVSIM_VERSION="${PROJECT_VERSION}")

@@ -3,6 +3,7 @@
 #include "common/units.h"
 #include "common/files.h"
 
+#include "common/cluster.h"
 #include "common/hash.h"
 #include "common/parallel.h"
 #include "sim/sim.h"
@@ -340,6 +341,65 @@ TrialRecord runPlannedTrial(const CampaignConfig& config, const CampaignInputs& 
   return rec;
 }
 
+// What a worker rank needs to run a campaign's trials itself (the config; never the directory).
+json configJson(const CampaignConfig& c) {
+  json load{{"band", c.load.band}, {"height_offset_m", c.load.height_offset_m}, {"max_cells", c.load.max_cells}};
+  if (c.load.nodata) load["nodata"] = *c.load.nodata;
+  if (c.load.height_scale_m) load["height_scale_m"] = *c.load.height_scale_m;
+  if (c.load.resolution_m) load["resolution_m"] = *c.load.resolution_m;
+  json list = json::array();
+  for (const PlannedTrial& t : c.transitions) list.push_back({t.row, t.col, static_cast<int>(t.dir)});
+  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", load}, {"tile_m", c.tile_m}, {"seed", c.seed},
+          {"selection", static_cast<int>(c.selection)}, {"trials", c.trials}, {"fraction", c.fraction},
+          {"transitions", list}, {"threads", c.threads},
+          {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)}, {"jitter_m", c.jitter_m},
+          {"jitter_deg", c.jitter_deg}, {"approach_m", c.approach_m}};
+}
+
+CampaignConfig configFromJson(const json& j) {
+  CampaignConfig c;
+  c.robot = j.at("robot"), c.terrain_path = j.at("terrain_path");
+  const json& load = j.at("load");
+  c.load.band = load.at("band"), c.load.height_offset_m = load.at("height_offset_m"), c.load.max_cells = load.at("max_cells");
+  if (load.contains("nodata")) c.load.nodata = load["nodata"].get<double>();
+  if (load.contains("height_scale_m")) c.load.height_scale_m = load["height_scale_m"].get<double>();
+  if (load.contains("resolution_m")) c.load.resolution_m = load["resolution_m"].get<double>();
+  c.tile_m = j.at("tile_m"), c.seed = j.at("seed");
+  c.selection = static_cast<CampaignConfig::Selection>(j.at("selection").get<int>());
+  c.trials = j.at("trials"), c.fraction = j.at("fraction");
+  for (const json& t : j.at("transitions")) c.transitions.push_back({0, t[0], t[1], static_cast<terrain::Direction>(t[2].get<int>())});
+  c.threads = j.at("threads");
+  if (!j.at("timestep_s").is_null()) c.timestep_s = j["timestep_s"].get<double>();
+  c.jitter_m = j.at("jitter_m"), c.jitter_deg = j.at("jitter_deg"), c.approach_m = j.at("approach_m");
+  return c;
+}
+
+std::string encodeRecord(const TrialRecord& r) {
+  cluster::ByteWriter w;
+  w.put(r.id).put(r.row).put(r.col).put(static_cast<std::int32_t>(r.dir)).put(r.seed).put(r.features);
+  w.put(static_cast<std::int32_t>(r.outcome)).put(r.detail);
+  for (double v : {r.settle_s, r.time_s, r.distance_m, r.max_abs_roll_rad, r.max_abs_pitch_rad, r.mean_power_w, r.end_x_m,
+                   r.end_y_m, r.end_z_m, r.end_yaw_rad})
+    w.put(v);
+  w.put(r.steps);
+  return w.take();
+}
+
+TrialRecord decodeRecord(const std::string& bytes) {
+  cluster::ByteReader in(bytes);
+  TrialRecord r;
+  r.id = in.get<std::int64_t>(), r.row = in.get<int>(), r.col = in.get<int>();
+  r.dir = static_cast<terrain::Direction>(in.get<std::int32_t>());
+  r.seed = in.get<std::uint64_t>(), r.features = in.getDoubles();
+  r.outcome = static_cast<sim::Outcome>(in.get<std::int32_t>()), r.detail = in.getString();
+  for (double* v : {&r.settle_s, &r.time_s, &r.distance_m, &r.max_abs_roll_rad, &r.max_abs_pitch_rad, &r.mean_power_w,
+                    &r.end_x_m, &r.end_y_m, &r.end_z_m, &r.end_yaw_rad})
+    *v = in.get<double>();
+  r.steps = in.get<std::int64_t>();
+  if (!in.done()) throw cluster::ClusterError("campaign: a trial result has trailing bytes");
+  return r;
+}
+
 struct RunTotals {
   std::int64_t steps = 0;
   double sim_s = 0;
@@ -419,6 +479,48 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
   return totals;
 }
 
+
+// Under MPI: rank 0 hands the trials to the worker ranks (cluster::coordinate) and is the only writer
+// of the store; results are committed in batches at least every kCommitEveryS.
+RunTotals runTrialsCluster(const CampaignConfig& config, const CampaignInputs& in, const std::vector<PlannedTrial>& todo,
+                           TrialStore& store, CampaignProgress& prog,
+                           const std::function<void(const CampaignProgress&)>& progress, const std::atomic<bool>* cancel) {
+  RunTotals totals;
+  std::vector<std::int64_t> keys;
+  for (const PlannedTrial& t : todo) keys.push_back(t.id);
+  std::vector<TrialRecord> pending;
+  const double timestep = in.world.model()->opt.timestep;
+  const auto t_run = Clock::now();
+  prog.workers = cluster::size() - 1;
+  auto commit = [&] {
+    if (!pending.empty()) {
+      store.insert(pending);
+      for (const TrialRecord& r : pending) ++prog.outcomes[r.outcome];
+      prog.done += static_cast<std::int64_t>(pending.size());
+      pending.clear();
+    }
+    prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
+    const double fresh = static_cast<double>(prog.done - prog.resumed);
+    prog.trials_per_s = prog.elapsed_s > 0 ? fresh / prog.elapsed_s : 0;
+    prog.eta_s = prog.trials_per_s > 0 ? (prog.total - prog.done) / prog.trials_per_s : 0;
+    if (progress) progress(prog);
+  };
+  const json job{{"kind", "campaign"}, {"config", configJson(config)}};
+  cluster::CoordinateOptions options;
+  options.tick_s = kCommitEveryS, options.stop = cancel;
+  cluster::coordinate(
+      job.dump(), keys,
+      [&](std::vector<cluster::Item>&& items) {
+        for (const cluster::Item& it : items) {
+          TrialRecord r = decodeRecord(it.bytes);
+          totals.sim_s += r.settle_s + r.time_s;
+          totals.steps += r.steps + static_cast<std::int64_t>(r.settle_s / timestep);
+          pending.push_back(std::move(r));
+        }
+      },
+      commit, options);
+  return totals;
+}
 }  // namespace
 
 std::int64_t plannedTrialCount(const CampaignConfig& config) {
@@ -431,6 +533,11 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
                             const std::function<void(const CampaignProgress&)>& progress,
                             const std::atomic<bool>* cancel) {
   validateConfig(config);
+  const bool distributed = cluster::distribute("campaign");
+  if (distributed && config.shard_count > 1)
+    throw CampaignError("--shard " + std::to_string(config.shard_index + 1) + "/" + std::to_string(config.shard_count) +
+                        " under MPI: rank 0 hands out every trial of the plan itself; drop --shard (shards are for "
+                        "separate runs, e.g. a Slurm job array)");
   const auto t_start = Clock::now();
   const CampaignInputs in = loadInputs(config);
   const TrialPlan plan = planTrials(config, in.world, in.grid);
@@ -456,7 +563,8 @@ CampaignSummary runCampaign(const CampaignConfig& config, const std::string& dir
   prog.done = prog.resumed;
   for (const TrialRecord& r : store.all()) ++prog.outcomes[r.outcome];
 
-  const RunTotals totals = runTrialsParallel(config, in, todo, store, prog, progress, cancel);
+  const RunTotals totals = distributed ? runTrialsCluster(config, in, todo, store, prog, progress, cancel)
+                                      : runTrialsParallel(config, in, todo, store, prog, progress, cancel);
 
   summary.sim_steps = totals.steps;
   summary.sim_s = totals.sim_s;
@@ -535,6 +643,32 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
                 {"trials", all.size()}, {"merged_utc", utcNow()}};
   writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
   return static_cast<std::int64_t>(all.size());
+}
+
+cluster::WorkerJob campaignWorkerJob(const std::string& config_json) {
+  struct State {
+    CampaignConfig config;
+    CampaignInputs in;
+    std::vector<PlannedTrial> plan;
+    terrain::Footprint footprint;
+    std::vector<sim::DataPtr> data;
+  };
+  CampaignConfig config = configFromJson(json::parse(config_json));
+  CampaignInputs in = loadInputs(config);
+  std::vector<PlannedTrial> plan = planTrials(config, in.world, in.grid).shard;
+  auto state = std::make_shared<State>(State{config, std::move(in), std::move(plan), {}, {}});
+  state->footprint = sim::footprintOf(state->in.robot);
+  state->data.resize(static_cast<size_t>(std::max(1, config.threads)));
+  cluster::WorkerJob job;
+  job.threads = std::max(1, config.threads);
+  job.work = [state](int thread, std::int64_t id) {
+    if (id < 0 || id >= static_cast<std::int64_t>(state->plan.size()))
+      throw CampaignError("trial id " + std::to_string(id) + " is not in this worker's plan (a different terrain or robot file?)");
+    sim::DataPtr& d = state->data[static_cast<size_t>(thread)];
+    if (!d) d = sim::makeData(state->in.world);
+    return encodeRecord(runPlannedTrial(state->config, state->in, state->footprint, d.get(), state->plan[static_cast<size_t>(id)]));
+  };
+  return job;
 }
 
 }  // namespace travsim::label

@@ -6,10 +6,15 @@
 // sim::trialSeed(seed, k). Shard K/N owns the trials with id % N == K - 1. Results depend only on
 // the plan and the trial seeds, never on thread count or order: every trial starts from a reset mjData.
 //
+// Under MPI (mpirun -n N, N >= 2; common/cluster.h) rank 0 plans, hands the trials to ranks 1..N-1
+// in batches on demand and is the only writer of the store; each worker runs --threads threads. The
+// trials and their results are the same as in one process.
+//
 // Directory: trials.sqlite (source of truth), trials.csv (exported at the end), manifest.json
 // (command, config, seed, version, robot and terrain hashes, summary).
 #pragma once
 
+#include "common/cluster.h"
 #include "label/store.h"
 #include "terrain/raster_io.h"
 
@@ -58,6 +63,7 @@ struct CampaignProgress {
   std::int64_t resumed = 0;  ///< already in the store when this run started
   std::map<sim::Outcome, std::int64_t> outcomes;
   double elapsed_s = 0, trials_per_s = 0, eta_s = 0;
+  int workers = 0;  ///< MPI worker ranks running the trials (0: this process's threads)
 };
 
 struct CampaignSummary {
@@ -97,6 +103,12 @@ std::int64_t exportCampaign(const std::string& dir);
 /// Joins shard directories of one campaign into `out_dir`. Refuses shards of different campaigns,
 /// the same shard twice, or overlapping trials. Returns the number of trials merged.
 std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::string& out_dir);
+
+/// A worker rank's side of a campaign under MPI (common/cluster.h): loads the terrain and robot of
+/// the config rank 0 sent, plans the same trials and runs those it is given by id.
+cluster::WorkerJob campaignWorkerJob(const std::string& config_json);
+/// Ranks > 0 under MPI: runs the campaign and settle jobs rank 0 sends until it ends the session.
+void serveClusterJobs();
 
 /// FNV-1a hash of a heightmap's geometry and heights (hex), as recorded in manifests.
 std::string terrainHash(const terrain::Heightmap& map);

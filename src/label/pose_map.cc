@@ -1,5 +1,7 @@
 #include "label/pose_map.h"
 
+#include "common/cluster.h"
+
 #include "common/parallel.h"
 #include "common/units.h"
 
@@ -8,6 +10,7 @@
 #include "sim/controller.h"
 #include "terrain/raster_io.h"
 
+#include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
 #include <atomic>
@@ -24,6 +27,7 @@
 #include <thread>
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 
 namespace travsim::label {
 namespace {
@@ -169,6 +173,94 @@ std::vector<PoseSample> planSamples(const PoseMapConfig& config, const sim::Worl
   return todo;
 }
 
+// One placement settled; `data` is the calling worker's (made on first use).
+PoseSample settleSample(const PoseMapConfig& config, const sim::World& world, const sim::SupportGeometry& support,
+                        sim::DataPtr& data, PoseSample s) {
+  const double yaw = degToRad(s.heading_deg);
+  if (config.method == PoseMethod::Physics) {
+    if (!data) data = sim::makeData(world);
+    // A fresh controller per placement: no state carries from one sample to the next.
+    auto controller = sim::makeController(world);
+    s.pose = sim::settlePhysics(world, data.get(), *controller, s.x_m, s.y_m, yaw, config.max_time_s);
+  } else {
+    s.pose = sim::settleQuasiStatic(world, support, s.x_m, s.y_m, yaw);
+  }
+  return s;
+}
+
+// A sample's key under MPI: its cell and heading index, which a worker turns back into the sample.
+std::int64_t sampleKey(const PoseSample& s, int cols, int headings) {
+  const int k = static_cast<int>(std::lround(s.heading_deg / (360.0 / headings))) % headings;
+  return (static_cast<std::int64_t>(s.row) * cols + s.col) * headings + k;
+}
+
+PoseSample sampleOfKey(std::int64_t key, const terrain::Heightmap& map, double stride, int cols, int headings) {
+  PoseSample s;
+  const std::int64_t cell = key / headings;
+  s.row = static_cast<int>(cell / cols), s.col = static_cast<int>(cell % cols);
+  s.x_m = (s.col + 0.5) * stride, s.y_m = map.geometry.heightM() - (s.row + 0.5) * stride;
+  s.heading_deg = 360.0 / headings * static_cast<double>(key % headings);
+  return s;
+}
+
+std::string encodeSample(const PoseSample& s) {
+  cluster::ByteWriter w;
+  w.put(s.row).put(s.col).put(s.x_m).put(s.y_m).put(s.heading_deg);
+  const sim::PoseResult& p = s.pose;
+  w.put(p.roll_rad).put(p.pitch_rad).put(p.height_m).put(p.contacts).put(p.spread_m).put(static_cast<std::int32_t>(p.stable));
+  w.put(p.settle_s).put(p.slide_m);
+  return w.take();
+}
+
+PoseSample decodeSample(const std::string& bytes) {
+  cluster::ByteReader in(bytes);
+  PoseSample s;
+  s.row = in.get<int>(), s.col = in.get<int>(), s.x_m = in.get<double>(), s.y_m = in.get<double>(), s.heading_deg = in.get<double>();
+  sim::PoseResult& p = s.pose;
+  p.roll_rad = in.get<double>(), p.pitch_rad = in.get<double>(), p.height_m = in.get<double>(), p.contacts = in.get<int>();
+  p.spread_m = in.get<double>(), p.stable = in.get<std::int32_t>() != 0, p.settle_s = in.get<double>(), p.slide_m = in.get<double>();
+  if (!in.done()) throw cluster::ClusterError("settle: a placement result has trailing bytes");
+  return s;
+}
+
+json poseConfigJson(const PoseMapConfig& c) {
+  json load{{"band", c.load.band}, {"height_offset_m", c.load.height_offset_m}, {"max_cells", c.load.max_cells}};
+  if (c.load.nodata) load["nodata"] = *c.load.nodata;
+  if (c.load.height_scale_m) load["height_scale_m"] = *c.load.height_scale_m;
+  if (c.load.resolution_m) load["resolution_m"] = *c.load.resolution_m;
+  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", load}, {"stride_m", c.stride_m},
+          {"headings", c.headings}, {"method", methodName(c.method)}, {"threads", c.threads}, {"max_time_s", c.max_time_s}};
+}
+
+// Under MPI: rank 0 hands the placements to the worker ranks and stores what comes back.
+void settleSamplesCluster(const PoseMapConfig& config, const std::vector<PoseSample>& todo, int cols, PoseStore& store,
+                          std::int64_t resumed, std::chrono::steady_clock::time_point t0,
+                          const std::function<void(const PoseProgress&)>& progress, const std::atomic<bool>* cancel) {
+  std::vector<std::int64_t> keys;
+  for (const PoseSample& s : todo) keys.push_back(sampleKey(s, cols, config.headings));
+  const std::int64_t total = static_cast<std::int64_t>(todo.size()) + resumed;
+  std::int64_t finished = resumed;
+  std::vector<PoseSample> pending;
+  cluster::CoordinateOptions options;
+  options.stop = cancel;
+  cluster::coordinate(
+      json{{"kind", "settle"}, {"config", poseConfigJson(config)}}.dump(), keys,
+      [&](std::vector<cluster::Item>&& items) {
+        for (const cluster::Item& it : items) pending.push_back(decodeSample(it.bytes));
+      },
+      [&] {
+        if (pending.empty()) return;
+        store.insert(pending);
+        finished += static_cast<std::int64_t>(pending.size());
+        pending.clear();
+        if (progress) {
+          const double el = since(t0), rate = (finished - resumed) / std::max(el, 1e-9);
+          progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
+        }
+      },
+      options);
+}
+
 // Settles every sample on the workers; finished ones go to the store in batches (kept on failure).
 void settleSamples(const PoseMapConfig& config, const sim::World& world, const std::vector<PoseSample>& todo,
                    PoseStore& store, std::int64_t resumed, std::chrono::steady_clock::time_point t0,
@@ -186,16 +278,7 @@ void settleSamples(const PoseMapConfig& config, const sim::World& world, const s
   };
   std::vector<sim::DataPtr> data(static_cast<size_t>(config.threads));  // one mjData per worker
   auto settleOne = [&](int worker, std::int64_t i) {
-    PoseSample s = todo[static_cast<size_t>(i)];
-    const double yaw = degToRad(s.heading_deg);
-    if (config.method == PoseMethod::Physics) {
-      if (!data[worker]) data[worker] = sim::makeData(world);
-      // A fresh controller per placement: no state carries from one sample to the next.
-      auto controller = sim::makeController(world);
-      s.pose = sim::settlePhysics(world, data[worker].get(), *controller, s.x_m, s.y_m, yaw, config.max_time_s);
-    } else {
-      s.pose = sim::settleQuasiStatic(world, support, s.x_m, s.y_m, yaw);
-    }
+    const PoseSample s = settleSample(config, world, support, data[static_cast<size_t>(worker)], todo[static_cast<size_t>(i)]);
     std::lock_guard lock(mutex);
     pending.push_back(s);
     ++finished;
@@ -268,6 +351,7 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
     throw PoseMapError("--headings must be 1, 4 or 8; got " + std::to_string(config.headings));
   if (config.threads < 1 || config.threads > 256) throw PoseMapError("--threads must be in [1, 256]");
   if (!(config.max_time_s > 0 && config.max_time_s <= 60)) throw PoseMapError("--max-time-s must be in (0, 60]");
+  const bool distributed = cluster::distribute("settle");
   const terrain::Heightmap map = terrain::loadRaster(config.terrain_path, config.load);
   const double stride = config.stride_m > 0 ? config.stride_m : map.geometry.resolution_m;
   if (stride < map.geometry.resolution_m * 0.999 || stride > std::min(map.geometry.widthM(), map.geometry.heightM()))
@@ -284,7 +368,8 @@ PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_ti
   PoseStore store(out_tif + ".sqlite", ident.str());
   PoseMapSummary summary;
   const std::vector<PoseSample> todo = planSamples(config, world, map, stride, rows, cols, store, summary);
-  settleSamples(config, world, todo, store, summary.resumed, t0, progress, cancel);
+  if (distributed) settleSamplesCluster(config, todo, cols, store, summary.resumed, t0, progress, cancel);
+  else settleSamples(config, world, todo, store, summary.resumed, t0, progress, cancel);
   if (cancel && cancel->load()) {
     summary.wall_s = since(t0);
     return summary;
@@ -397,6 +482,43 @@ std::int64_t writeTrialPatches(const terrain::Heightmap& terrain, const std::vec
   }
   if (!labels) throw PoseMapError(out_dir + "/labels.csv: cannot write");
   return n;
+}
+
+cluster::WorkerJob poseMapWorkerJob(const std::string& config_json) {
+  const json j = json::parse(config_json);
+  PoseMapConfig c;
+  c.robot = j.at("robot"), c.terrain_path = j.at("terrain_path");
+  const json& load = j.at("load");
+  c.load.band = load.at("band"), c.load.height_offset_m = load.at("height_offset_m"), c.load.max_cells = load.at("max_cells");
+  if (load.contains("nodata")) c.load.nodata = load["nodata"].get<double>();
+  if (load.contains("height_scale_m")) c.load.height_scale_m = load["height_scale_m"].get<double>();
+  if (load.contains("resolution_m")) c.load.resolution_m = load["resolution_m"].get<double>();
+  c.stride_m = j.at("stride_m"), c.headings = j.at("headings"), c.threads = j.at("threads"), c.max_time_s = j.at("max_time_s");
+  c.method = j.at("method") == "physics" ? PoseMethod::Physics : PoseMethod::QuasiStatic;
+  struct State {
+    PoseMapConfig config;
+    terrain::Heightmap map;
+    sim::World world;
+    sim::SupportGeometry support;
+    double stride = 0;
+    int cols = 0;
+    std::vector<sim::DataPtr> data;
+  };
+  auto st = std::make_shared<State>();
+  st->config = c;
+  st->map = terrain::loadRaster(c.terrain_path, c.load);
+  st->world = sim::buildWorld(st->map, sim::loadRobot(c.robot));
+  if (c.method == PoseMethod::QuasiStatic) st->support = sim::supportGeometry(st->world);
+  st->stride = c.stride_m > 0 ? c.stride_m : st->map.geometry.resolution_m;
+  st->cols = static_cast<int>(st->map.geometry.widthM() / st->stride + 1e-9);
+  st->data.resize(static_cast<size_t>(std::max(1, c.threads)));
+  cluster::WorkerJob job;
+  job.threads = std::max(1, c.threads);
+  job.work = [st](int thread, std::int64_t key) {
+    const PoseSample s = sampleOfKey(key, st->map, st->stride, st->cols, st->config.headings);
+    return encodeSample(settleSample(st->config, st->world, st->support, st->data[static_cast<size_t>(thread)], s));
+  };
+  return job;
 }
 
 }  // namespace travsim::label

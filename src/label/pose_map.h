@@ -14,6 +14,7 @@
 // different robot, terrain, stride, headings or method is refused).
 #pragma once
 
+#include "common/cluster.h"
 #include "label/store.h"
 #include "sim/rest_pose.h"
 #include "terrain/raster_io.h"
@@ -61,6 +62,9 @@ struct PoseProgress {
 PoseMapSummary runPoseMap(const PoseMapConfig& config, const std::string& out_tif, std::string csv_path,
                           const std::function<void(const PoseProgress&)>& progress = {},
                           const std::atomic<bool>* cancel = nullptr);
+
+/// A worker rank's side of settle under MPI (common/cluster.h): the placements it is given by key.
+cluster::WorkerJob poseMapWorkerJob(const std::string& config_json);
 
 /// Reads poses.csv (as written by runPoseMap).
 std::vector<PoseSample> loadPoseCsv(const std::string& path);
