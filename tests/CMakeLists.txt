@@ -57,6 +57,12 @@ add_test(NAME Install.PrefixAndDebRunFromAnyDirectory
 add_test(NAME Report.OpensInChromiumWithEveryImageAndNoOverflow
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.sh $<TARGET_FILE:travsim> ${CMAKE_CURRENT_BINARY_DIR}/tmp/report_browser)
 
+# Campaigns and settle under mpirun -n 3: same numbers as one process, kill -9 of a worker or of rank 0
+# then --resume, bad usage (tests/cluster/test_mpi.sh). Skips (77) only where mpirun is missing.
+add_test(NAME Cluster.MpiCampaignsMatchOneProcessAndSurviveAKilledRank
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_mpi.sh $<TARGET_FILE:travsim> ${CMAKE_CURRENT_BINARY_DIR}/tmp/mpi)
+set_tests_properties(Cluster.MpiCampaignsMatchOneProcessAndSurviveAKilledRank PROPERTIES SKIP_RETURN_CODE 77 PROCESSORS 2)
+
 # The Python module against the CLI (pytest, Debian's interpreter; tests/python).
 if(TRAVSIM_BUILD_PYTHON)
   add_test(NAME Python.ModuleAgreesWithTheCli
