@@ -13,3 +13,7 @@ target_link_libraries(bench_plan PRIVATE travsim_plan Boost::graph benchmark::be
 
 add_executable(bench_app bench_app.cc)
 target_link_libraries(bench_app PRIVATE travsim_app benchmark::benchmark travsim_warnings)
+
+# Under mpirun only (rank 0 coordinates fake instant trials): mpirun --oversubscribe -n 3 bench_cluster
+add_executable(bench_cluster bench_cluster.cc)
+target_link_libraries(bench_cluster PRIVATE travsim_label travsim_warnings)

@@ -28,9 +28,20 @@ constexpr int kTagWork = 2;
 constexpr int kTagBatch = 3;
 enum WorkKind : std::int32_t { kResults = 0, kDone = 1, kFailed = 2 };
 
-// Idle ranks sleep between polls instead of MPI's busy wait: on a machine with as many ranks as cores
-// a spinning coordinator would take a core from the workers.
-constexpr auto kIdleSleep = std::chrono::microseconds(100);
+// Idle ranks sleep between polls instead of MPI's busy wait (on a machine with as many ranks as cores
+// a spinning coordinator would take a core from the workers): 50 us after a message, doubling while
+// nothing comes, up to 2 ms.
+class Backoff {
+ public:
+  void idle() {
+    std::this_thread::sleep_for(sleep_);
+    sleep_ = std::min(sleep_ * 2, std::chrono::microseconds(2000));
+  }
+  void busy() { sleep_ = std::chrono::microseconds(50); }
+
+ private:
+  std::chrono::microseconds sleep_{50};
+};
 
 bool launchedByEnvironment() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
@@ -67,7 +78,8 @@ bool tryReceive(int from, int tag, std::string* bytes, int* source) {
 
 std::string receive(int from, int tag) {
   std::string bytes;
-  while (!tryReceive(from, tag, &bytes, nullptr)) std::this_thread::sleep_for(kIdleSleep);
+  Backoff backoff;
+  while (!tryReceive(from, tag, &bytes, nullptr)) backoff.idle();
   return bytes;
 }
 
@@ -173,10 +185,18 @@ CoordinatorStats coordinate(const std::string& job, const std::vector<std::int64
   auto last_tick = Clock::now();
   std::string msg;
   int source = 0;
+  Backoff backoff;
   while (active > 0) {
     if (!tryReceive(MPI_ANY_SOURCE, kTagWork, &msg, &source)) {
-      std::this_thread::sleep_for(kIdleSleep);
+      backoff.idle();
     } else {
+      backoff.busy();
+      const auto t_msg = Clock::now();
+      struct Busy {  // counts this message's handling, whichever way the block is left
+        Clock::time_point t;
+        double& total;
+        ~Busy() { total += std::chrono::duration<double>(Clock::now() - t).count(); }
+      } busy{t_msg, stats.busy_s};
       ++stats.messages_in;
       stats.bytes_in += static_cast<std::int64_t>(msg.size());
       ByteReader r(msg);
@@ -209,11 +229,17 @@ CoordinatorStats coordinate(const std::string& job, const std::vector<std::int64
       }
     }
     if (Clock::now() - last_tick >= std::chrono::duration<double>(options.tick_s)) {
+      const auto t_tick = Clock::now();
       guarded(tick);
       last_tick = Clock::now();
+      stats.busy_s += std::chrono::duration<double>(last_tick - t_tick).count();
+      ++stats.ticks;
     }
   }
+  const auto t_tick = Clock::now();
   guarded(tick);
+  ++stats.ticks;
+  stats.busy_s += std::chrono::duration<double>(Clock::now() - t_tick).count();
   stats.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (callback_failure) std::rethrow_exception(callback_failure);
   if (!worker_failure.empty()) throw ClusterError(worker_failure);
@@ -272,6 +298,7 @@ bool runJob(const WorkerJob& job) {
       }
     });
   bool asked = false;
+  Backoff backoff;
   auto last_send = Clock::now();
   std::string msg;
   for (;;) {
@@ -295,7 +322,8 @@ bool runJob(const WorkerJob& job) {
       } else if (!no_more && !asked && static_cast<int>(queue.size()) < threads) {
         // Enough for about a quarter of a second on every thread, at least two items each.
         const double per_thread = item_s > 0 ? 0.25 / item_s : 2.0;
-        const int want = static_cast<int>(std::clamp(per_thread * threads, 2.0 * threads, 65536.0)) - static_cast<int>(queue.size());
+        const int want = job.batch > 0 ? job.batch
+                                       : static_cast<int>(std::clamp(per_thread * threads, 2.0 * threads, 65536.0)) - static_cast<int>(queue.size());
         out = workMessage(kResults, want, results);
         asked = true;
       } else if (!results.empty() && (results.size() >= 4096 || Clock::now() - last_send > std::chrono::milliseconds(500))) {
@@ -312,9 +340,12 @@ bool runJob(const WorkerJob& job) {
       if (n == 0) no_more = true;
       asked = false;
       wake.notify_all();
+      backoff.busy();
       continue;
     }
-    std::this_thread::sleep_for(kIdleSleep);
+    // Waiting on rank 0's answer: poll fast; waiting on the threads: the full backoff.
+    if (asked) backoff.busy();
+    backoff.idle();
   }
   {
     std::lock_guard<std::mutex> lock(mutex);

@@ -65,7 +65,9 @@ struct CoordinatorStats {
   std::int64_t messages_in = 0;   ///< every message from workers
   std::int64_t bytes_in = 0, bytes_out = 0;
   std::int64_t largest_batch = 0;  ///< keys in the largest batch handed out
+  std::int64_t ticks = 0;
   double wall_s = 0;
+  double busy_s = 0;  ///< rank 0's time handling messages and ticks (the rest it waited): its capacity
 };
 
 struct CoordinateOptions {
@@ -86,6 +88,7 @@ CoordinatorStats coordinate(const std::string& job, const std::vector<std::int64
 struct WorkerJob {
   std::function<std::string(int thread, std::int64_t key)> work;
   int threads = 1;
+  int batch = 0;  ///< keys asked for per request; 0: about a quarter of a second of work (benchmarks fix it)
 };
 
 /// Ranks > 0: serves jobs until rank 0 ends the session. `start` turns a job text into its work (it

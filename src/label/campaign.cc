@@ -374,32 +374,6 @@ CampaignConfig configFromJson(const json& j) {
   return c;
 }
 
-std::string encodeRecord(const TrialRecord& r) {
-  cluster::ByteWriter w;
-  w.put(r.id).put(r.row).put(r.col).put(static_cast<std::int32_t>(r.dir)).put(r.seed).put(r.features);
-  w.put(static_cast<std::int32_t>(r.outcome)).put(r.detail);
-  for (double v : {r.settle_s, r.time_s, r.distance_m, r.max_abs_roll_rad, r.max_abs_pitch_rad, r.mean_power_w, r.end_x_m,
-                   r.end_y_m, r.end_z_m, r.end_yaw_rad})
-    w.put(v);
-  w.put(r.steps);
-  return w.take();
-}
-
-TrialRecord decodeRecord(const std::string& bytes) {
-  cluster::ByteReader in(bytes);
-  TrialRecord r;
-  r.id = in.get<std::int64_t>(), r.row = in.get<int>(), r.col = in.get<int>();
-  r.dir = static_cast<terrain::Direction>(in.get<std::int32_t>());
-  r.seed = in.get<std::uint64_t>(), r.features = in.getDoubles();
-  r.outcome = static_cast<sim::Outcome>(in.get<std::int32_t>()), r.detail = in.getString();
-  for (double* v : {&r.settle_s, &r.time_s, &r.distance_m, &r.max_abs_roll_rad, &r.max_abs_pitch_rad, &r.mean_power_w,
-                    &r.end_x_m, &r.end_y_m, &r.end_z_m, &r.end_yaw_rad})
-    *v = in.get<double>();
-  r.steps = in.get<std::int64_t>();
-  if (!in.done()) throw cluster::ClusterError("campaign: a trial result has trailing bytes");
-  return r;
-}
-
 struct RunTotals {
   std::int64_t steps = 0;
   double sim_s = 0;
@@ -512,7 +486,7 @@ RunTotals runTrialsCluster(const CampaignConfig& config, const CampaignInputs& i
       job.dump(), keys,
       [&](std::vector<cluster::Item>&& items) {
         for (const cluster::Item& it : items) {
-          TrialRecord r = decodeRecord(it.bytes);
+          TrialRecord r = decodeTrialRecord(it.bytes);
           totals.sim_s += r.settle_s + r.time_s;
           totals.steps += r.steps + static_cast<std::int64_t>(r.settle_s / timestep);
           pending.push_back(std::move(r));
@@ -666,7 +640,7 @@ cluster::WorkerJob campaignWorkerJob(const std::string& config_json) {
       throw CampaignError("trial id " + std::to_string(id) + " is not in this worker's plan (a different terrain or robot file?)");
     sim::DataPtr& d = state->data[static_cast<size_t>(thread)];
     if (!d) d = sim::makeData(state->in.world);
-    return encodeRecord(runPlannedTrial(state->config, state->in, state->footprint, d.get(), state->plan[static_cast<size_t>(id)]));
+    return encodeTrialRecord(runPlannedTrial(state->config, state->in, state->footprint, d.get(), state->plan[static_cast<size_t>(id)]));
   };
   return job;
 }

@@ -1,4 +1,6 @@
 #include "label/store.h"
+
+#include "common/cluster.h"
 #include "common/files.h"
 
 #include <nlohmann/json.hpp>
@@ -227,6 +229,32 @@ void writeTrialsCsv(const std::string& path, const std::string& robot, const ter
     out += "\"\n";
   }
   writeFileAtomically(path, out);
+}
+
+std::string encodeTrialRecord(const TrialRecord& r) {
+  cluster::ByteWriter w;
+  w.put(r.id).put(r.row).put(r.col).put(static_cast<std::int32_t>(r.dir)).put(r.seed).put(r.features);
+  w.put(static_cast<std::int32_t>(r.outcome)).put(r.detail);
+  for (double v : {r.settle_s, r.time_s, r.distance_m, r.max_abs_roll_rad, r.max_abs_pitch_rad, r.mean_power_w, r.end_x_m,
+                   r.end_y_m, r.end_z_m, r.end_yaw_rad})
+    w.put(v);
+  w.put(r.steps);
+  return w.take();
+}
+
+TrialRecord decodeTrialRecord(const std::string& bytes) {
+  cluster::ByteReader in(bytes);
+  TrialRecord r;
+  r.id = in.get<std::int64_t>(), r.row = in.get<int>(), r.col = in.get<int>();
+  r.dir = static_cast<terrain::Direction>(in.get<std::int32_t>());
+  r.seed = in.get<std::uint64_t>(), r.features = in.getDoubles();
+  r.outcome = static_cast<sim::Outcome>(in.get<std::int32_t>()), r.detail = in.getString();
+  for (double* v : {&r.settle_s, &r.time_s, &r.distance_m, &r.max_abs_roll_rad, &r.max_abs_pitch_rad, &r.mean_power_w,
+                    &r.end_x_m, &r.end_y_m, &r.end_z_m, &r.end_yaw_rad})
+    *v = in.get<double>();
+  r.steps = in.get<std::int64_t>();
+  if (!in.done()) throw CampaignError("a trial record message has trailing bytes");
+  return r;
 }
 
 }  // namespace travsim::label

@@ -93,6 +93,10 @@ class TrialStore {
   std::string path_;
 };
 
+/// A record as bytes (what an MPI worker sends rank 0) and back; decode throws on a short or long message.
+std::string encodeTrialRecord(const TrialRecord& record);
+TrialRecord decodeTrialRecord(const std::string& bytes);
+
 /// Writes trials.csv (one row per trial, by id) atomically. Columns: id,robot,footprint_length_m,
 /// footprint_width_m,row,col,dir,seed, the feature columns, outcome,settle_s,time_s,distance_m,
 /// max_abs_roll_rad,max_abs_pitch_rad,mean_power_w,end_x_m,end_y_m,end_z_m,end_yaw_rad,steps,detail.
