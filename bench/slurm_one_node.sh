@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Tries scripts/slurm/ on a one-node Slurm started here (Debian's slurm-wlm and munge:
 # scripts/setup-deps.sh --with-slurm): a 240-trial campaign once through campaign.sbatch (MPI, 3
-# tasks) and once through array.sbatch (3 shards) + merge.sbatch, each compared with the same
+# tasks, with mpirun and with srun --mpi=pmix) and once through array.sbatch (3 shards) + merge.sbatch, each compared with the same
 # campaign in one process (--overcommit: three tasks on a 2-core node). The daemons run from a scratch directory and are stopped at the end.
 # Usage: bench/slurm_one_node.sh [BUILD_DIR]   (run as root: slurmd starts jobs as their user)
 set -euo pipefail
@@ -68,6 +68,11 @@ wait_job "$jid"
 t1=$(date +%s.%N)
 cat travsim-campaign-"$jid".out | tail -3
 cmp one/trials.csv mpi/trials.csv && echo "campaign.sbatch (mpirun under the allocation, 3 tasks): trials.csv identical to one process ($(echo "$t1 - $t0" | bc) s)"
+jid=$(TRAVSIM_LAUNCHER=srun sbatch --parsable --overcommit --ntasks=3 --cpus-per-task=1 "$root/scripts/slurm/campaign.sbatch" "${args[@]}" -o srun)
+wait_job "$jid"
+t1b=$(date +%s.%N)
+cmp one/trials.csv srun/trials.csv && echo "campaign.sbatch with TRAVSIM_LAUNCHER=srun (srun --mpi=pmix, 3 tasks): trials.csv identical to one process ($(echo "$t1b - $t1" | bc) s)"
+t1=$t1b
 arr=$(sbatch --parsable --array=1-3 --cpus-per-task=1 "$root/scripts/slurm/array.sbatch" "${args[@]}" -o shards)
 merge=$(sbatch --parsable --dependency=afterok:"$arr" "$root/scripts/slurm/merge.sbatch" shards)
 wait_job "$arr"; wait_job "$merge"

@@ -11,7 +11,10 @@
 set -euo pipefail
 travsim=${TRAVSIM:-travsim}
 threads=${SLURM_CPUS_PER_TASK:-1}
-# Open MPI's mpirun reads the allocation from Slurm; srun --mpi=pmix works as well where Slurm's
-# PMIx plugin is installed. Rank 0 only coordinates, so one task more than the workers is not wasted:
-# it sleeps between messages.
+# Open MPI's mpirun reads the allocation from Slurm; TRAVSIM_LAUNCHER=srun uses srun --mpi=pmix
+# instead (Slurm's PMIx plugin: srun --mpi=list). Rank 0 only coordinates and sleeps between
+# messages, so the task it takes is not wasted work.
+if [ "${TRAVSIM_LAUNCHER:-mpirun}" = srun ]; then
+  exec srun --mpi=pmix "$travsim" campaign --threads "$threads" "$@"
+fi
 exec mpirun ${TRAVSIM_MPIRUN_FLAGS:-} "$travsim" campaign --threads "$threads" "$@"
