@@ -35,6 +35,29 @@ echo "== settle: the same poses"
 cmp one_poses.csv ranks_poses.csv || fail "poses.csv differs between mpirun -n 3 and one process"
 echo "identical poses.csv"
 
+echo "== the pipeline: its campaigns across the ranks, the same summary"
+cat > small.json <<'JSON'
+{ "robots": ["summit_xl"], "trials": 60, "repeats": 2,
+  "training_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 3}},
+  "target_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 4}},
+  "start_m": [2.3, 2.3], "goal_m": [5.0, 5.0], "min_probability": 0.3, "calibration_pairs": 4,
+  "calibration_rounds": 1, "validation_pairs": 3, "validation_min_distance_m": 3,
+  "render_width": 96, "render_height": 72, "dataset_frames": 4 }
+JSON
+"$travsim" pipeline --config small.json --threads 2 -o pipe_one >/dev/null 2>&1
+"${mpi[@]}" "$travsim" pipeline --config small.json --threads 1 -o pipe_ranks > pipe.log 2>&1 || { cat pipe.log; fail "mpirun pipeline"; }
+cmp pipe_one/summit_xl/campaign/trials.csv pipe_ranks/summit_xl/campaign/trials.csv || fail "the pipeline's campaign differs under MPI"
+/usr/bin/python3 - pipe_one/summary.json pipe_ranks/summary.json <<'PY' || fail "the pipeline's summary.json differs under MPI"
+import json, sys
+def strip(x):  # wall times and rates differ between runs; threads is not part of a result
+    if isinstance(x, dict):
+        return {k: strip(v) for k, v in x.items() if k != "threads" and not any(t in k for t in ("wall", "time_s", "per_s", "_ms"))}
+    return [strip(v) for v in x] if isinstance(x, list) else x
+a, b = (strip(json.load(open(f))) for f in sys.argv[1:])
+sys.exit(0 if a == b else 1)
+PY
+echo "pipeline: same campaign and summary.json"
+
 # Starts a 200-trial campaign under MPI, kills rank $1 with kill -9 once some trials are committed,
 # and checks the job ended with fewer trials than planned.
 kill_rank() {
