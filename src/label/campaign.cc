@@ -343,13 +343,9 @@ TrialRecord runPlannedTrial(const CampaignConfig& config, const CampaignInputs& 
 
 // What a worker rank needs to run a campaign's trials itself (the config; never the directory).
 json configJson(const CampaignConfig& c) {
-  json load{{"band", c.load.band}, {"height_offset_m", c.load.height_offset_m}, {"max_cells", c.load.max_cells}};
-  if (c.load.nodata) load["nodata"] = *c.load.nodata;
-  if (c.load.height_scale_m) load["height_scale_m"] = *c.load.height_scale_m;
-  if (c.load.resolution_m) load["resolution_m"] = *c.load.resolution_m;
   json list = json::array();
   for (const PlannedTrial& t : c.transitions) list.push_back({t.row, t.col, static_cast<int>(t.dir)});
-  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", load}, {"tile_m", c.tile_m}, {"seed", c.seed},
+  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", json::parse(loadOptionsJson(c.load))}, {"tile_m", c.tile_m}, {"seed", c.seed},
           {"selection", static_cast<int>(c.selection)}, {"trials", c.trials}, {"fraction", c.fraction},
           {"transitions", list}, {"threads", c.threads},
           {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)}, {"jitter_m", c.jitter_m},
@@ -359,11 +355,7 @@ json configJson(const CampaignConfig& c) {
 CampaignConfig configFromJson(const json& j) {
   CampaignConfig c;
   c.robot = j.at("robot"), c.terrain_path = j.at("terrain_path");
-  const json& load = j.at("load");
-  c.load.band = load.at("band"), c.load.height_offset_m = load.at("height_offset_m"), c.load.max_cells = load.at("max_cells");
-  if (load.contains("nodata")) c.load.nodata = load["nodata"].get<double>();
-  if (load.contains("height_scale_m")) c.load.height_scale_m = load["height_scale_m"].get<double>();
-  if (load.contains("resolution_m")) c.load.resolution_m = load["resolution_m"].get<double>();
+  c.load = loadOptionsFromJson(j.at("load").dump());
   c.tile_m = j.at("tile_m"), c.seed = j.at("seed");
   c.selection = static_cast<CampaignConfig::Selection>(j.at("selection").get<int>());
   c.trials = j.at("trials"), c.fraction = j.at("fraction");
@@ -617,6 +609,24 @@ std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::str
                 {"trials", all.size()}, {"merged_utc", utcNow()}};
   writeFileAtomically((fs::path(out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
   return static_cast<std::int64_t>(all.size());
+}
+
+std::string loadOptionsJson(const terrain::RasterLoadOptions& o) {
+  json load{{"band", o.band}, {"height_offset_m", o.height_offset_m}, {"max_cells", o.max_cells}};
+  if (o.nodata) load["nodata"] = *o.nodata;
+  if (o.height_scale_m) load["height_scale_m"] = *o.height_scale_m;
+  if (o.resolution_m) load["resolution_m"] = *o.resolution_m;
+  return load.dump();
+}
+
+terrain::RasterLoadOptions loadOptionsFromJson(const std::string& text) {
+  const json load = json::parse(text);
+  terrain::RasterLoadOptions o;
+  o.band = load.at("band"), o.height_offset_m = load.at("height_offset_m"), o.max_cells = load.at("max_cells");
+  if (load.contains("nodata")) o.nodata = load["nodata"].get<double>();
+  if (load.contains("height_scale_m")) o.height_scale_m = load["height_scale_m"].get<double>();
+  if (load.contains("resolution_m")) o.resolution_m = load["resolution_m"].get<double>();
+  return o;
 }
 
 cluster::WorkerJob campaignWorkerJob(const std::string& config_json) {

@@ -104,6 +104,10 @@ std::int64_t exportCampaign(const std::string& dir);
 /// the same shard twice, or overlapping trials. Returns the number of trials merged.
 std::int64_t mergeCampaigns(const std::vector<std::string>& dirs, const std::string& out_dir);
 
+/// Raster load options as JSON text and back (what rank 0 sends workers under MPI).
+std::string loadOptionsJson(const terrain::RasterLoadOptions& options);
+terrain::RasterLoadOptions loadOptionsFromJson(const std::string& json_text);
+
 /// A worker rank's side of a campaign under MPI (common/cluster.h): loads the terrain and robot of
 /// the config rank 0 sent, plans the same trials and runs those it is given by id.
 cluster::WorkerJob campaignWorkerJob(const std::string& config_json);

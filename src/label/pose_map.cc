@@ -224,11 +224,7 @@ PoseSample decodeSample(const std::string& bytes) {
 }
 
 json poseConfigJson(const PoseMapConfig& c) {
-  json load{{"band", c.load.band}, {"height_offset_m", c.load.height_offset_m}, {"max_cells", c.load.max_cells}};
-  if (c.load.nodata) load["nodata"] = *c.load.nodata;
-  if (c.load.height_scale_m) load["height_scale_m"] = *c.load.height_scale_m;
-  if (c.load.resolution_m) load["resolution_m"] = *c.load.resolution_m;
-  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", load}, {"stride_m", c.stride_m},
+  return {{"robot", c.robot}, {"terrain_path", c.terrain_path}, {"load", json::parse(loadOptionsJson(c.load))}, {"stride_m", c.stride_m},
           {"headings", c.headings}, {"method", methodName(c.method)}, {"threads", c.threads}, {"max_time_s", c.max_time_s}};
 }
 
@@ -488,11 +484,7 @@ cluster::WorkerJob poseMapWorkerJob(const std::string& config_json) {
   const json j = json::parse(config_json);
   PoseMapConfig c;
   c.robot = j.at("robot"), c.terrain_path = j.at("terrain_path");
-  const json& load = j.at("load");
-  c.load.band = load.at("band"), c.load.height_offset_m = load.at("height_offset_m"), c.load.max_cells = load.at("max_cells");
-  if (load.contains("nodata")) c.load.nodata = load["nodata"].get<double>();
-  if (load.contains("height_scale_m")) c.load.height_scale_m = load["height_scale_m"].get<double>();
-  if (load.contains("resolution_m")) c.load.resolution_m = load["resolution_m"].get<double>();
+  c.load = loadOptionsFromJson(j.at("load").dump());
   c.stride_m = j.at("stride_m"), c.headings = j.at("headings"), c.threads = j.at("threads"), c.max_time_s = j.at("max_time_s");
   c.method = j.at("method") == "physics" ? PoseMethod::Physics : PoseMethod::QuasiStatic;
   struct State {
