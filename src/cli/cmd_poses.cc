@@ -24,7 +24,9 @@ void runSettle(SettleArgs& a) {
   else if (a.method == "quasi-static") a.config.method = label::PoseMethod::QuasiStatic;
   else throw UsageError("--method must be physics or quasi-static; got '" + a.method + "'");
   const label::PoseMapSummary s = label::runPoseMap(a.config, a.out, a.csv, [](const label::PoseProgress& p) {
-    std::cerr << "settle: " << p.done << "/" << p.total << " placements, ETA " << std::fixed << std::setprecision(0) << p.eta_s << " s\n";
+    std::cerr << "settle: " << p.done << "/" << p.total << " placements, ETA " << std::fixed << std::setprecision(0) << p.eta_s << " s";
+    if (p.workers > 0) std::cerr << " (" << p.workers << " MPI worker ranks)";
+    std::cerr << "\n";
   });
   std::cout << std::fixed << std::setprecision(2) << "settle (" << a.method << "): " << s.samples << " placements on a "
             << s.rows << " x " << s.cols << " grid (" << s.resumed << " resumed, " << s.skipped

@@ -251,7 +251,7 @@ void settleSamplesCluster(const PoseMapConfig& config, const std::vector<PoseSam
         pending.clear();
         if (progress) {
           const double el = since(t0), rate = (finished - resumed) / std::max(el, 1e-9);
-          progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
+          progress({finished, total, rate > 0 ? (total - finished) / rate : 0, cluster::size() - 1});
         }
       },
       options);

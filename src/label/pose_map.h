@@ -53,6 +53,7 @@ struct PoseMapSummary {
 struct PoseProgress {
   std::int64_t done = 0, total = 0;
   double eta_s = 0;
+  int workers = 0;  ///< MPI worker ranks settling (0: this process's threads)
 };
 
 /// Runs (or resumes) the pose map into out_tif (+ csv_path, default out_tif with .csv). Throws

@@ -30,8 +30,9 @@ echo "identical trials.csv (120 trials)"
 
 echo "== settle: the same poses"
 "$travsim" settle --robot summit_xl --terrain t.tif --stride-m 0.8 --headings 4 --threads 2 -o one_poses.tif >/dev/null 2>&1
-"${mpi[@]}" "$travsim" settle --robot summit_xl --terrain t.tif --stride-m 0.8 --headings 4 --threads 1 -o ranks_poses.tif >/dev/null 2>&1 ||
-  fail "mpirun settle"
+"${mpi[@]}" "$travsim" settle --robot summit_xl --terrain t.tif --stride-m 0.8 --headings 4 --threads 1 -o ranks_poses.tif > settle.log 2>&1 ||
+  { cat settle.log; fail "mpirun settle"; }
+grep -q "MPI worker ranks" settle.log || fail "settle's progress lines do not name the worker ranks"
 cmp one_poses.csv ranks_poses.csv || fail "poses.csv differs between mpirun -n 3 and one process"
 echo "identical poses.csv"
 
