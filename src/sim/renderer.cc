@@ -1,5 +1,6 @@
 #include "sim/renderer.h"
 
+#include "common/hash.h"
 #include "common/units.h"
 
 #include <GL/osmesa.h>
@@ -31,10 +32,12 @@ struct Rgb {
 };
 Rgb mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 
-// The ground's texture, over the whole terrain: a height tint (olive low ground to pale high ground)
-// that turns rust-brown from 20 to 40 deg of slope, unknown cells grey-violet, and a dark line on
-// every tile edge (tiles counted from the north-west corner, as terrain::TileGrid does) so a reader
-// can count tiles. MuJoCo's lighting adds the relief's shading.
+// The ground's texture, over the whole terrain: materials by height and slope — grass-green low
+// ground, brown soil in between, pale gravel high up, dark rock from 20 to 40 deg of slope — each with
+// its own grain (texel noise, patchier for grass), unknown cells grey-violet, and a dark line on every
+// tile edge (tiles counted from the north-west corner, as terrain::TileGrid does) so a reader can
+// count tiles. MuJoCo's lighting adds the relief's shading. The grain is a fixed hash of the texel:
+// the same terrain always looks the same (datasets randomise the light, not the ground).
 int groundTexture(const mjModel* m, const World& w) {
   const int mat = m->geom_matid[w.terrain_geom];
   return mat < 0 ? -1 : m->mat_texid[mat];
@@ -51,8 +54,12 @@ void paintGround(mjModel* m, const World& w, double tile_m) {
   for (Eigen::Index i = 0; i < map.elevation_m.size(); ++i)
     if (const float v = map.elevation_m.data()[i]; !std::isnan(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
   const double span = std::max(hi - lo, 1e-6);
-  const Rgb low{0.40, 0.47, 0.30}, mid{0.63, 0.58, 0.43}, high{0.87, 0.83, 0.73}, steep{0.56, 0.33, 0.22},
+  const Rgb grass{0.36, 0.50, 0.24}, soil{0.58, 0.47, 0.33}, gravel{0.80, 0.78, 0.72}, rock{0.38, 0.33, 0.30},
       unknown{0.47, 0.44, 0.56};
+  // Texel grain in [-1, 1]: one hash per texel, and one per 4 x 4 block for grass's tufts.
+  auto grain = [](int i, int j) {
+    return static_cast<double>(mix64((static_cast<std::uint64_t>(j) << 32) ^ static_cast<std::uint32_t>(i)) >> 11) * 0x1.0p-52 - 1.0;
+  };
   const double du = g.widthM() / tw, dv = g.heightM() / th, h = g.resolution_m;
   for (int j = 0; j < th; ++j) {
     const double from_north = (j + 0.5) * dv, y = g.heightM() - from_north;  // texture row 0: north
@@ -63,19 +70,24 @@ void paintGround(mjModel* m, const World& w, double tile_m) {
       Rgb c = unknown;
       if (!std::isnan(z)) {
         const double t = (z - lo) / span;
-        c = t < 0.5 ? mix(low, mid, 2 * t) : mix(mid, high, 2 * t - 1);
+        const double g = grain(i, j), tuft = grain(i / 4, j / 4);
+        const double w_grass = std::clamp(1.0 - 2.5 * t, 0.0, 1.0), w_gravel = std::clamp(2.5 * t - 1.5, 0.0, 1.0);
+        c = mix(mix(soil, grass, w_grass), gravel, w_gravel);
+        const double texture = 1.0 + 0.05 * g + w_grass * 0.07 * tuft + w_gravel * 0.05 * g;
+        c = {c.r * texture, c.g * texture, c.b * texture};
         const double gx = (terrain::heightAt(map, x + h, y) - terrain::heightAt(map, x - h, y)) / (2 * h);
         const double gy = (terrain::heightAt(map, x, y + h) - terrain::heightAt(map, x, y - h)) / (2 * h);
         if (std::isfinite(gx) && std::isfinite(gy)) {
           const double slope_deg = std::atan(std::hypot(gx, gy)) * 180 / kPi;
-          c = mix(c, steep, std::clamp((slope_deg - 20) / 20, 0.0, 1.0));
+          const Rgb rough{rock.r * (1 + 0.08 * g), rock.g * (1 + 0.08 * g), rock.b * (1 + 0.08 * g)};
+          c = mix(c, rough, std::clamp((slope_deg - 20) / 20, 0.0, 1.0));
         }
       }
       const double edge = (row_edge || std::fmod(x, tile_m) < du) ? 0.55 : 1.0;
       mjtByte* p = rgb + 3 * (static_cast<size_t>(j) * tw + i);  // on an hfield, texture row 0 lies north
-      p[0] = static_cast<mjtByte>(std::lround(255 * c.r * edge));
-      p[1] = static_cast<mjtByte>(std::lround(255 * c.g * edge));
-      p[2] = static_cast<mjtByte>(std::lround(255 * c.b * edge));
+      p[0] = static_cast<mjtByte>(std::clamp(std::lround(255 * c.r * edge), 0L, 255L));
+      p[1] = static_cast<mjtByte>(std::clamp(std::lround(255 * c.g * edge), 0L, 255L));
+      p[2] = static_cast<mjtByte>(std::clamp(std::lround(255 * c.b * edge), 0L, 255L));
     }
   }
 }
