@@ -18,3 +18,6 @@ add_executable(travsim
 target_include_directories(travsim PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(travsim PRIVATE travsim_terrain travsim_sim travsim_label travsim_plan travsim_app travsim_service CLI11::CLI11 nlohmann_json::nlohmann_json travsim_warnings)
 install(TARGETS travsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The command line only parses flags and prints; -O1 builds its 14 heavy translation units (CLI11,
+# JSON) in 2/3 of the time and changes no number (the work runs in the -O3 libraries; no fast-math).
+target_compile_options(travsim PRIVATE -O1)

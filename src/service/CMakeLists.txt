@@ -12,3 +12,5 @@ target_include_directories(travsim_service PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(travsim_service
   PUBLIC travsim_app travsim_plan travsim_label travsim_sim travsim_terrain PkgConfig::HTTPLIB
   PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads travsim_warnings)
+# Request handling and JSON, not computation (that is the -O3 app library): -O1 halves its build.
+target_compile_options(travsim_service PRIVATE -O1)
