@@ -303,11 +303,10 @@ bool runJob(const WorkerJob& job) {
   std::string msg;
   for (;;) {
     // Rank 0 may end the session in the middle of a job (it failed): stop at once.
-    if (tryReceive(0, kTagJob, &msg, nullptr)) {
-      if (msg.empty()) {
-        quit = true;
-        break;
-      }
+    if (tryReceive(0, kTagJob, &msg, nullptr) && msg.empty()) {
+      std::lock_guard<std::mutex> lock(mutex);
+      quit = true;
+      break;
     }
     std::string out;
     bool finished = false;
