@@ -142,6 +142,7 @@ DatasetSummary writeFrames(const terrain::Heightmap& terrain, const Labeller& la
                        (2 * unit(frame_seed, 3) - 1) * kPi, frame_seed, {}});
     }
   }
+  if (poses.empty()) throw DatasetError("render dataset: no frame to render (a path without length?)");
   for (const char* sub : {"rgb", "depth", "trav", "trav_prob", "segment"}) fs::create_directories(fs::path(out_dir) / sub);
   const std::string terrain_id = label::terrainHash(terrain);
   // Every frame depends on its own pose and seed only, so workers (each with its own GL context and

@@ -296,11 +296,13 @@ TEST(DatasetCli, BadInputIsExitTwoWithAMessage) {
   const std::string base = "render dataset --robot summit_xl --terrain " + (dir / "t.tif").string() + " -o " + (dir / "ds").string();
   const std::string maps = " --maps " + (dir / "maps.tif").string();
   std::ofstream(dir / "away.geojson") << R"({"type":"LineString","coordinates":[[1,1],[40,40]]})";
+  std::ofstream(dir / "still.geojson") << R"({"type":"LineString","coordinates":[[3,3],[3,3]]})";
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"", "give exactly one of --maps and --labels"},
            {maps + " --camera-pitch-deg -80 --frames 3", "every frame saw only sky"},
            {maps + " --frames 0", "--frames must be in [1, 1000000]"},
            {maps + " --path " + (dir / "away.geojson").string(), "the path leaves the terrain"},
+           {maps + " --path " + (dir / "still.geojson").string(), "no frame to render"},
            {maps + " --trial 1,1", "--trial and --dir go together"}}) {
     const auto r = testing::runTravsim(base + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
