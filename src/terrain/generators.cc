@@ -297,10 +297,53 @@ void generateMixed(Canvas& cv, const GeneratorParams& p, Rng& rng) {
   addRocks(cv, rocks, 0, w, rng);
 }
 
+// The arena: a 40 x 40 m course on which robots of different capability take different routes, in
+// the spirit of the traversability paper's DEM. Fixed layout (x east, y north, m), seeded rubble:
+// - a cliff: the ground east of x = 36 is a plateau 1.5 m up behind a vertical face;
+// - a fenced enclosure x 14..26, y 14..26 (walls 0.1 m thick, 1.0 m high) whose only way in is a
+//   1.3 m gap in the south wall at x 19.35..20.65;
+// - terraces south (y 2..11): the ground steps up 0.25, 0.30 and 0.35 m at x = 20, 24 and 28, then
+//   drops 0.9 m at x = 32;
+// - ridges south-west: 12 deg (x 2..7) and 25 deg (x 8..12) ramps rising north over y 4..10 to a
+//   plateau (1.3 and 2.8 m up) and down again over y 12..18;
+// - rubble north-west: x 3..12, y 27..37, rocks 0.05..0.25 m, 1.2 per m2;
+// - everywhere else rough ground (0.02 m).
+void generateArena(Canvas& cv, const GeneratorParams& p, Rng& rng) {
+  GeneratorParams rough = p;
+  rough.wavelength_m = 1.5, rough.octaves = 4;
+  addRough(cv, rough, 0, cv.g.widthM(), 0.02);
+  for (int r = 0; r < cv.g.rows; ++r)
+    for (int c = 0; c < cv.g.cols; ++c) {
+      const double x = cv.g.cellCenterX(c), y = cv.g.cellCenterY(r);
+      double add = 0;
+      if (x >= 36.0) add = 1.5;
+      const bool in_x = x >= 14.0 && x <= 26.0, in_y = y >= 14.0 && y <= 26.0;
+      const bool wall_x = in_y && (std::abs(x - 14.05) <= 0.05 || std::abs(x - 25.95) <= 0.05);
+      const bool wall_y = in_x && (std::abs(y - 25.95) <= 0.05 || (std::abs(y - 14.05) <= 0.05 && (x < 19.35 || x > 20.65)));
+      if (wall_x || wall_y) add = 1.0;
+      if (y >= 2.0 && y <= 11.0 && x >= 20.0 && x < 32.0) add = x < 24.0 ? 0.25 : x < 28.0 ? 0.55 : 0.90;
+      for (const auto [x0, x1, deg] : {std::array<double, 3>{2.0, 7.0, 12.0}, std::array<double, 3>{8.0, 12.0, 25.0}})
+        if (x >= x0 && x <= x1 && y >= 4.0 && y <= 18.0)  // up 4..10, a plateau to 12, down to 18
+          add = std::tan(deg * kPi / 180) * std::min({y - 4.0, 6.0, 18.0 - y});
+      cv.h(r, c) += static_cast<float>(add);
+    }
+  GeneratorParams rubble = p;
+  rubble.rock_min_height_m = 0.05, rubble.rock_max_height_m = 0.25;
+  rubble.rock_min_size_m = 0.15, rubble.rock_max_size_m = 0.5, rubble.rock_density_per_m2 = 1.2;
+  // addRocks scatters over the whole height of the terrain; keep only the rubble field's rocks.
+  Canvas field = cv;
+  addRocks(field, rubble, 3.0, 12.0, rng);
+  for (int r = 0; r < cv.g.rows; ++r)
+    for (int c = 0; c < cv.g.cols; ++c) {
+      const double y = cv.g.cellCenterY(r);
+      if (y >= 27.0 && y <= 37.0) cv.h(r, c) = field.h(r, c);
+    }
+}
+
 void validate(const GeneratorParams& p) {
   if (p.axis != 'x' && p.axis != 'y') bad(p, std::string("axis must be x or y, got '") + p.axis + "'");
   requireRange(p, "resolution_m", p.resolution_m, 1e-4, 1e4);
-  if (p.kind != TerrainKind::Course) {
+  if (p.kind != TerrainKind::Course && p.kind != TerrainKind::Arena) {
     requireRange(p, "size x (m)", p.size_x_m, p.resolution_m, 1e7);
     requireRange(p, "size y (m)", p.size_y_m, p.resolution_m, 1e7);
   }
@@ -354,7 +397,7 @@ const std::vector<TerrainKind>& allTerrainKinds() {
   static const std::vector<TerrainKind> kinds{
       TerrainKind::Flat,  TerrainKind::Ramp,  TerrainKind::Step,  TerrainKind::Stairs,
       TerrainKind::Ditch, TerrainKind::Bars,  TerrainKind::Bumps, TerrainKind::Holes,
-      TerrainKind::Rough, TerrainKind::Rocks, TerrainKind::Mixed, TerrainKind::Course};
+      TerrainKind::Rough, TerrainKind::Rocks, TerrainKind::Mixed, TerrainKind::Course, TerrainKind::Arena};
   return kinds;
 }
 
@@ -372,6 +415,7 @@ std::string terrainKindName(TerrainKind kind) {
     case TerrainKind::Rocks: return "rocks";
     case TerrainKind::Mixed: return "mixed";
     case TerrainKind::Course: return "course";
+    case TerrainKind::Arena: return "arena";
   }
   return "?";
 }
@@ -415,6 +459,10 @@ std::string terrainKindHelp(TerrainKind kind) {
              "hills and 0.15 rocks per m2";
     case TerrainKind::Course:
       return "the fixed regression course (segments of increasing difficulty along +x; size fixed)";
+    case TerrainKind::Arena:
+      return "the robot-comparison arena, 40 x 40 m (size fixed): a 1.5 m cliff east of x = 36, a fenced enclosure "
+             "(x, y 14..26) entered through a 1.3 m gap in its south wall, terraces of 0.25/0.30/0.35 m and a 0.9 m drop "
+             "(y 2..11), ridges with 12 and 25 deg ramps (south-west), seeded rubble 0.05-0.25 m (north-west), rough ground";
   }
   return "";
 }
@@ -426,7 +474,7 @@ std::vector<std::string> courseSegments() { return theCourse().docs; }
 std::string describeGenerator(const GeneratorParams& p) {
   std::ostringstream s;
   s << "kind=" << terrainKindName(p.kind) << " resolution_m=" << p.resolution_m;
-  if (p.kind != TerrainKind::Course) s << " size_m=" << p.size_x_m << "," << p.size_y_m;
+  if (p.kind != TerrainKind::Course && p.kind != TerrainKind::Arena) s << " size_m=" << p.size_x_m << "," << p.size_y_m;
   s << " base_m=" << p.base_m;
   const bool has_axis = p.kind == TerrainKind::Ramp || p.kind == TerrainKind::Step ||
                         p.kind == TerrainKind::Stairs || p.kind == TerrainKind::Ditch ||
@@ -477,6 +525,7 @@ Heightmap generateTerrain(const GeneratorParams& params) {
     p.size_x_m = size[0];
     p.size_y_m = size[1];
   }
+  if (p.kind == TerrainKind::Arena) p.size_x_m = p.size_y_m = kArenaSizeM;
   const double cells_x = std::round(p.size_x_m / p.resolution_m);
   const double cells_y = std::round(p.size_y_m / p.resolution_m);
   if (cells_x * cells_y > static_cast<double>(kMaxCells)) {
@@ -525,6 +574,7 @@ Heightmap generateTerrain(const GeneratorParams& params) {
     case TerrainKind::Rocks: addRocks(cv, p, 0, cv.g.widthM(), rng); break;
     case TerrainKind::Mixed: generateMixed(cv, p, rng); break;
     case TerrainKind::Course: generateCourse(cv, p); break;
+    case TerrainKind::Arena: generateArena(cv, p, rng); break;
   }
 
   Heightmap map;

@@ -11,7 +11,7 @@
 
 namespace travsim::terrain {
 
-enum class TerrainKind { Flat, Ramp, Step, Stairs, Ditch, Bars, Bumps, Holes, Rough, Rocks, Mixed, Course };
+enum class TerrainKind { Flat, Ramp, Step, Stairs, Ditch, Bars, Bumps, Holes, Rough, Rocks, Mixed, Course, Arena };
 
 /// All kinds, in documentation order.
 const std::vector<TerrainKind>& allTerrainKinds();
@@ -60,6 +60,8 @@ struct GeneratorParams {
 
 /// Size of the fixed regression course (x, y), metres.
 std::array<double, 2> courseSizeM();
+/// Size of the arena (the robot-comparison course in the spirit of the traversability paper's DEM), m.
+constexpr double kArenaSizeM = 40.0;
 
 /// Builds the terrain. Metadata records every parameter the kind read and the seed
 /// (TRAVSIM_GENERATOR, TRAVSIM_SEED). Throws TerrainError for a parameter out of range or a grid over

@@ -20,7 +20,7 @@ TEST(Generators, EveryKindHasTheRequestedGeometryAndRecordsItsParameters) {
   for (TerrainKind k : allTerrainKinds()) {
     const Heightmap m = generateTerrain(kindParams(k));
     SCOPED_TRACE(terrainKindName(k));
-    if (k != TerrainKind::Course) {
+    if (k != TerrainKind::Course && k != TerrainKind::Arena) {
       EXPECT_EQ(m.cols(), 120);
       EXPECT_EQ(m.rows(), 80);
     }
@@ -32,7 +32,7 @@ TEST(Generators, EveryKindHasTheRequestedGeometryAndRecordsItsParameters) {
 
 TEST(Generators, SameSeedSameHeightsOtherSeedOtherHeights) {
   for (TerrainKind k : {TerrainKind::Bumps, TerrainKind::Holes, TerrainKind::Rough, TerrainKind::Rocks,
-                        TerrainKind::Course}) {
+                        TerrainKind::Course, TerrainKind::Arena}) {
     SCOPED_TRACE(terrainKindName(k));
     GeneratorParams p = kindParams(k);
     p.seed = 7;
@@ -130,6 +130,36 @@ TEST(Generators, CourseIsFixedAndDocumented) {
   const HeightStats s = heightStats(m);
   EXPECT_NEAR(s.max_m, 0.6, 0.1);  // the 30 deg ramp's plateau (0.577 m) plus rocks are lower
   EXPECT_NEAR(s.min_m, -0.2, 0.06);
+}
+
+// The robot-comparison arena: its features where the documentation (terrainKindHelp) puts them.
+TEST(Generators, ArenaHasItsCliffEnclosureGapTerracesRidgesAndRubble) {
+  GeneratorParams p;
+  p.kind = TerrainKind::Arena;
+  p.size_x_m = p.size_y_m = 5;  // ignored: the arena's size is fixed
+  const Heightmap m = generateTerrain(p);
+  ASSERT_EQ(m.rows(), 800);
+  ASSERT_EQ(m.cols(), 800);
+  auto at = [&](double x, double y) { return heightAt(m, x, y); };
+  const double rough = 0.03;  // the rough base's reach
+  EXPECT_NEAR(at(38, 20) - at(34, 20), 1.5, 2 * rough);   // the cliff's plateau
+  EXPECT_NEAR(at(17, 14.05) - at(17, 13), 1.0, 2 * rough);  // the enclosure's south wall ...
+  EXPECT_NEAR(at(20, 14.05), at(20, 13), 2 * rough);        // ... and its gap
+  EXPECT_NEAR(at(25.95, 20) - at(27, 20), 1.0, 2 * rough);  // east wall
+  EXPECT_NEAR(at(21, 6) - at(18, 6), 0.25, 2 * rough);      // terraces: +0.25, +0.30, +0.35, then the drop
+  EXPECT_NEAR(at(25, 6) - at(21, 6), 0.30, 2 * rough);
+  EXPECT_NEAR(at(29, 6) - at(25, 6), 0.35, 2 * rough);
+  EXPECT_NEAR(at(33, 6) - at(18, 6), 0.0, 2 * rough);
+  EXPECT_NEAR(at(4.5, 11) - at(4.5, 2), 6 * std::tan(12 * M_PI / 180), 2 * rough);  // ridge plateaus
+  EXPECT_NEAR(at(10, 11) - at(10, 2), 6 * std::tan(25 * M_PI / 180), 2 * rough);
+  EXPECT_NEAR(at(10, 7) - at(10, 6), std::tan(25 * M_PI / 180), 2 * rough);         // 25 deg of ramp
+  double rubble = 0, elsewhere = 0;
+  for (double x = 3.2; x < 12; x += 0.1)
+    for (double y = 27.2; y < 37; y += 0.1) rubble = std::max(rubble, at(x, y) - at(2, y));
+  for (double x = 3.2; x < 12; x += 0.1)
+    for (double y = 20; y < 26.5; y += 0.1) elsewhere = std::max(elsewhere, at(x, y) - at(2, y));
+  EXPECT_GT(rubble, 0.15);
+  EXPECT_LT(elsewhere, 2 * rough);
 }
 
 TEST(Generators, RejectAbsurdAndInvalidParameters) {
