@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include <iostream>
@@ -376,6 +377,44 @@ TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {
   EXPECT_NE(r.output.find("full"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
   umount(mnt.c_str());
+}
+
+}  // namespace
+}  // namespace travsim::label
+
+namespace travsim::label {
+namespace {
+
+// What an MPI worker sends rank 0 for a trial: every field comes back, and a message cut short or
+// with bytes to spare is refused rather than read as another trial.
+TEST(ClusterCodec, ATrialRecordRoundTripsAndABrokenMessageIsRefused) {
+  TrialRecord r;
+  r.id = 12345, r.row = 7, r.col = 9, r.dir = terrain::Direction::SW, r.seed = 0x9e3779b97f4a7c15ULL;
+  r.features = {0.1, -2.5, std::nan(""), 1e300};
+  r.outcome = sim::Outcome::Tipped, r.detail = "roll 1.2 rad, pitch 0.1 rad beyond the limits";
+  r.settle_s = 0.4, r.time_s = 2.5, r.distance_m = 0.61, r.max_abs_roll_rad = 1.2, r.max_abs_pitch_rad = 0.1;
+  r.mean_power_w = 33.0, r.end_x_m = 4.1, r.end_y_m = 5.2, r.end_z_m = 0.3, r.end_yaw_rad = -1.0, r.steps = 1250;
+  const std::string bytes = encodeTrialRecord(r);
+  const TrialRecord back = decodeTrialRecord(bytes);
+  EXPECT_EQ(back.id, r.id);
+  EXPECT_EQ(back.row, r.row);
+  EXPECT_EQ(back.col, r.col);
+  EXPECT_EQ(back.dir, r.dir);
+  EXPECT_EQ(back.seed, r.seed);
+  ASSERT_EQ(back.features.size(), r.features.size());
+  EXPECT_EQ(back.features[1], r.features[1]);
+  EXPECT_TRUE(std::isnan(back.features[2]));
+  EXPECT_EQ(back.features[3], r.features[3]);
+  EXPECT_EQ(back.outcome, r.outcome);
+  EXPECT_EQ(back.detail, r.detail);
+  for (auto [a, b] : {std::pair{back.settle_s, r.settle_s}, {back.time_s, r.time_s}, {back.distance_m, r.distance_m},
+                      {back.max_abs_roll_rad, r.max_abs_roll_rad}, {back.mean_power_w, r.mean_power_w},
+                      {back.end_x_m, r.end_x_m}, {back.end_yaw_rad, r.end_yaw_rad}})
+    EXPECT_EQ(a, b);
+  EXPECT_EQ(back.steps, r.steps);
+  EXPECT_THROW(decodeTrialRecord(bytes.substr(0, bytes.size() - 1)), std::exception);
+  EXPECT_THROW(decodeTrialRecord(bytes + "x"), CampaignError);
+  EXPECT_THROW(decodeTrialRecord(std::string()), std::exception);
 }
 
 }  // namespace
