@@ -83,8 +83,8 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::printf("| %s | %.0f | %.0f | %.0f %% | %.0f | %.0f | %.0f | %.0f | %.0f |\n",
-                batch > 0 ? std::to_string(batch).c_str() : "adaptive (~0.25 s of work)", n / s.wall_s, s.requests / s.wall_s,
-                100 * s.busy_s / s.wall_s, n / s.busy_s, s.requests / s.busy_s,
+                batch > 0 ? std::to_string(batch).c_str() : "adaptive (~0.25 s of work)", s.items / s.wall_s, s.requests / s.wall_s,
+                100 * s.busy_s / s.wall_s, s.items / s.busy_s, s.requests / s.busy_s,
                 static_cast<double>(committed) / std::max<std::int64_t>(commits, 1),
                 static_cast<double>(s.bytes_in) / std::max<std::int64_t>(s.messages_in, 1),
                 static_cast<double>(s.bytes_out) / std::max<std::int64_t>(s.requests, 1));

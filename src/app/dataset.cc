@@ -365,20 +365,23 @@ void writeDatasetMosaic(const std::string& dataset_dir, const std::string& png_p
   std::ifstream meta_in(root / "dataset.json");
   if (!meta_in) throw DatasetError(dataset_dir + ": no dataset.json (not a travsim render dataset output)");
   json meta;
+  std::vector<json> index;
+  std::array<cv::Vec3b, 256> palette{};  // BGR per class id
   try {
     meta = json::parse(meta_in);
+    std::ifstream lines(root / "frames.jsonl");
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty()) {
+        index.push_back(json::parse(line));
+        for (const char* key : {"rgb", "trav", "depth"}) index.back().at(key).get<std::string>();
+      }
+    for (const json& k : meta.at("classes"))
+      if (k.contains("rgb")) palette[k.at("id").get<size_t>() & 255] = {k["rgb"][2].get<std::uint8_t>(), k["rgb"][1].get<std::uint8_t>(), k["rgb"][0].get<std::uint8_t>()};
   } catch (const json::exception& e) {
-    throw DatasetError((root / "dataset.json").string() + ": not valid JSON: " + e.what());
+    throw DatasetError(dataset_dir + ": dataset.json or frames.jsonl is not what render dataset writes: " + e.what());
   }
-  std::vector<json> index;
-  std::ifstream lines(root / "frames.jsonl");
-  for (std::string line; std::getline(lines, line);)
-    if (!line.empty()) index.push_back(json::parse(line));
   if (index.empty()) throw DatasetError(dataset_dir + ": frames.jsonl lists no frame");
   if (frames < 1 || cell_width < 16 || cell_width > 4096) throw DatasetError("dataset mosaic: frames >= 1 and a cell 16..4096 px wide");
-  std::array<cv::Vec3b, 256> palette{};  // BGR per class id
-  for (const json& k : meta.at("classes"))
-    if (k.contains("rgb")) palette[k.at("id").get<size_t>() & 255] = {k["rgb"][2].get<std::uint8_t>(), k["rgb"][1].get<std::uint8_t>(), k["rgb"][0].get<std::uint8_t>()};
   const int rows = std::min<int>(frames, static_cast<int>(index.size()));
   cv::Mat mosaic;
   for (int r = 0; r < rows; ++r) {

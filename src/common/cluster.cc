@@ -222,7 +222,6 @@ CoordinatorStats coordinate(const std::string& job, const std::vector<std::int64
         w.put<std::int32_t>(static_cast<std::int32_t>(n));
         for (std::size_t i = 0; i < n; ++i) w.put(keys[next + i]);
         next += n;
-        stats.largest_batch = std::max<std::int64_t>(stats.largest_batch, static_cast<std::int64_t>(n));
         const std::string batch = w.take();
         stats.bytes_out += static_cast<std::int64_t>(batch.size());
         sendBytes(batch, source, kTagBatch);
@@ -233,12 +232,10 @@ CoordinatorStats coordinate(const std::string& job, const std::vector<std::int64
       guarded(tick);
       last_tick = Clock::now();
       stats.busy_s += std::chrono::duration<double>(last_tick - t_tick).count();
-      ++stats.ticks;
     }
   }
   const auto t_tick = Clock::now();
   guarded(tick);
-  ++stats.ticks;
   stats.busy_s += std::chrono::duration<double>(Clock::now() - t_tick).count();
   stats.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (callback_failure) std::rethrow_exception(callback_failure);

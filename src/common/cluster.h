@@ -64,8 +64,6 @@ struct CoordinatorStats {
   std::int64_t requests = 0;      ///< batch requests served
   std::int64_t messages_in = 0;   ///< every message from workers
   std::int64_t bytes_in = 0, bytes_out = 0;
-  std::int64_t largest_batch = 0;  ///< keys in the largest batch handed out
-  std::int64_t ticks = 0;
   double wall_s = 0;
   double busy_s = 0;  ///< rank 0's time handling messages and ticks (the rest it waited): its capacity
 };

@@ -366,6 +366,14 @@ CampaignConfig configFromJson(const json& j) {
   return c;
 }
 
+// Elapsed time, rate over this run's trials and ETA, from the counts in `prog`.
+void updateRate(CampaignProgress& prog, Clock::time_point t_run) {
+  prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
+  const double fresh = static_cast<double>(prog.done - prog.resumed);
+  prog.trials_per_s = prog.elapsed_s > 0 ? fresh / prog.elapsed_s : 0;
+  prog.eta_s = prog.trials_per_s > 0 ? (prog.total - prog.done) / prog.trials_per_s : 0;
+}
+
 struct RunTotals {
   std::int64_t steps = 0;
   double sim_s = 0;
@@ -412,10 +420,7 @@ RunTotals runTrialsParallel(const CampaignConfig& config, const CampaignInputs& 
   });
 
   auto report = [&] {
-    prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
-    const double fresh = static_cast<double>(prog.done - prog.resumed);
-    prog.trials_per_s = prog.elapsed_s > 0 ? fresh / prog.elapsed_s : 0;
-    prog.eta_s = prog.trials_per_s > 0 ? (prog.total - prog.done) / prog.trials_per_s : 0;
+    updateRate(prog, t_run);
     if (progress) progress(prog);
   };
   std::exception_ptr store_failure;
@@ -465,10 +470,7 @@ RunTotals runTrialsCluster(const CampaignConfig& config, const CampaignInputs& i
       prog.done += static_cast<std::int64_t>(pending.size());
       pending.clear();
     }
-    prog.elapsed_s = std::chrono::duration<double>(Clock::now() - t_run).count();
-    const double fresh = static_cast<double>(prog.done - prog.resumed);
-    prog.trials_per_s = prog.elapsed_s > 0 ? fresh / prog.elapsed_s : 0;
-    prog.eta_s = prog.trials_per_s > 0 ? (prog.total - prog.done) / prog.trials_per_s : 0;
+    updateRate(prog, t_run);
     if (progress) progress(prog);
   };
   const json job{{"kind", "campaign"}, {"config", configJson(config)}};

@@ -228,6 +228,13 @@ json poseConfigJson(const PoseMapConfig& c) {
           {"headings", c.headings}, {"method", methodName(c.method)}, {"threads", c.threads}, {"max_time_s", c.max_time_s}};
 }
 
+// Progress with the ETA from this run's rate (resumed placements do not count toward it).
+PoseProgress poseProgress(std::int64_t finished, std::int64_t total, std::int64_t resumed,
+                          std::chrono::steady_clock::time_point t0, int workers) {
+  const double rate = (finished - resumed) / std::max(since(t0), 1e-9);
+  return {finished, total, rate > 0 ? (total - finished) / rate : 0, workers};
+}
+
 // Under MPI: rank 0 hands the placements to the worker ranks and stores what comes back.
 void settleSamplesCluster(const PoseMapConfig& config, const std::vector<PoseSample>& todo, int cols, PoseStore& store,
                           std::int64_t resumed, std::chrono::steady_clock::time_point t0,
@@ -249,10 +256,7 @@ void settleSamplesCluster(const PoseMapConfig& config, const std::vector<PoseSam
         store.insert(pending);
         finished += static_cast<std::int64_t>(pending.size());
         pending.clear();
-        if (progress) {
-          const double el = since(t0), rate = (finished - resumed) / std::max(el, 1e-9);
-          progress({finished, total, rate > 0 ? (total - finished) / rate : 0, cluster::size() - 1});
-        }
+        if (progress) progress(poseProgress(finished, total, resumed, t0, cluster::size() - 1));
       },
       options);
 }
@@ -279,10 +283,7 @@ void settleSamples(const PoseMapConfig& config, const sim::World& world, const s
     pending.push_back(s);
     ++finished;
     flush(false);
-    if (progress && (finished % 512 == 0 || finished == total)) {
-      const double el = since(t0), rate = (finished - resumed) / std::max(el, 1e-9);
-      progress({finished, total, rate > 0 ? (total - finished) / rate : 0});
-    }
+    if (progress && (finished % 512 == 0 || finished == total)) progress(poseProgress(finished, total, resumed, t0, 0));
   };
   try {
     parallelFor(static_cast<std::int64_t>(todo.size()), config.threads, settleOne, cancel);
