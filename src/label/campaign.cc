@@ -68,6 +68,8 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
          {"jitter_deg", c.jitter_deg},
          {"timestep_s", c.timestep_s ? json(*c.timestep_s) : json(nullptr)},
          {"features", terrain::featureNames()},
+         // absent: trials that ran to the 4 s watchdog or the time limit (before 2026-12-17)
+         {"stop_rule", {{"progress_window_s", sim::kTrialProgressWindowS}, {"too_slow_factor", sim::kTrialTooSlowFactor}}},
          {"shard", std::to_string(c.shard_index + 1) + "/" + std::to_string(c.shard_count)}};
   if (c.approach_m > 0) {  // absent: the centre start of older campaigns
     j["approach_m"] = c.approach_m;

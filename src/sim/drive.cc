@@ -132,6 +132,15 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
         return finish(Outcome::Stuck, text("less than ", spec.min_progress_m, " m of progress in ",
                                            spec.progress_window_s, " s, ", dist, " m from the goal"));
       }
+      const double window_s = elapsed - history.front().first;
+      const double time_left_s = spec.time_limit_s - elapsed;
+      if (spec.too_slow_factor > 0 && window_s >= spec.progress_window_s && elapsed >= 0.5 * spec.time_limit_s) {
+        const double rate_mps = (history.front().second - dist) / window_s;
+        if (dist - spec.goal_tolerance_m > spec.too_slow_factor * rate_mps * time_left_s) {
+          return finish(Outcome::Stuck, text("too slow to arrive in time: ", rate_mps, " m/s over the last ", window_s,
+                                             " s, ", dist, " m from the goal with ", time_left_s, " s left"));
+        }
+      }
     }
   }
 }

@@ -31,6 +31,10 @@ struct DriveSpec {
   /// Stuck when the distance to the goal shrank by less than min_progress_m over progress_window_s.
   double progress_window_s = 4.0;
   double min_progress_m = 0.05;
+  /// Also stuck, in the second half of the time limit, when the distance left (beyond the tolerance)
+  /// exceeds too_slow_factor x the progress rate over the last window x the time left: a crawl that
+  /// cannot arrive in time. 0: off.
+  double too_slow_factor = 0;
   /// Called after every step with the current state (read only: render from a copy). May be empty.
   std::function<void(const mjData*)> observer;
 };

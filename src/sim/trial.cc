@@ -101,6 +101,11 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   drive.goal_tolerance_m =
       spec.goal_tolerance_m.value_or(spec.approach_m > 0 ? legGoalToleranceM(grid.tile_m) : 0.25 * grid.tile_m);
   drive.observer = spec.observer;
+  // A robot that has not come 5 cm closer in 2 s (1 m of driving at nominal speed), or that crawls
+  // too slowly to arrive even at thrice its recent rate, has failed: running on to the limit only
+  // costs time (asguard_coop's crawls were 48 % of its campaign).
+  drive.progress_window_s = kTrialProgressWindowS;
+  drive.too_slow_factor = kTrialTooSlowFactor;
   if (spec.approach_m > 0) {
     // As a replay leg drives it: along the line between the two tile centres.
     drive.follow_line = true;

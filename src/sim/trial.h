@@ -7,7 +7,7 @@
 // base comes within goal_tolerance_m of B's centre before the time limit (default 3 x start-to-goal
 // distance / nominal speed after settling). The tolerance defaults to 0.25 x tile size (0.16 m for
 // 0.65 m tiles) for a centre start and to legGoalToleranceM for an approach trial, which is a leg of
-// a path as replayRoute drives it.
+// a path as replayRoute drives it. A trial stops as stuck as soon as it is clearly failing (below).
 #pragma once
 
 #include "sim/drive.h"
@@ -20,6 +20,14 @@
 #include <string>
 
 namespace travsim::sim {
+
+/// How a trial stops early on a clear failure (README: Trials). Measured on 300 approach trials per
+/// robot of the demo's training terrain against the drive's defaults (4 s, off): 10-22 % less
+/// simulated time for asguard, asguard_coop, tradr and bspl5 (2 % for summit_xl), 0-5 of 300 outcomes
+/// other (success 204/199/104/201/98 -> 204/194/102/198/96), about what any change of the start
+/// state moves by chaos. Recorded in a campaign's identity (stop_rule).
+constexpr double kTrialProgressWindowS = 2.0;
+constexpr double kTrialTooSlowFactor = 3.0;
 
 struct TrialSpec {
   int row = 0, col = 0;  ///< tile A

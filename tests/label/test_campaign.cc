@@ -366,6 +366,46 @@ TEST(Trial, TradrLiftsItsFlippersToTurnOnTheSpotAndNoLongerStallsBesideARock) {
   for (int a : flippers) EXPECT_NEAR(fd->ctrl[a], degToRad(5.0), 1e-6) << "driving on, actuator " << a;
 }
 
+// A trial stops as stuck once it is clearly failing, not at its time limit: bspl5 against a 1.5 m
+// wall after 2 s without 5 cm of progress (the wheeled robots climb a vertical face and tip back); in a crawl that cannot arrive in time even at thrice its recent
+// rate (tradr, tile 20,19 W of the training terrain, which ran to its 4.44 s limit 0.735 m short).
+TEST(Trial, AClearlyFailingTrialStopsEarly) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 6.5;
+  terrain::Heightmap walled = terrain::generateTerrain(p);
+  const terrain::TileGrid flat_grid = terrain::makeTileGrid(walled.geometry, 0.65);
+  const int wall_col = static_cast<int>((flat_grid.centerX(5) + 0.5) / walled.geometry.resolution_m);
+  walled.elevation_m.rightCols(walled.geometry.cols - wall_col).setConstant(1.5f);
+  const sim::World world = sim::buildWorld(walled, sim::loadRobot("bspl5"));
+  sim::DataPtr d = sim::makeData(world);
+  sim::TrialSpec into_wall;
+  into_wall.row = 5, into_wall.col = 5, into_wall.dir = terrain::Direction::E;
+  into_wall.approach_m = 0.3;
+  const double limit_s = 3.0 * (0.3 + 0.65) / world.robot.nominal_speed_mps;
+  const sim::TrialResult blocked = sim::runTrial(world, d.get(), flat_grid, into_wall);
+  EXPECT_EQ(blocked.outcome, sim::Outcome::Stuck) << blocked.detail;
+  EXPECT_NE(blocked.detail.find("of progress in 2 s"), std::string::npos) << blocked.detail;
+  EXPECT_LT(blocked.drive.time_s, limit_s - 1.0);
+
+  const terrain::Heightmap m = pipelineTrainingTerrain();
+  const sim::World tradr = sim::buildWorld(m, sim::loadRobot("tradr"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
+  sim::DataPtr td = sim::makeData(tradr);
+  sim::TrialSpec crawl;
+  crawl.row = 20, crawl.col = 19, crawl.dir = terrain::Direction::W;
+  crawl.seed = 3279294537695293187ULL;
+  crawl.approach_m = 0.3;
+  crawl.approach_turn_rad = sim::approachTurnFromSeed(crawl.seed);
+  const sim::TrialResult slow = sim::runTrial(tradr, td.get(), grid, crawl);
+  EXPECT_EQ(slow.outcome, sim::Outcome::Stuck) << slow.detail;
+  EXPECT_EQ(slow.detail.rfind("too slow to arrive in time", 0), 0u) << slow.detail;
+  const double crawl_limit_s = 3.0 * std::hypot(slow.goal_x_m - slow.start_x_m, slow.goal_y_m - slow.start_y_m) /
+                               tradr.robot.nominal_speed_mps;
+  EXPECT_GE(slow.drive.time_s, 0.5 * crawl_limit_s);  // the rule waits for the budget's second half
+  EXPECT_LT(slow.drive.time_s, crawl_limit_s - 1.0) << slow.detail;
+}
+
 TEST(CampaignBadInputs, DiskFullKeepsWhatWasCommitted) {
   const auto dir = scratchDir("campaign_diskfull");
   const std::string mnt = (dir / "tiny").string();
