@@ -153,8 +153,11 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
 // The report's opening: one line per robot (does it reach its goal?) and the validation table.
 std::pair<std::string, std::string> robotVerdicts(const json& robots) {
   std::ostringstream headline, vtable;
-  vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE |\n"
-            "|---|---|---|---|---|---|---|---|\n";
+  // The last column splits the failed paths: the failing transition also fails as the trial that
+  // labels it (the map over-rated it) / succeeds as that trial (the path failed in motion).
+  vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE | "
+            "failures: trial fails / trial succeeds |\n"
+            "|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : robots) {
     const std::string name = r["robot"].get<std::string>();
     const json& p = r["path"];
@@ -189,7 +192,12 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots) {
            << (planned ? fixed(v["reach_rate"].get<double>()) : "-") << " | "
            << (planned ? fixed(v["mean_predicted_p"].get<double>()) : "-") << " | "
            << (planned ? fixed(v["paths"]["ece"].get<double>()) : "-") << " | "
-           << (planned ? fixed(v["transitions"]["ece"].get<double>()) : "-") << " |\n";
+           << (planned ? fixed(v["transitions"]["ece"].get<double>()) : "-") << " | ";
+    if (v.contains("failures_as_trials"))
+      vtable << v["failures_as_trials"]["failed"].get<int>() << " / " << v["failures_as_trials"]["succeeded"].get<int>();
+    else
+      vtable << "-";
+    vtable << " |\n";
   }
   return {headline.str(), vtable.str()};
 }

@@ -2,6 +2,7 @@
 
 #include "common/files.h"
 #include "common/parallel.h"
+#include "common/units.h"
 #include "label/figures.h"
 
 #include "plan/continuous.h"
@@ -99,6 +100,32 @@ std::vector<PairResult> drawPairs(const std::string& robot, const label::Travers
   return pairs;
 }
 
+// Runs the failing transition as the trial that labels it, entered as the path entered it.
+void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& maps, PairResult& p) {
+  const int k = p.failed_step;
+  if (k < 0 || k + 1 >= static_cast<int>(p.tiles.size())) return;
+  const plan::Tile a = p.tiles[k], b = p.tiles[k + 1];
+  const auto dir = plan::stepDirection(a, b);
+  if (!dir) return;
+  const terrain::TileGrid grid = terrain::makeTileGrid(world.terrain.geometry, maps.tile_m);
+  if (!sim::transitionPlaceable(world, grid, a.row, a.col, *dir)) return;
+  sim::TrialSpec spec;
+  spec.row = a.row, spec.col = a.col, spec.dir = *dir;
+  if (k > 0) {  // the replay starts leg 1 at rest at the first centre, as a centre trial does
+    const plan::Tile prev = p.tiles[k - 1];
+    const double in = std::atan2(grid.centerY(a.row) - grid.centerY(prev.row), grid.centerX(a.col) - grid.centerX(prev.col));
+    double turn = terrain::directionYawRad(*dir) - in;
+    turn = std::atan2(std::sin(turn), std::cos(turn));
+    spec.approach_m = 0.3;
+    // The trial starts on the approach heading = A->B's heading + turn; the path came in on `in`.
+    spec.approach_turn_rad = -turn;
+    p.entry_turn_rad = turn;
+  }
+  spec.goal_tolerance_m = sim::legGoalToleranceM(maps.tile_m);
+  sim::DataPtr d = sim::makeData(world);
+  p.trial_outcome = sim::outcomeName(sim::runTrial(world, d.get(), grid, spec).outcome);
+}
+
 // Plans the pair on the maps, then drives the path in its own mjData (replayRoute makes one).
 void drivePair(const sim::World& world, const label::TraversabilityMaps& maps, const ValidateConfig& cfg, PairResult& p) {
   try {
@@ -128,6 +155,7 @@ void drivePair(const sim::World& world, const label::TraversabilityMaps& maps, c
     p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
     p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
     p.sim_time_s = rr.time_s;
+    if (!rr.reached) diagnoseFailure(world, maps, p);
   } catch (const plan::PlanInputError& e) {
     p.why_not = e.what();
   }
@@ -148,6 +176,10 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
     path_p.push_back(p.predicted_p);
     path_y.push_back(p.reached);
     const size_t driven = p.reached ? p.edge_p.size() : static_cast<size_t>(p.failed_step + 1);
+    if (!p.reached && p.trial_outcome != "-") {
+      if (p.trial_outcome == "success") ++s.failures_trial_succeeded;
+      else ++s.failures_trial_failed;
+    }
     for (size_t e = 0; e < driven && e < p.edge_p.size(); ++e) {
       edge_p.push_back(p.edge_p[e]);
       edge_y.push_back(p.reached || static_cast<int>(e) != p.failed_step);
@@ -216,6 +248,7 @@ std::string validationSummaryJson(const ValidateResult& result, const ValidateCo
                      {"calibration_gap", s.mean_predicted_p - s.reach_rate},
                      {"paths", reliabilityJson(s.paths)},
                      {"transitions", reliabilityJson(s.transitions)},
+                     {"failures_as_trials", {{"failed", s.failures_trial_failed}, {"succeeded", s.failures_trial_succeeded}}},
                      {"config",
                       {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
                        {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
@@ -233,7 +266,7 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
   std::ostringstream csv;
   csv << "pair,start_row,start_col,goal_row,goal_col,start_x_m,start_y_m,goal_x_m,goal_y_m,planned,tiles,length_m,"
          "predicted_p,best_p,reached,outcome,failed_step,failed_from_row,failed_from_col,failed_dir,failed_edge_p,"
-         "fail_x_m,fail_y_m,sim_time_s,detail\n";
+         "fail_x_m,fail_y_m,sim_time_s,entry_turn_deg,trial_outcome,detail\n";
   for (const PairResult& p : result.pairs) {
     std::string fdir = "", frow = "", fcol = "", fp = "";
     if (p.failed_step >= 0 && p.failed_step + 1 < static_cast<int>(p.tiles.size())) {
@@ -249,7 +282,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         << "," << p.planned << "," << p.tiles.size() << "," << fixed(p.length_m, 4) << "," << fixed(p.predicted_p, 6) << ","
         << fixed(p.best_p, 6) << "," << p.reached << "," << p.outcome << "," << p.failed_step << "," << frow << "," << fcol
         << "," << fdir << "," << fp << "," << fixed(p.fail_x_m, 4) << "," << fixed(p.fail_y_m, 4)
-        << "," << fixed(p.sim_time_s, 3) << "," << detail << "\n";
+        << "," << fixed(p.sim_time_s, 3) << "," << (p.trial_outcome == "-" ? "" : fixed(p.entry_turn_rad * 180 / kPi, 1))
+        << "," << p.trial_outcome << "," << detail << "\n";
   }
   writeFileAtomically((root / "pairs.csv").string(), csv.str());
   writeFileAtomically((root / "validate.json").string(), validationSummaryJson(result, cfg));
@@ -276,9 +310,19 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
       ++failures;
       md << "- pair " << p.index << ": " << p.outcome << " on transition "
          << p.failed_step + 1 << " of " << p.edge_p.size() << " (edge p " << fixed(p.edge_p[p.failed_step]) << ") at ("
-         << fixed(p.fail_x_m, 2) << ", " << fixed(p.fail_y_m, 2) << ") m" << (p.detail.empty() ? "" : ": " + p.detail) << "\n";
+         << fixed(p.fail_x_m, 2) << ", " << fixed(p.fail_y_m, 2) << ") m" << (p.detail.empty() ? "" : ": " + p.detail);
+      if (p.trial_outcome != "-")
+        md << "; as a trial " << (p.failed_step == 0 ? std::string("from the centre at rest")
+                                                        : "entered at " + fixed(p.entry_turn_rad * 180 / kPi, 0) + " deg")
+           << ": " << p.trial_outcome;
+      md << "\n";
     }
   if (failures == 0) md << "none\n";
+  else
+    md << "\nOf " << failures << " failures, " << s.failures_trial_failed
+       << " also fail as the trial that labels the transition, entered as the path entered it (the map over-rated "
+          "them), and "
+       << s.failures_trial_succeeded << " succeed as that trial (the path failed in motion, where trials do not look).\n";
   writeFileAtomically((root / "validate.md").string(), md.str());
 
   std::vector<label::FigurePath> figure;

@@ -46,6 +46,12 @@ struct PairResult {
   std::string outcome = "-", detail;
   int failed_step = -1;  ///< 0-based transition index tiles[k] -> tiles[k + 1] where it failed
   double fail_x_m = 0, fail_y_m = 0, sim_time_s = 0;
+  /// A failed path's failing transition run again as a trial entered the way the path entered it
+  /// (the turn from the previous leg; the first leg from the centre at rest): "success" says the
+  /// path failed in motion where the transition, as trials measure it, holds; a failure says the
+  /// map over-rated a transition that trials fail. "-" when the path did not fail.
+  std::string trial_outcome = "-";
+  double entry_turn_rad = 0;
 };
 
 struct ValidateSummary {
@@ -56,6 +62,8 @@ struct ValidateSummary {
   double mean_predicted_p = 0;  ///< over planned pairs
   label::Reliability paths;        ///< predicted path P vs reached, over planned pairs
   label::Reliability transitions;  ///< every transition driven: success up to the failure, the failure
+  int failures_trial_failed = 0;     ///< failed paths whose failing transition fails as a trial too
+  int failures_trial_succeeded = 0;  ///< ... and those where that trial succeeds (failed in motion)
   double wall_s = 0;
 };
 

@@ -125,10 +125,23 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
     if (crosses && q.start_m.x < 3.9) {  // uphill: the 0.6 m wall stops a summit_xl
       EXPECT_FALSE(q.reached) << "pair " << q.index;
       EXPECT_GE(q.failed_step, 0);
+      // The wall fails the transition as a trial too: the maps, not the driving, are wrong here.
+      EXPECT_NE(q.trial_outcome, "-") << "pair " << q.index;
+      EXPECT_NE(q.trial_outcome, "success") << "pair " << q.index;
+    }
+    if (q.reached) {
+      EXPECT_EQ(q.trial_outcome, "-");
     }
   }
   EXPECT_GT(crossing, 0);
   EXPECT_LT(r.summary.reach_rate, r.summary.mean_predicted_p);
+  EXPECT_EQ(r.summary.failures_trial_failed + r.summary.failures_trial_succeeded, r.summary.planned - r.summary.reached);
+  EXPECT_GT(r.summary.failures_trial_failed, 0);
+  const auto dir = scratchDir("validate_wall");
+  writeValidation(dir.string(), wall, r, cfg, "wall");
+  const std::string md = slurp((dir / "validate.md").string());
+  EXPECT_NE(md.find("also fail as the trial that labels the transition"), std::string::npos) << md;
+  EXPECT_NE(slurp((dir / "pairs.csv").string()).find(",entry_turn_deg,trial_outcome,"), std::string::npos);
 }
 
 TEST(Validate, BadConfigsAndHopelessMapsAreClearErrors) {
