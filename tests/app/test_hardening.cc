@@ -52,7 +52,10 @@ class Hardening : public ::testing::Test {
     fs::create_directories(base);
     const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
     ::flock(lock, LOCK_EX);
-    if (!fs::exists(base / "done")) {
+    // Inputs an older build left (other features) are made again.
+    std::string stamp;
+    for (const std::string& f : label::modelFeatureNames()) stamp += f + ",";
+    if (slurp((base / "done").string()) != stamp) {
       auto run = [](const std::string& args) {
         const auto r = runTravsim(args);
         ASSERT_EQ(r.exit_code, 0) << args << "\n" << r.output;
@@ -62,7 +65,7 @@ class Hardening : public ::testing::Test {
       run("campaign --robot summit_xl --terrain " + q(base / "t.tif") + " --trials 80 --threads 2 --seed 1 -o " + q(base / "c"));
       run("train --data " + q(base / "c") + " --repeats 2 -o " + q(base / "model.json"));
       run("map --model " + q(base / "model.json") + " --terrain " + q(base / "t.tif") + " -o " + q(base / "maps.tif"));
-      std::ofstream(base / "done") << "1";
+      std::ofstream(base / "done") << stamp;
     }
     ::flock(lock, LOCK_UN);
     ::close(lock);

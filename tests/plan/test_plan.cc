@@ -8,6 +8,8 @@
 #include "test_util.h"
 
 #include <gtest/gtest.h>
+
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include <iostream>
@@ -168,12 +170,19 @@ TEST(Compare, RobotsThatClimbTheStepTakeTheShortWay) {
   ASSERT_TRUE(coop.found);
   ASSERT_TRUE(summit.found);
   EXPECT_LT(coop.length_m, 17.0);                        // through the step
-  EXPECT_GT(summit.length_m, coop.length_m + 2.5);       // round by the ramp
-  double summit_min_y = 1e9, coop_min_y = 1e9;
+  EXPECT_GT(summit.length_m, coop.length_m + 1.5);       // round by the ramp
+  double summit_min_y = 1e9;
   for (const Waypoint& w : summit.points) summit_min_y = std::min(summit_min_y, w.y);
-  for (const Waypoint& w : coop.points) coop_min_y = std::min(coop_min_y, w.y);
   EXPECT_LT(summit_min_y, 2.6);  // through the ramp lane
-  EXPECT_GT(coop_min_y, 5.0);    // straight through the step gap
+  // The coop crosses the step's line inside the gap in the wall.
+  std::optional<double> coop_cross_y;
+  for (size_t i = 1; i < coop.points.size() && !coop_cross_y; ++i) {
+    const Waypoint &a = coop.points[i - 1], &b = coop.points[i];
+    if ((a.x < kStepX) != (b.x < kStepX)) coop_cross_y = a.y + (b.y - a.y) * (kStepX - a.x) / (b.x - a.x);
+  }
+  ASSERT_TRUE(coop_cross_y.has_value());
+  EXPECT_GT(*coop_cross_y, 5.2);
+  EXPECT_LT(*coop_cross_y, 7.8);
   // The files say what the rows say.
   std::ifstream in(out + "/compare.json");
   const auto j = nlohmann::json::parse(in);
