@@ -3,6 +3,8 @@
 #include "label/maps.h"
 #include "plan/graph.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -21,6 +23,7 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
   out.model = raw_model;
   std::vector<double> predicted;  // raw p of every driven transition, pooled over rounds
   std::vector<int> outcome;
+  std::vector<int> turn_steps;  // 45 deg steps the path turned entering the transition (0 on the first leg)
   for (int round = 1; round <= config.rounds; ++round) {
     const label::TraversabilityMaps maps =
         round == 1 ? raw : label::computeMaps(out.model, terrain, config.tile_m);
@@ -42,6 +45,13 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
         const int ok = p.reached || static_cast<int>(e) != p.failed_step;
         predicted.push_back(q);
         outcome.push_back(ok);
+        int steps = 0;
+        if (e > 0)
+          if (const auto in = plan::stepDirection(p.tiles[e - 1], p.tiles[e])) {
+            const int d = static_cast<int>(*dir), i = static_cast<int>(*in);
+            steps = std::min((d - i + 8) % 8, (i - d + 8) % 8);
+          }
+        turn_steps.push_back(steps);
         ++r.rows;
         r.failures += !ok;
       }
@@ -62,21 +72,24 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
       out.rounds.push_back(r);
       continue;
     }
-    r.fit = label::fitPower(predicted, outcome);
+    r.fit = config.fit_turns ? label::fitPowerWithTurns(predicted, turn_steps, outcome) : label::fitPower(predicted, outcome);
     out.model.calibration = r.fit;
     out.rounds.push_back(r);
     if (log) {
       char line[256];
       std::snprintf(line, sizeof line,
                     "calibrate %s round %d: reached %d of %d paths (mean predicted P %.3f), %lld transitions driven, "
-                    "%lld failed; fit a %.3f, b %.3f",
+                    "%lld failed; fit a %.3f, b %.3f, turn exponent %.2f",
                     model.robot.c_str(), round, v.summary.reached, v.summary.planned, v.summary.mean_predicted_p,
-                    static_cast<long long>(r.rows), static_cast<long long>(r.failures), r.fit.a, r.fit.b);
+                    static_cast<long long>(r.rows), static_cast<long long>(r.failures), r.fit.a, r.fit.b,
+                    r.fit.turn_exponent);
       log(line);
     }
   }
   std::vector<double> calibrated(predicted.size());
-  for (size_t i = 0; i < predicted.size(); ++i) calibrated[i] = out.model.calibration.apply(predicted[i]);
+  for (size_t i = 0; i < predicted.size(); ++i)
+    calibrated[i] = std::pow(out.model.calibration.apply(predicted[i]),
+                             1 + (out.model.calibration.turn_exponent - 1) * turn_steps[i]);
   out.ece_raw = label::reliability(predicted, outcome).ece;
   out.ece = label::reliability(calibrated, outcome).ece;
   out.model.calibration_source = "closed_loop";

@@ -28,6 +28,11 @@ struct CalibrateConfig {
   /// rarely says 0.9 where the robot succeeds 99 % of the time), so paths.cost.min_probability, meant
   /// for calibrated maps, would leave round 1 almost no paths to learn from.
   double first_round_min_p = 0.5;
+  /// Fit the entry-turn exponent too (label::fitPowerWithTurns); each later round plans with it. Off
+  /// by default: fitted on the ~15 failures a 3 x 40-pair calibration drives, it came out 1.0 for
+  /// summit_xl and 3.1-3.5 for tradr and asguard, and the held-out reach moved within the noise of
+  /// the calibration itself (README: Closed-loop validation).
+  bool fit_turns = false;
 };
 
 struct CalibrateRound {

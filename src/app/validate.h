@@ -64,6 +64,7 @@ struct ValidateSummary {
   label::Reliability transitions;  ///< every transition driven: success up to the failure, the failure
   int failures_trial_failed = 0;     ///< failed paths whose failing transition fails as a trial too
   int failures_trial_succeeded = 0;  ///< ... and those where that trial succeeds (failed in motion)
+  double turn_exponent = 1;  ///< what the planner weighed entry turns with (plan::CostModel)
   double wall_s = 0;
 };
 

@@ -17,6 +17,7 @@ void registerValidateCommands(CLI::App& app) {
   struct Args {
     std::string robot, terrain, model, maps, out;
     double tile_m = 0.65;
+    double turn_exponent = 0;  // 0: the maps' own
     app::ValidateConfig config;
     terrain::RasterLoadOptions load;
   };
@@ -38,6 +39,9 @@ void registerValidateCommands(CLI::App& app) {
       ->check(CLI::Range(1, 256));
   v->add_option("--lambda", a->config.cost.lambda, "Risk weight: metres of detour per nat of -ln P")->capture_default_str();
   v->add_option("--min-p", a->config.cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  v->add_option("--turn-exponent", a->turn_exponent,
+                "An edge entered turning k x 45 deg counts as p^(1 + (E - 1) k) (default: the model's or maps' own; 1: p as it is)")
+      ->check(CLI::Range(1.0, 1000.0));
   v->add_option("--min-path-p", a->config.min_path_probability, "Refuse paths with predicted P below this")->capture_default_str();
   v->add_option("-o,--output", a->out, "Output directory")->required();
   addRasterLoadOptions(*v, a->load);
@@ -55,6 +59,7 @@ void registerValidateCommands(CLI::App& app) {
     } else {
       maps = label::loadMapsGeoTiff(a->maps);
     }
+    if (a->turn_exponent >= 1) a->config.cost.turn_exponent = a->turn_exponent;
     const std::string robot = a->robot.empty() ? maps.robot : a->robot;
     const bool tty = isatty(STDERR_FILENO);
     const app::ValidateResult r = app::runValidation(robot, terrain, maps, a->config, [&](int done, int total) {
@@ -98,6 +103,8 @@ void registerValidateCommands(CLI::App& app) {
   cal->add_option("--min-path-p", c->config.paths.min_path_probability,
                   "Rounds 2 on plan only paths with calibrated P at least this (the threshold the maps will be used with)")
       ->capture_default_str();
+  cal->add_flag("--fit-turns", c->config.fit_turns,
+                "Also fit how much harder a transition is entered turning (the turn exponent the planner then applies)");
   cal->add_option("-o,--output", c->out, "Calibrated model file (JSON)")->required();
   addRasterLoadOptions(*cal, c->load);
   cal->callback([c] {

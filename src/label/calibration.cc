@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <tuple>
 
 namespace travsim::label {
 
@@ -24,7 +25,13 @@ double Calibration::apply(double p) const {
 const char* calibrationMethodName(Calibration::Method m) { return m == Calibration::Method::Power ? "power" : "platt"; }
 
 Calibration fitPower(const std::vector<double>& predicted, const std::vector<int>& outcome) {
-  if (predicted.size() != outcome.size()) throw std::invalid_argument("calibration: predictions and outcomes differ in number");
+  return fitPowerWithTurns(predicted, std::vector<int>(predicted.size(), 0), outcome);
+}
+
+Calibration fitPowerWithTurns(const std::vector<double>& predicted, const std::vector<int>& turn_steps,
+                              const std::vector<int>& outcome) {
+  if (predicted.size() != outcome.size() || turn_steps.size() != outcome.size())
+    throw std::invalid_argument("calibration: predictions and outcomes differ in number");
   if (predicted.size() < 2) throw std::invalid_argument("calibration: needs at least 2 rows");
   std::int64_t pos = 0;
   for (int y : outcome) pos += y != 0;
@@ -32,40 +39,46 @@ Calibration fitPower(const std::vector<double>& predicted, const std::vector<int
     throw std::invalid_argument("calibration: needs both successes and failures");
   std::vector<double> u(predicted.size());
   for (size_t i = 0; i < u.size(); ++i) u[i] = -std::log(std::clamp(predicted[i], 1e-6, 1.0));
-  // Negative log-likelihood; concave in (a, b) is not guaranteed, so a bounded pattern search on
-  // (ln a, b) rather than Newton: two parameters and a few thousand rows cost nothing.
-  auto nll = [&](double la, double b) {
+  const bool turns = std::any_of(turn_steps.begin(), turn_steps.end(), [](int k) { return k > 0; });
+  // Negative log-likelihood; concave in (a, b, c) is not guaranteed, so a bounded pattern search on
+  // (ln a, b, c) rather than Newton: three parameters and a few thousand rows cost nothing.
+  auto nll = [&](double la, double b, double c) {
     const double a = std::exp(la);
     double l = 0;
     for (size_t i = 0; i < u.size(); ++i) {
-      const double c = std::max(a * u[i] + b, 1e-12);  // -ln p'
-      l += outcome[i] ? c : -std::log(-std::expm1(-c));
+      const double cost = std::max((a * u[i] + b) * (1 + c * turn_steps[i]), 1e-12);  // -ln p'
+      l += outcome[i] ? cost : -std::log(-std::expm1(-cost));
     }
     return l;
   };
-  const double la_lo = std::log(1e-3), la_hi = std::log(1e3), b_lo = 0, b_hi = 5;
-  double la = 0, b = 0.01, best = nll(la, b);
+  const double la_lo = std::log(1e-3), la_hi = std::log(1e3), b_lo = 0, b_hi = 5, c_lo = 0, c_hi = turns ? 20 : 0;
+  double la = 0, b = 0.01, c = 0, best = nll(la, b, c);
   // Coarse grid first: the likelihood can be flat in one direction far from the optimum.
+  const std::vector<double> c_grid = turns ? std::vector<double>{0, 0.5, 1, 2, 4, 8} : std::vector<double>{0};
   for (double gla = la_lo; gla <= la_hi + 1e-9; gla += 0.25)
-    for (double gb : {0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0}) {
-      const double v = nll(gla, gb);
-      if (v < best) best = v, la = gla, b = gb;
-    }
-  double sa = 0.25, sb = std::max(1e-4, 0.5 * b);
-  for (int it = 0; it < 400 && (sa > 1e-7 || sb > 1e-9); ++it) {
+    for (double gb : {0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0})
+      for (double gc : c_grid) {
+        const double v = nll(gla, gb, gc);
+        if (v < best) best = v, la = gla, b = gb, c = gc;
+      }
+  double sa = 0.25, sb = std::max(1e-4, 0.5 * b), sc = turns ? 0.5 : 0.0;
+  for (int it = 0; it < 600 && (sa > 1e-7 || sb > 1e-9 || sc > 1e-7); ++it) {
     bool moved = false;
-    for (const auto& [da, db] : {std::pair{sa, 0.0}, {-sa, 0.0}, {0.0, sb}, {0.0, -sb}}) {
-      const double na = std::clamp(la + da, la_lo, la_hi), nb = std::clamp(b + db, b_lo, b_hi);
-      const double v = nll(na, nb);
-      if (v < best - 1e-12) best = v, la = na, b = nb, moved = true;
+    for (const auto& [da, db, dc] : {std::tuple{sa, 0.0, 0.0}, {-sa, 0.0, 0.0}, {0.0, sb, 0.0}, {0.0, -sb, 0.0},
+                                      {0.0, 0.0, sc}, {0.0, 0.0, -sc}}) {
+      const double na = std::clamp(la + da, la_lo, la_hi), nb = std::clamp(b + db, b_lo, b_hi),
+                   nc = std::clamp(c + dc, c_lo, c_hi);
+      const double v = nll(na, nb, nc);
+      if (v < best - 1e-12) best = v, la = na, b = nb, c = nc, moved = true;
     }
-    if (!moved) sa *= 0.5, sb *= 0.5;
+    if (!moved) sa *= 0.5, sb *= 0.5, sc *= 0.5;
   }
-  Calibration c;
-  c.method = Calibration::Method::Power;
-  c.fitted = std::isfinite(la) && std::isfinite(b);
-  c.a = c.fitted ? std::exp(la) : 1, c.b = c.fitted ? b : 0;
-  return c;
+  Calibration out;
+  out.method = Calibration::Method::Power;
+  out.fitted = std::isfinite(la) && std::isfinite(b) && std::isfinite(c);
+  out.a = out.fitted ? std::exp(la) : 1, out.b = out.fitted ? b : 0;
+  out.turn_exponent = out.fitted ? 1 + c : 1;
+  return out;
 }
 
 Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome) {

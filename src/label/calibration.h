@@ -26,6 +26,9 @@ struct Calibration {
   bool fitted = false;
   Method method = Method::Platt;
   double a = 1, b = 0;
+  /// Power fits with entry turns: a transition entered turning by k x 45 deg has p'^(1 + (turn_exponent
+  /// - 1) k), p' = apply(p) (plan::CostModel::turn_exponent). 1: the turn does not matter.
+  double turn_exponent = 1;
   bool empty() const { return !fitted; }
   double apply(double p) const;
 };
@@ -38,6 +41,11 @@ Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int
 /// Maximum-likelihood a, b of the power form on (prediction, outcome) rows (a in [1e-3, 1e3], b in
 /// [0, 5]; predictions clamped to [1e-6, 1]). Throws like fitPlatt.
 Calibration fitPower(const std::vector<double>& predicted, const std::vector<int>& outcome);
+
+/// The same with each row's entry turn in 45 deg steps (0 straight on or the first leg, 1, 2, ...):
+/// -ln p' = (a (-ln p) + b) (1 + c k), c = turn_exponent - 1 in [0, 20], all three by maximum likelihood.
+Calibration fitPowerWithTurns(const std::vector<double>& predicted, const std::vector<int>& turn_steps,
+                              const std::vector<int>& outcome);
 const char* calibrationMethodName(Calibration::Method m);
 
 /// Predicted probability against observed frequency, in equal-width bins of the prediction.

@@ -658,7 +658,8 @@ void saveModel(const Model& m, const std::string& path) {
                 m.calibration.empty()
                     ? json(nullptr)
                     : json{{"method", calibrationMethodName(m.calibration.method)}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
-                           {"b", m.calibration.b}, {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece},
+                           {"b", m.calibration.b}, {"turn_exponent", m.calibration.turn_exponent},
+                           {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece},
                            {"source", m.calibration_source.empty() ? "out_of_fold" : m.calibration_source},
                            {"rows", m.calibration_rows}, {"failures", m.calibration_failures},
                            {"terrain", m.calibration_terrain}}},
@@ -717,6 +718,7 @@ Model loadModel(const std::string& path) {
       m.calibration.method = method == "power" ? Calibration::Method::Power : Calibration::Method::Platt;
       m.calibration.a = c.at("a").get<double>();
       m.calibration.b = c.at("b").get<double>();
+      m.calibration.turn_exponent = c.value("turn_exponent", 1.0);  // absent: fitted before entry turns counted
       m.calibration.fitted = true;
       m.calibration_folds = c.contains("folds") ? wholeAt<int>(c, "folds") : 0;
       m.calibration_ece_raw = c.value("ece_raw", 0.0);
@@ -727,6 +729,8 @@ Model loadModel(const std::string& path) {
       m.calibration_terrain = c.value("terrain", std::string());
       if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))
         throw ModelError(path + ": calibration a must be finite and positive, b finite");
+      if (!(std::isfinite(m.calibration.turn_exponent) && m.calibration.turn_exponent >= 1))
+        throw ModelError(path + ": calibration turn_exponent must be finite and >= 1");
       if (m.calibration.method == Calibration::Method::Power && !(m.calibration.b >= 0))
         throw ModelError(path + ": a power calibration's b must be >= 0 (it is a failure log-rate)");
     }

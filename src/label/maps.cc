@@ -29,6 +29,7 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
   TraversabilityMaps maps;
   maps.robot = model.robot;
   maps.tile_m = tile_m;
+  maps.turn_exponent = model.calibration.empty() ? 1.0 : model.calibration.turn_exponent;
   maps.terrain_height_m = terrain.geometry.heightM();
   terrain::GridGeometry& g = maps.geometry;
   g.rows = grid.rows;
@@ -85,6 +86,7 @@ void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
   meta["TRAVSIM_ROBOT"] = maps.robot;
   meta["TRAVSIM_TILE_M"] = std::to_string(maps.tile_m);
   meta["TRAVSIM_TERRAIN_HEIGHT_M"] = std::to_string(maps.terrain_height_m);
+  meta["TRAVSIM_TURN_EXPONENT"] = std::to_string(maps.turn_exponent);
   terrain::GridGeometry geometry = maps.geometry;
   geometry.crs_wkt = terrain::horizontalCrs(geometry.crs_wkt);  // probabilities have no vertical unit
   terrain::writeGeoTiff(path, geometry, bands, meta);
@@ -97,6 +99,10 @@ void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
   m << path << ": ";
   if (!(std::isfinite(maps.tile_m) && maps.tile_m > 0 && maps.tile_m <= 1000)) {
     m << "TRAVSIM_TILE_M " << maps.tile_m << " is not a tile size in metres";
+    throw MapsError(m.str());
+  }
+  if (!(std::isfinite(maps.turn_exponent) && maps.turn_exponent >= 1 && maps.turn_exponent <= 1000)) {
+    m << "TRAVSIM_TURN_EXPONENT " << maps.turn_exponent << " must be in [1, 1000]";
     throw MapsError(m.str());
   }
   const double cell = maps.geometry.resolution_m;
@@ -128,7 +134,9 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
   const char* robot = ds->GetMetadataItem("TRAVSIM_ROBOT");
   const char* tile = ds->GetMetadataItem("TRAVSIM_TILE_M");
   const char* height = ds->GetMetadataItem("TRAVSIM_TERRAIN_HEIGHT_M");
+  const char* turn = ds->GetMetadataItem("TRAVSIM_TURN_EXPONENT");  // absent: maps from before entry turns
   TraversabilityMaps maps;
+  maps.turn_exponent = turn ? std::atof(turn) : 1.0;
   maps.robot = robot ? robot : "";
   maps.tile_m = tile ? std::atof(tile) : 0;
   maps.terrain_height_m = height ? std::atof(height) : 0;

@@ -22,6 +22,9 @@ struct TraversabilityMaps {
   terrain::GridGeometry geometry;                        ///< one cell per tile
   std::array<terrain::Grid, terrain::kDirectionCount> p;  ///< P(success), in kDirections order
   double terrain_height_m = 0;  ///< the terrain's extent along y (tile centres: see TileGrid)
+  /// A transition entered turning by k x 45 deg succeeds with p^(1 + (turn_exponent - 1) k) (the
+  /// model's closed-loop calibration, label::Calibration; metadata TRAVSIM_TURN_EXPONENT). 1: p as it is.
+  double turn_exponent = 1;
 };
 
 /// Features of every tile x 8 directions, predicted in one batch. Throws MapsError when the model

@@ -18,7 +18,88 @@ struct Open {
   bool operator>(const Open& o) const { return f > o.f || (f == o.f && node > o.node); }
 };
 
+// Search over (tile, incoming direction) states, a turn of k x 45 deg raising the edge's p to
+// 1 + (turn_exponent - 1) k. The start state has no incoming direction (the first leg starts at rest).
+GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GridPath out;
+  constexpr int kStates = 9;  // incoming direction 0..7, 8 = none
+  const std::int32_t n = g.rows * g.cols;
+  const std::int32_t s = (start.row * g.cols + start.col) * kStates + 8;
+  const std::int32_t goal_node = goal.row * g.cols + goal.col;
+  std::vector<double> dist(static_cast<size_t>(n) * kStates, std::numeric_limits<double>::infinity());
+  std::vector<std::int32_t> parent(dist.size(), -1);
+  std::vector<double> state_p(dist.size(), 1.0);  // p of the edge that entered the state
+  std::vector<std::uint8_t> closed(dist.size(), 0);
+  int dr[8], dc[8];
+  for (int d = 0; d < 8; ++d) {
+    const auto o = terrain::directionOffset(terrain::kDirections[d]);
+    dr[d] = o[0], dc[d] = o[1];
+  }
+  auto h = [&](std::int32_t node) {
+    if (!use_heuristic) return 0.0;
+    const int r = node / g.cols, c = node % g.cols;
+    const double a = std::abs(r - goal.row), b = std::abs(c - goal.col);
+    return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));
+  };
+  std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
+  dist[s] = 0;
+  open.push({h(s / kStates), s});
+  std::int32_t reached = -1;
+  while (!open.empty()) {
+    const Open top = open.top();
+    open.pop();
+    if (closed[top.node]) continue;
+    closed[top.node] = 1;
+    ++out.expanded;
+    const std::int32_t node = top.node / kStates;
+    const int in = top.node % kStates;
+    if (node == goal_node) {
+      reached = top.node;
+      break;
+    }
+    const int r = node / g.cols, c = node % g.cols;
+    for (int d = 0; d < 8; ++d) {
+      const size_t k = static_cast<size_t>(node) * 8 + d;
+      if (g.cost[k] == kInf) continue;
+      const int nr = r + dr[d], nc = c + dc[d];
+      if (nr < 0 || nc < 0 || nr >= g.rows || nc >= g.cols) continue;
+      const int steps = in == 8 ? 0 : std::min((d - in + 8) % 8, (in - d + 8) % 8);
+      const double p = std::pow(static_cast<double>(g.p[k]), 1.0 + (g.turn_exponent - 1.0) * steps);
+      if (p < g.min_probability || p <= 0) continue;
+      const double dist_m = g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0);
+      const std::int32_t next = (nr * g.cols + nc) * kStates + d;
+      const double nd = dist[top.node] + dist_m + g.lambda * -std::log(p);
+      if (nd < dist[next]) {
+        dist[next] = nd;
+        parent[next] = top.node;
+        state_p[next] = p;
+        open.push({nd + h(next / kStates), next});
+      }
+    }
+  }
+  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (reached < 0) return out;
+  out.found = true;
+  out.cost = dist[reached];
+  std::vector<std::int32_t> states;
+  for (std::int32_t v = reached; v != -1; v = parent[v]) states.push_back(v);
+  std::reverse(states.begin(), states.end());
+  out.success_probability = 1.0;
+  for (size_t i = 0; i < states.size(); ++i) {
+    const std::int32_t node = states[i] / kStates;
+    out.tiles.push_back({node / g.cols, node % g.cols});
+    if (i == 0) continue;
+    const int d = states[i] % kStates;
+    out.edge_p.push_back(state_p[states[i]]);
+    out.success_probability *= state_p[states[i]];
+    out.length_m += g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0);
+  }
+  return out;
+}
+
 GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
+  if (g.turn_exponent != 1.0) return searchWithTurns(g, start, goal, use_heuristic);
   const auto t0 = std::chrono::steady_clock::now();
   GridPath out;
   const std::int32_t n = g.rows * g.cols;
@@ -91,6 +172,8 @@ CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& mo
   g.rows = maps.geometry.rows;
   g.cols = maps.geometry.cols;
   g.tile_m = maps.tile_m;
+  g.lambda = model.lambda, g.min_probability = model.min_probability;
+  g.turn_exponent = model.turn_exponent.value_or(maps.turn_exponent);
   g.cost.assign(static_cast<size_t>(g.rows) * g.cols * 8, kInf);
   g.p.assign(g.cost.size(), 0.0f);
   for (int d = 0; d < 8; ++d) {

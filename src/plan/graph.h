@@ -7,7 +7,8 @@
 // the product of its edge p (the probability that every transition succeeds): lambda is the detour, in
 // metres, worth one nat of failure log-probability (lambda = 10: a 1 m detour that lifts P from 0.90
 // to 0.99 is taken). The cost is never below the distance, so the octile distance is an admissible A*
-// heuristic.
+// heuristic. With a turn exponent E > 1 the nodes are (tile, incoming direction) and an edge entered
+// turning by k x 45 deg weighs p^(1 + (E - 1) k) in both the cost and P(path) (CostModel::turn_exponent).
 #pragma once
 
 #include "label/maps.h"
@@ -23,6 +24,11 @@ namespace travsim::plan {
 struct CostModel {
   double lambda = 10.0;           ///< m per nat: weight of the risk term
   double min_probability = 0.5;   ///< edges below this are impassable
+  /// A transition entered turning by k x 45 deg from the previous one has p^(1 + (turn_exponent - 1) k):
+  /// an 8-direction map holds one value per tile and direction, averaged over the entries trials are
+  /// drawn with, while replays fail mostly where a path turns (README: Paths). Unset: the maps' own
+  /// (label::TraversabilityMaps::turn_exponent, from the model's calibration); 1: p as it is.
+  std::optional<double> turn_exponent;
 };
 
 using Tile = terrain::TileIndex;
@@ -50,6 +56,7 @@ struct CostGrid {
   double tile_m = 0;
   std::vector<float> cost;  ///< [(row * cols + col) * 8 + dir]
   std::vector<float> p;     ///< same layout
+  double lambda = 10.0, min_probability = 0.5, turn_exponent = 1.0;  ///< the CostModel it was made with
 };
 CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& model);
 

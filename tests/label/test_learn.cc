@@ -281,6 +281,29 @@ TEST(Calibration, PowerFitRecoversTheExponentAndKeepsThePlannersRanking) {
   EXPECT_THROW(fitPower({0.5, 0.6}, {0, 0}), std::invalid_argument);
 }
 
+// Transitions entered turning fail more often: -ln p' = (a (-ln p) + b)(1 + c k) with k the 45 deg
+// steps of the turn; the fit finds c = turn_exponent - 1 and a, and without turns it is 1.
+TEST(Calibration, PowerFitWithTurnsRecoversTheTurnExponent) {
+  std::mt19937 rng(7);  // test data only
+  std::uniform_real_distribution<double> u(0.5, 1.0), coin(0, 1);
+  const double true_a = 0.5, true_e = 3.0;
+  std::vector<double> p;
+  std::vector<int> k, y;
+  for (int i = 0; i < 20000; ++i) {
+    const double raw = u(rng);
+    const int steps = i % 3;
+    p.push_back(raw);
+    k.push_back(steps);
+    y.push_back(coin(rng) < std::pow(raw, true_a * (1 + (true_e - 1) * steps)));
+  }
+  const Calibration c = fitPowerWithTurns(p, k, y);
+  ASSERT_FALSE(c.empty());
+  EXPECT_NEAR(c.a, true_a, 0.05);
+  EXPECT_NEAR(c.turn_exponent, true_e, 0.3);
+  EXPECT_DOUBLE_EQ(fitPower(p, y).turn_exponent, 1.0);
+  EXPECT_THROW(fitPowerWithTurns({0.5, 0.6}, {0}, {0, 1}), std::invalid_argument);
+}
+
 TEST(Calibration, ReliabilityBinsCountEveryRow) {
   const Reliability r = reliability({0.05, 0.15, 0.95, 0.95, 1.0}, {0, 0, 1, 0, 1}, 10);
   std::int64_t n = 0;

@@ -302,6 +302,55 @@ label::TraversabilityMaps corridorMaps() {
   return m;
 }
 
+// With a turn exponent the planner's nodes carry the incoming direction: an edge entered turning by
+// k x 45 deg weighs p^(1 + (E - 1) k) in the cost and in P(path); unset, the maps' own exponent.
+TEST(TurnExponent, TurnsCostMoreAndTheirEdgesCountWithTheExponent) {
+  label::TraversabilityMaps maps = corridorMaps();
+  for (auto& band : maps.p) band.setConstant(0.99f);
+  RouteRequest req;
+  req.from = {0.5, 0.5};  // row 4, col 0
+  req.to = {11.5, 3.5};   // row 1, col 11: three diagonal steps somewhere along the way
+  req.cost.lambda = 10;
+  req.cost.turn_exponent = 1.0;
+  const Route plain = planRoute(maps, req);
+  ASSERT_TRUE(plain.found);
+  auto turns = [](const Route& r) {
+    int steps = 0;
+    for (size_t i = 2; i < r.tiles.size(); ++i) {
+      const int a = static_cast<int>(*stepDirection(r.tiles[i - 2], r.tiles[i - 1]));
+      const int b = static_cast<int>(*stepDirection(r.tiles[i - 1], r.tiles[i]));
+      steps += std::min((a - b + 8) % 8, (b - a + 8) % 8);
+    }
+    return steps;
+  };
+  req.cost.turn_exponent = 20.0;
+  const Route straight = planRoute(maps, req);
+  ASSERT_TRUE(straight.found);
+  EXPECT_LE(turns(straight), 2);  // one turn onto the diagonal and one off it: the fewest possible
+  EXPECT_LE(turns(straight), turns(plain));
+  double product = 1;
+  for (size_t i = 0; i < straight.edge_p.size(); ++i) {
+    int steps = 0;
+    if (i > 0) {
+      const int a = static_cast<int>(*stepDirection(straight.tiles[i - 1], straight.tiles[i]));
+      const int b = static_cast<int>(*stepDirection(straight.tiles[i], straight.tiles[i + 1]));
+      steps = std::min((a - b + 8) % 8, (b - a + 8) % 8);
+    }
+    EXPECT_NEAR(straight.edge_p[i], std::pow(0.99, 1 + 19.0 * steps), 1e-5) << "edge " << i;
+    product *= straight.edge_p[i];
+  }
+  EXPECT_NEAR(straight.success_probability, product, 1e-9);
+  EXPECT_NEAR(straight.cost, straight.length_m - req.cost.lambda * std::log(straight.success_probability), 1e-3);
+  // Unset: the maps' own exponent, which their GeoTIFF keeps.
+  maps.turn_exponent = 20.0;
+  req.cost.turn_exponent.reset();
+  EXPECT_NEAR(planRoute(maps, req).success_probability, straight.success_probability, 1e-12);
+  const auto dir = scratchDir("turn_exponent");
+  const std::string tif = (dir / "maps.tif").string();
+  label::writeMapsGeoTiff(tif, maps);
+  EXPECT_DOUBLE_EQ(label::loadMapsGeoTiff(tif).turn_exponent, 20.0);
+}
+
 TEST(MinPathProbability, TradesLengthForSafetyOrRefusesNamingTheBestP) {
   const label::TraversabilityMaps maps = corridorMaps();
   RouteRequest req;
