@@ -18,6 +18,13 @@ struct Open {
   bool operator>(const Open& o) const { return f > o.f || (f == o.f && node > o.node); }
 };
 
+// The octile distance from a tile to the goal: A*'s admissible heuristic (no edge costs less than its length).
+double octileM(const CostGrid& g, std::int32_t node, Tile goal) {
+  const int r = node / g.cols, c = node % g.cols;
+  const double a = std::abs(r - goal.row), b = std::abs(c - goal.col);
+  return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));
+}
+
 // Search over (tile, incoming direction) states, a turn of k x 45 deg raising the edge's p to
 // 1 + (turn_exponent - 1) k. The start state has no incoming direction (the first leg starts at rest).
 GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
@@ -36,12 +43,7 @@ GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heur
     const auto o = terrain::directionOffset(terrain::kDirections[d]);
     dr[d] = o[0], dc[d] = o[1];
   }
-  auto h = [&](std::int32_t node) {
-    if (!use_heuristic) return 0.0;
-    const int r = node / g.cols, c = node % g.cols;
-    const double a = std::abs(r - goal.row), b = std::abs(c - goal.col);
-    return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));
-  };
+  auto h = [&](std::int32_t node) { return use_heuristic ? octileM(g, node, goal) : 0.0; };
   std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
   dist[s] = 0;
   open.push({h(s / kStates), s});
@@ -114,12 +116,7 @@ GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
     dr[d] = o[0], dc[d] = o[1];
     offsets[d] = o[0] * g.cols + o[1];
   }
-  auto h = [&](std::int32_t node) {
-    if (!use_heuristic) return 0.0;
-    const int r = node / g.cols, c = node % g.cols;
-    const double a = std::abs(r - goal.row), b = std::abs(c - goal.col);
-    return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));  // octile
-  };
+  auto h = [&](std::int32_t node) { return use_heuristic ? octileM(g, node, goal) : 0.0; };
   std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
   dist[s] = 0;
   open.push({h(s), s});
