@@ -2,9 +2,15 @@
 
 #include "common/errors.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 namespace travsim {
 
@@ -42,6 +48,24 @@ std::string readFile(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+int lockFileExclusive(const std::string& path, std::string* holder_pid) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(path + ": cannot be opened: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char holder[32] = {0};
+    const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
+    ::close(fd);
+    std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "unknown";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    if (holder_pid) *holder_pid = pid.empty() ? "unknown" : pid;
+    return -1;
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  // Best effort: the lock holds without the pid; only a second process's message loses it.
+  [[maybe_unused]] const bool recorded = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) >= 0;
+  return fd;
 }
 
 }  // namespace travsim

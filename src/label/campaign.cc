@@ -240,20 +240,9 @@ TrialPlan planTrials(const CampaignConfig& config, const sim::World& world, cons
 class DirLock {
  public:
   explicit DirLock(const std::string& dir) {
-    const std::string path = (fs::path(dir) / "campaign.lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw CampaignError(path + ": cannot be opened: " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      char holder[32] = {0};
-      const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
-      ::close(fd_);
-      std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "unknown";
-      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-      throw CampaignError(dir + " is in use by another travsim run (pid " + pid + "); wait for it or stop it");
-    }
-    const std::string pid = std::to_string(::getpid()) + "\n";
-    // Best effort: the lock holds without the pid; only a second run's message loses it.
-    [[maybe_unused]] const bool recorded = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) >= 0;
+    std::string holder;
+    fd_ = lockFileExclusive((fs::path(dir) / "campaign.lock").string(), &holder);
+    if (fd_ < 0) throw CampaignError(dir + " is in use by another travsim run (pid " + holder + "); wait for it or stop it");
   }
   ~DirLock() { ::close(fd_); }
   DirLock(const DirLock&) = delete;

@@ -1,6 +1,7 @@
 #include "service/service.h"
 
 #include "app/train_map.h"
+#include "common/files.h"
 #include "label/label.h"
 #include "label/pose_map.h"
 #include "plan/route.h"
@@ -264,21 +265,11 @@ namespace {
 // Held for the server's life: a second server on the same --data would requeue the first one's running
 // jobs and hand out the same job ids. flock, so a killed server's lock goes with its process.
 int lockDataDir(const fs::path& dir) {
-  const std::string path = (dir / "service.lock").string();
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw ServiceError(path + ": cannot be opened: " + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    char holder[32] = {0};
-    const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
-    ::close(fd);
-    std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "unknown";
-    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    throw ServiceError("data directory " + dir.string() + " is in use by another travsim serve (pid " + pid +
+  std::string holder;
+  const int fd = lockFileExclusive((dir / "service.lock").string(), &holder);
+  if (fd < 0)
+    throw ServiceError("data directory " + dir.string() + " is in use by another travsim serve (pid " + holder +
                        "); stop it or choose another --data");
-  }
-  const std::string pid = std::to_string(::getpid()) + "\n";
-  // Best effort: without the pid the lock still holds; only a second server's message loses it.
-  [[maybe_unused]] const bool recorded = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) >= 0;
   return fd;
 }
 }  // namespace
