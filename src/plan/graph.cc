@@ -25,18 +25,21 @@ double octileM(const CostGrid& g, std::int32_t node, Tile goal) {
   return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));
 }
 
-// Search over (tile, incoming direction) states, a turn of k x 45 deg raising the edge's p to
-// 1 + (turn_exponent - 1) k. The start state has no incoming direction (the first leg starts at rest).
-GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
+// Dijkstra (A* with the heuristic) over one state per tile, or, with a turn exponent, one per (tile,
+// incoming direction): an edge entered turning by k x 45 deg then weighs p^(1 + (turn_exponent - 1) k).
+// The start has no incoming direction (the first leg starts at rest).
+GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
   const auto t0 = std::chrono::steady_clock::now();
   GridPath out;
-  constexpr int kStates = 9;  // incoming direction 0..7, 8 = none
+  const bool turns = g.turn_exponent != 1.0;
+  const int states = turns ? 9 : 1;  // incoming direction 0..7, 8 = none
+  const int no_entry = turns ? 8 : 0;
   const std::int32_t n = g.rows * g.cols;
-  const std::int32_t s = (start.row * g.cols + start.col) * kStates + 8;
+  const std::int32_t s = (start.row * g.cols + start.col) * states + no_entry;
   const std::int32_t goal_node = goal.row * g.cols + goal.col;
-  std::vector<double> dist(static_cast<size_t>(n) * kStates, std::numeric_limits<double>::infinity());
+  std::vector<double> dist(static_cast<size_t>(n) * states, std::numeric_limits<double>::infinity());
   std::vector<std::int32_t> parent(dist.size(), -1);
-  std::vector<double> state_p(dist.size(), 1.0);  // p of the edge that entered the state
+  std::vector<double> entry_p(dist.size(), 1.0);  // p of the edge that entered the state
   std::vector<std::uint8_t> closed(dist.size(), 0);
   int dr[8], dc[8];
   for (int d = 0; d < 8; ++d) {
@@ -46,7 +49,7 @@ GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heur
   auto h = [&](std::int32_t node) { return use_heuristic ? octileM(g, node, goal) : 0.0; };
   std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
   dist[s] = 0;
-  open.push({h(s / kStates), s});
+  open.push({h(s / states), s});
   std::int32_t reached = -1;
   while (!open.empty()) {
     const Open top = open.top();
@@ -54,8 +57,8 @@ GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heur
     if (closed[top.node]) continue;
     closed[top.node] = 1;
     ++out.expanded;
-    const std::int32_t node = top.node / kStates;
-    const int in = top.node % kStates;
+    const std::int32_t node = top.node / states;
+    const int in = turns ? top.node % states : no_entry;
     if (node == goal_node) {
       reached = top.node;
       break;
@@ -66,17 +69,20 @@ GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heur
       if (g.cost[k] == kInf) continue;
       const int nr = r + dr[d], nc = c + dc[d];
       if (nr < 0 || nc < 0 || nr >= g.rows || nc >= g.cols) continue;
-      const int steps = in == 8 ? 0 : std::min((d - in + 8) % 8, (in - d + 8) % 8);
-      const double p = std::pow(static_cast<double>(g.p[k]), 1.0 + (g.turn_exponent - 1.0) * steps);
-      if (p < g.min_probability || p <= 0) continue;
-      const double dist_m = g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0);
-      const std::int32_t next = (nr * g.cols + nc) * kStates + d;
-      const double nd = dist[top.node] + dist_m + g.lambda * -std::log(p);
+      double p = g.p[k], weight = g.cost[k];
+      if (turns) {
+        const int steps = in == no_entry ? 0 : std::min((d - in + 8) % 8, (in - d + 8) % 8);
+        p = std::pow(p, 1.0 + (g.turn_exponent - 1.0) * steps);
+        if (p < g.min_probability || p <= 0) continue;
+        weight = g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0) + g.lambda * -std::log(p);
+      }
+      const std::int32_t next = (nr * g.cols + nc) * states + (turns ? d : 0);
+      const double nd = dist[top.node] + weight;
       if (nd < dist[next]) {
         dist[next] = nd;
         parent[next] = top.node;
-        state_p[next] = p;
-        open.push({nd + h(next / kStates), next});
+        entry_p[next] = p;
+        open.push({nd + h(next / states), next});
       }
     }
   }
@@ -84,80 +90,18 @@ GridPath searchWithTurns(const CostGrid& g, Tile start, Tile goal, bool use_heur
   if (reached < 0) return out;
   out.found = true;
   out.cost = dist[reached];
-  std::vector<std::int32_t> states;
-  for (std::int32_t v = reached; v != -1; v = parent[v]) states.push_back(v);
-  std::reverse(states.begin(), states.end());
+  std::vector<std::int32_t> path;
+  for (std::int32_t v = reached; v != -1; v = parent[v]) path.push_back(v);
+  std::reverse(path.begin(), path.end());
   out.success_probability = 1.0;
-  for (size_t i = 0; i < states.size(); ++i) {
-    const std::int32_t node = states[i] / kStates;
+  for (size_t i = 0; i < path.size(); ++i) {
+    const std::int32_t node = path[i] / states;
     out.tiles.push_back({node / g.cols, node % g.cols});
     if (i == 0) continue;
-    const int d = states[i] % kStates;
-    out.edge_p.push_back(state_p[states[i]]);
-    out.success_probability *= state_p[states[i]];
-    out.length_m += g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0);
-  }
-  return out;
-}
-
-GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
-  if (g.turn_exponent != 1.0) return searchWithTurns(g, start, goal, use_heuristic);
-  const auto t0 = std::chrono::steady_clock::now();
-  GridPath out;
-  const std::int32_t n = g.rows * g.cols;
-  const std::int32_t s = start.row * g.cols + start.col, t = goal.row * g.cols + goal.col;
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<std::int32_t> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
-  std::int32_t offsets[8];
-  int dr[8], dc[8];
-  for (int d = 0; d < 8; ++d) {
-    const auto o = terrain::directionOffset(terrain::kDirections[d]);
-    dr[d] = o[0], dc[d] = o[1];
-    offsets[d] = o[0] * g.cols + o[1];
-  }
-  auto h = [&](std::int32_t node) { return use_heuristic ? octileM(g, node, goal) : 0.0; };
-  std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
-  dist[s] = 0;
-  open.push({h(s), s});
-  while (!open.empty()) {
-    const Open top = open.top();
-    open.pop();
-    if (closed[top.node]) continue;
-    closed[top.node] = 1;
-    ++out.expanded;
-    if (top.node == t) break;
-    const int r = top.node / g.cols, c = top.node % g.cols;
-    const float* edge = &g.cost[static_cast<size_t>(top.node) * 8];
-    for (int d = 0; d < 8; ++d) {
-      if (edge[d] == kInf) continue;
-      const int nr = r + dr[d], nc = c + dc[d];
-      if (nr < 0 || nc < 0 || nr >= g.rows || nc >= g.cols) continue;
-      const std::int32_t next = top.node + offsets[d];
-      const double nd = dist[top.node] + edge[d];
-      if (nd < dist[next]) {
-        dist[next] = nd;
-        parent[next] = top.node;
-        open.push({nd + h(next), next});
-      }
-    }
-  }
-  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!closed[t]) return out;
-  out.found = true;
-  out.cost = dist[t];
-  for (std::int32_t v = t; v != -1; v = parent[v]) out.tiles.push_back({v / g.cols, v % g.cols});
-  std::reverse(out.tiles.begin(), out.tiles.end());
-  out.success_probability = 1.0;
-  for (size_t i = 1; i < out.tiles.size(); ++i) {
     const Tile a = out.tiles[i - 1], b = out.tiles[i];
-    int dir = 0;
-    for (int d = 0; d < 8; ++d)
-      if (a.row + dr[d] == b.row && a.col + dc[d] == b.col) dir = d;
-    const double p = g.p[(static_cast<size_t>(a.row) * g.cols + a.col) * 8 + dir];
-    out.edge_p.push_back(p);
-    out.success_probability *= p;
-    out.length_m += g.tile_m * ((dr[dir] != 0 && dc[dir] != 0) ? kSqrt2 : 1.0);
+    out.edge_p.push_back(entry_p[path[i]]);
+    out.success_probability *= entry_p[path[i]];
+    out.length_m += g.tile_m * ((a.row != b.row && a.col != b.col) ? kSqrt2 : 1.0);
   }
   return out;
 }
