@@ -3,9 +3,9 @@
 #include "label/maps.h"
 #include "plan/graph.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 namespace travsim::app {
@@ -45,13 +45,8 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
         const int ok = p.reached || static_cast<int>(e) != p.failed_step;
         predicted.push_back(q);
         outcome.push_back(ok);
-        int steps = 0;
-        if (e > 0)
-          if (const auto in = plan::stepDirection(p.tiles[e - 1], p.tiles[e])) {
-            const int d = static_cast<int>(*dir), i = static_cast<int>(*in);
-            steps = std::min((d - i + 8) % 8, (i - d + 8) % 8);
-          }
-        turn_steps.push_back(steps);
+        const auto in = e > 0 ? plan::stepDirection(p.tiles[e - 1], p.tiles[e]) : std::nullopt;
+        turn_steps.push_back(in ? terrain::turnSteps(*in, *dir) : 0);
         ++r.rows;
         r.failures += !ok;
       }

@@ -71,7 +71,7 @@ GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
       if (nr < 0 || nc < 0 || nr >= g.rows || nc >= g.cols) continue;
       double p = g.p[k], weight = g.cost[k];
       if (turns) {
-        const int steps = in == no_entry ? 0 : std::min((d - in + 8) % 8, (in - d + 8) % 8);
+        const int steps = in == no_entry ? 0 : terrain::turnSteps(terrain::kDirections[in], terrain::kDirections[d]);
         p = std::pow(p, 1.0 + (g.turn_exponent - 1.0) * steps);
         if (p < g.min_probability || p <= 0) continue;
         weight = g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0) + g.lambda * -std::log(p);

@@ -101,6 +101,11 @@ std::array<double, 2> directionVector(Direction d) {
   return {dx * scale, dy * scale};
 }
 
+int turnSteps(Direction from, Direction to) {
+  const int a = static_cast<int>(from), b = static_cast<int>(to);
+  return std::min((b - a + 8) % 8, (a - b + 8) % 8);
+}
+
 double directionYawRad(Direction d) {
   const auto v = directionVector(d);
   return std::atan2(v[1], v[0]);

@@ -68,6 +68,8 @@ std::array<int, 2> directionOffset(Direction d);
 std::array<double, 2> directionVector(Direction d);
 /// Heading of the motion in radians, counter-clockwise from +x (E = 0, N = pi/2).
 double directionYawRad(Direction d);
+/// The 45 deg steps that turn heading `from` into `to`, either way round (0..4).
+int turnSteps(Direction from, Direction to);
 
 /// How a grid is cut into tiles. Build with makeTileGrid.
 /// A tile's row and column (row 0 north).
