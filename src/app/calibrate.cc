@@ -41,12 +41,16 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
       for (size_t e = 0; e < driven && e + 1 < p.tiles.size(); ++e) {
         const auto dir = plan::stepDirection(p.tiles[e], p.tiles[e + 1]);
         if (!dir) continue;
-        const double q = raw.p[static_cast<size_t>(*dir)](p.tiles[e].row, p.tiles[e].col);
+        const auto in = e > 0 ? plan::stepDirection(p.tiles[e - 1], p.tiles[e]) : std::nullopt;
+        const int steps = in ? terrain::entryTurnSteps(*in, *dir) : 0;
+        // The raw p the planner weighed this transition with: its entry's, where the maps have them.
+        const int entry = raw.hasEntries() ? label::entryIndex(steps) : -1;
+        const auto& band = entry >= 0 ? raw.entry_p[static_cast<size_t>(entry)] : raw.p;
+        const double q = band[static_cast<size_t>(*dir)](p.tiles[e].row, p.tiles[e].col);
         const int ok = p.reached || static_cast<int>(e) != p.failed_step;
         predicted.push_back(q);
         outcome.push_back(ok);
-        const auto in = e > 0 ? plan::stepDirection(p.tiles[e - 1], p.tiles[e]) : std::nullopt;
-        turn_steps.push_back(in ? terrain::turnSteps(*in, *dir) : 0);
+        turn_steps.push_back(std::abs(steps));
         ++r.rows;
         r.failures += !ok;
       }

@@ -576,6 +576,9 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
                             "(where a replay hands over to the leg) and follow the line between the centres"
                           : std::string("start at rest at the tile's centre facing the neighbour"))
      << "; maps from the " << c.map_model << " model"
+     << (c.approach_m > 0 ? ", one value per direction and entry turn (a path weighs each edge with the turn it enters "
+                            "it with, and turns at most 45 deg at a tile)"
+                          : std::string())
      << (c.calibration_pairs > 0 ? ", calibrated closed-loop on the training terrain (" + std::to_string(c.calibration_rounds) +
                                        " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths)"
                                  : std::string())

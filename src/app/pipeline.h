@@ -50,10 +50,10 @@ struct PipelineConfig {
   /// lambda in m per nat (plan/graph.h); 0.9 on calibrated maps: an edge the robot fails one time in ten
   /// in motion is not worth a path through it (measured: README, Closed-loop validation).
   double lambda = 10.0, min_probability = 0.9;
-  /// Paths below this P are refused. 0.7: on the demo's held-out target terrain the paths that cleared
-  /// it were reached 10 of 11 (summit_xl) and 13 of 14 (asguard) times, against 17 of 22 and 15 of 19 at
-  /// 0.6 (README, Closed-loop validation); most pairs are refused there, and the report says so.
-  double min_path_probability = 0.7;
+  /// Paths below this P are refused. 0.8: on maps with entry turns, 2 x 100 held-out pairs were reached
+  /// 75 of 75 (summit_xl), 78 of 82 (asguard) and 38 of 47 (tradr) times, against 80 of 85, 90 of 110 and
+  /// 59 of 77 at 0.7 (README, Closed-loop validation); most pairs are refused, and the report says so.
+  double min_path_probability = 0.8;
   /// The model the maps come from: "forest" (vote shares: no 1.0 from extrapolation), "mlp" or "tree".
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.

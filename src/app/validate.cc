@@ -223,6 +223,7 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   if (cancel && cancel->load()) throw std::runtime_error("validate: cancelled");
   result.summary = summarise(robot, result.pairs);
   result.summary.turn_exponent = cfg.cost.turn_exponent.value_or(maps.turn_exponent);
+  result.summary.entry_turns = maps.hasEntries();
   result.summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
@@ -253,7 +254,8 @@ std::string validationSummaryJson(const ValidateResult& result, const ValidateCo
                      {"config",
                       {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
                        {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
-                       {"min_path_probability", cfg.min_path_probability}, {"turn_exponent", s.turn_exponent}}},
+                       {"min_path_probability", cfg.min_path_probability}, {"turn_exponent", s.turn_exponent},
+                       {"entry_turns", s.entry_turns}}},
                      {"wall_s", s.wall_s},
                      {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}}
       .dump(2) + "\n";
@@ -297,8 +299,12 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
      << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") of tile centres at least " << cfg.min_distance_m
      << " m apart; Dijkstra with cost = distance + " << cfg.cost.lambda << " m x -ln p, edges with p < "
      << cfg.cost.min_probability << " impassable, paths with P < " << cfg.min_path_probability
-     << " refused; an edge entered turning k x 45 deg weighs p^(1 + " << fixed(s.turn_exponent - 1, 2)
-     << " k); each path replayed in MuJoCo (plan::replayRoute).\n\n"
+     << " refused; "
+     << (s.entry_turns ? "each edge weighs the map's p for the turn the path enters it with (straight on or 45 deg "
+                         "either way, the first edge straight on; sharper turns are not taken)"
+                       : "an edge entered turning k x 45 deg weighs p^(1 + " + fixed(s.turn_exponent - 1, 2) + " k)")
+     << (s.entry_turns && s.turn_exponent != 1 ? ", raised to 1 + " + fixed(s.turn_exponent - 1, 2) + " k" : "")
+     << "; each path replayed in MuJoCo (plan::replayRoute).\n\n"
      << "| pairs | planned | reached | reach rate | mean predicted P | ECE (paths) | Brier (paths) | ECE (transitions driven) |\n"
         "|---|---|---|---|---|---|---|---|\n| "
      << s.pairs << " | " << s.planned << " | " << s.reached << " | " << fixed(s.reach_rate) << " | "

@@ -65,6 +65,7 @@ struct ValidateSummary {
   int failures_trial_failed = 0;     ///< failed paths whose failing transition fails as a trial too
   int failures_trial_succeeded = 0;  ///< ... and those where that trial succeeds (failed in motion)
   double turn_exponent = 1;  ///< what the planner weighed entry turns with (plan::CostModel)
+  bool entry_turns = false;  ///< the maps hold a value per entry turn (label::TraversabilityMaps::entry_p)
   double wall_s = 0;
 };
 

@@ -4,6 +4,9 @@
 #include "common/json_number.h"
 #include "common/parallel.h"
 #include "common/files.h"
+#include "common/units.h"
+#include "label/campaign.h"
+#include "sim/trial.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -62,12 +65,19 @@ bool isDiagonal(terrain::Direction d) {
   return o[0] != 0 && o[1] != 0;
 }
 
-void addRow(Dataset& d, const std::vector<double>& transition_features, terrain::Direction dir, sim::Outcome outcome) {
+// The approach trial's turn in 45 deg steps; nullopt for a dataset of centre starts.
+std::optional<int> entryTurnOf(const Dataset& d, std::uint64_t seed) {
+  if (!hasEntryTurns(d.feature_names)) return std::nullopt;
+  return static_cast<int>(std::lround(sim::approachTurnFromSeed(seed) / (0.25 * kPi)));
+}
+
+void addRow(Dataset& d, const std::vector<double>& transition_features, terrain::Direction dir, std::uint64_t seed,
+            sim::Outcome outcome) {
   if (outcome == sim::Outcome::SimError) {
     ++d.excluded_sim_error;
     return;
   }
-  std::vector<double> row = modelInputs(transition_features, dir);
+  std::vector<double> row = modelInputs(transition_features, dir, entryTurnOf(d, seed));
   for (double v : row)
     if (!std::isfinite(v)) {
       ++d.excluded_invalid;
@@ -87,18 +97,22 @@ void checkUsable(const Dataset& d) {
                         "; a model needs both classes");
 }
 
+// Trials of a campaign that ran approach trials carry their entry turn (from their seeds).
+bool approachCampaign(const fs::path& dir) { return campaignApproachM(dir.string()) > 0; }
+
 Dataset loadCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot be read");
   Dataset d;
   d.source = path;
-  d.feature_names = modelFeatureNames();
+  d.feature_names = modelFeatureNames(approachCampaign(fs::path(path).parent_path()));
   std::string line;
   if (!std::getline(in, line)) throw ModelError(path + ": empty file (no header)");
   const auto header = splitCsvLine(line);
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   std::vector<std::string> needed = {"robot", "footprint_length_m", "footprint_width_m", "dir", "outcome"};
+  if (hasEntryTurns(d.feature_names)) needed.push_back("seed");  // the approach turn is drawn from it
   for (const std::string& f : terrain::featureNames()) needed.push_back(f);
   std::string missing;
   for (const std::string& n : needed)
@@ -148,7 +162,15 @@ Dataset loadCsv(const std::string& path) {
     else if (o == "off_map") outcome = sim::Outcome::OffMap;
     else if (o == "sim_error") outcome = sim::Outcome::SimError;
     else throw ModelError(path + ":" + std::to_string(line_no) + ": unknown outcome '" + o + "'");
-    addRow(d, feats, dir, outcome);
+    std::uint64_t seed = 0;
+    if (hasEntryTurns(d.feature_names)) {
+      const std::string& cell = cells[col["seed"]];
+      char* end = nullptr;
+      seed = std::strtoull(cell.c_str(), &end, 10);
+      if (cell.empty() || end != cell.c_str() + cell.size())
+        throw ModelError(path + ":" + std::to_string(line_no) + ": column 'seed' is not a trial seed: '" + cell + "'");
+    }
+    addRow(d, feats, dir, seed, outcome);
   }
   return d;
 }
@@ -338,7 +360,7 @@ Evaluation evaluationFrom(const json& j) {
 
 std::int64_t Dataset::positives() const { return std::count(y.begin(), y.end(), 1); }
 
-const std::vector<std::string>& modelFeatureNames() {
+const std::vector<std::string>& modelFeatureNames(bool entry_turns) {
   static const std::vector<std::string> names{"height_diff_m",   "slope_rad",      "roughness_m",     "max_height_m",
                                               "corridor_step_m", "corridor_rise_m", "corridor_dip_m", "cross_slope_rad",
                                               "start_tilt_rad",  "target_tilt_rad",
@@ -347,10 +369,15 @@ const std::vector<std::string>& modelFeatureNames() {
                                               "footprint_target_roll_rad",  "footprint_target_rise_m",
                                               "footprint_path_pitch_rad",   "footprint_path_roll_rad",
                                               "footprint_path_rise_m",      "diagonal"};
-  return names;
+  static const std::vector<std::string> with_entry = [] {
+    auto n = names;
+    n.push_back(kEntryTurnFeature);
+    return n;
+  }();
+  return entry_turns ? with_entry : names;
 }
 
-std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir) {
+std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir, std::optional<int> entry_turn_steps) {
   // terrain::featureNames(): height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction,
   // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad, start_tilt_rad, target_tilt_rad,
   // then the nine footprint features. max_step_m stays out: the largest cell-to-cell jump anywhere in A
@@ -359,8 +386,11 @@ std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction
   std::vector<double> in{f[0], f[1], f[2], f[3], f[6], f[7], f[8], f[9], f[10], f[11]};
   in.insert(in.end(), f.begin() + 12, f.begin() + 21);
   in.push_back(isDiagonal(dir) ? 1.0 : 0.0);
+  if (entry_turn_steps) in.push_back(*entry_turn_steps);
   return in;
 }
+
+bool hasEntryTurns(const std::vector<std::string>& names) { return !names.empty() && names.back() == kEntryTurnFeature; }
 
 Dataset loadDatasetFiles(const std::string& dir_or_csv);
 
@@ -414,13 +444,13 @@ Dataset loadDatasetFiles(const std::string& dir_or_csv) {
     d.source = store.string();
     d.robot = s.meta("robot").value_or("unknown");
     d.footprint = s.footprint();
-    d.feature_names = modelFeatureNames();
+    d.feature_names = modelFeatureNames(approachCampaign(dir_or_csv));
     for (const TrialRecord& r : s.all()) {
       if (r.features.size() != terrain::featureNames().size())
         throw ModelError(d.source + ": trial " + std::to_string(r.id) + " has " + std::to_string(r.features.size()) +
                             " features, expected " + std::to_string(terrain::featureNames().size()) +
                             " (a campaign from another travsim version: run it again)");
-      addRow(d, r.features, r.dir, r.outcome);
+      addRow(d, r.features, r.dir, r.seed, r.outcome);
     }
     return d;
   }

@@ -32,10 +32,17 @@ struct Dataset {
 };
 
 /// The model inputs travsim uses (transition features without max_step_m and nan_fraction, plus
-/// `diagonal`).
-const std::vector<std::string>& modelFeatureNames();
-/// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values.
-std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir);
+/// `diagonal`), and with entry turns `entry_turn_steps` last: the approach trial's turn in 45 deg
+/// steps (-1, 0, +1; sim::approachTurnFromSeed). A campaign of approach trials gives a dataset, and so a
+/// model, with it; a campaign of centre starts, without (it never saw a turn).
+inline constexpr const char* kEntryTurnFeature = "entry_turn_steps";
+const std::vector<std::string>& modelFeatureNames(bool entry_turns = false);
+/// Whether inputs in this order end with the entry turn.
+bool hasEntryTurns(const std::vector<std::string>& feature_names);
+/// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values; with
+/// entry_turn_steps, in modelFeatureNames(true) order.
+std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir,
+                                std::optional<int> entry_turn_steps = std::nullopt);
 
 /// Loads a campaign directory (trials.sqlite, else trials.csv) or a trials CSV. Throws ModelError:
 /// missing file, missing columns (named), non-numeric cells (line and column), no usable rows,
@@ -106,7 +113,8 @@ struct Model {
   std::int64_t calibration_rows = 0, calibration_failures = 0;
   std::string calibration_terrain;
 
-  /// Calibrated probabilities of success for rows of inputs (modelFeatureNames() order).
+  bool knowsEntryTurns() const { return hasEntryTurns(feature_names); }
+  /// Calibrated probabilities of success for rows of inputs (feature_names order).
   std::vector<double> predict(const std::vector<std::vector<double>>& rows) const;
   /// The classifier's own outputs, before calibration.
   std::vector<double> predictRaw(const std::vector<std::vector<double>>& rows) const;

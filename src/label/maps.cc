@@ -19,10 +19,22 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
+// N..NW, then with entries N@-45..NW@-45, N@0.., N@+45..
+std::vector<std::string> mapsBandNames(bool entries) {
+  std::vector<std::string> names;
+  for (terrain::Direction d : terrain::kDirections) names.push_back(terrain::directionName(d));
+  if (entries)
+    for (int steps : kEntryTurnSteps)
+      for (terrain::Direction d : terrain::kDirections)
+        names.push_back(std::string(terrain::directionName(d)) + "@" + (steps > 0 ? "+" : "") + std::to_string(45 * steps));
+  return names;
+}
+
 }  // namespace
 
 TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m) {
-  if (model.feature_names != modelFeatureNames())
+  const bool entries = model.knowsEntryTurns();
+  if (model.feature_names != modelFeatureNames(entries))
     throw MapsError("the model expects features this version of travsim does not compute");
   const terrain::TileGrid grid = terrain::makeTileGrid(terrain.geometry, tile_m);
   const auto features = terrain::computeAllTransitionFeatures(terrain, tile_m, model.footprint);
@@ -40,12 +52,22 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
   g.geotransform = {terrain.geometry.geotransform[0], tile_m * crs_per_m, 0.0, terrain.geometry.geotransform[3], 0.0,
                     -tile_m * crs_per_m};
   for (auto& band : maps.p) band.setConstant(grid.rows, grid.cols, kNaN);
+  if (entries) {
+    maps.entry_p.resize(kEntryTurns);
+    for (auto& set : maps.entry_p)
+      for (auto& band : set) band.setConstant(grid.rows, grid.cols, kNaN);
+  }
+  // With entry turns, one row per transition and entry (kEntryTurnSteps order).
+  const int per_transition = entries ? kEntryTurns : 1;
   std::vector<std::vector<double>> rows;
   std::vector<const terrain::TransitionFeatures*> where;
-  rows.reserve(features.size());
+  rows.reserve(features.size() * per_transition);
   for (const auto& f : features) {
     if (!f.valid) continue;
-    rows.push_back(modelInputs(f.values(), f.dir));
+    if (entries)
+      for (int steps : kEntryTurnSteps) rows.push_back(modelInputs(f.values(), f.dir, steps));
+    else
+      rows.push_back(modelInputs(f.values(), f.dir));
     where.push_back(&f);
   }
   const std::vector<double> p = model.predict(rows);
@@ -67,12 +89,19 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
       }
     return true;
   };
-  for (size_t i = 0; i < p.size(); ++i) {
+  for (size_t i = 0; i < where.size(); ++i) {
     const terrain::TransitionFeatures& f = *where[i];
     const auto off = terrain::directionOffset(f.dir);
     const double yaw = terrain::directionYawRad(f.dir);
     const bool placeable = inside(f.row, f.col, yaw) && inside(f.row + off[0], f.col + off[1], yaw);
-    maps.p[static_cast<int>(f.dir)](f.row, f.col) = placeable ? static_cast<float>(p[i]) : kNaN;
+    const int d = static_cast<int>(f.dir);
+    double mean = 0;
+    for (int e = 0; e < per_transition; ++e) {
+      const double q = p[i * per_transition + e];
+      mean += q / per_transition;
+      if (entries) maps.entry_p[e][d](f.row, f.col) = placeable ? static_cast<float>(q) : kNaN;
+    }
+    maps.p[d](f.row, f.col) = placeable ? static_cast<float>(mean) : kNaN;
   }
   return maps;
 }
@@ -80,9 +109,16 @@ TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& ter
 void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
                       const std::map<std::string, std::string>& metadata) {
   std::vector<terrain::RasterBand> bands;
-  for (terrain::Direction d : terrain::kDirections) bands.push_back({terrain::directionName(d), &maps.p[static_cast<int>(d)]});
+  const auto names = mapsBandNames(maps.hasEntries());
+  for (terrain::Direction d : terrain::kDirections) bands.push_back({names[static_cast<size_t>(d)], &maps.p[static_cast<int>(d)]});
+  for (size_t e = 0; e < maps.entry_p.size(); ++e)
+    for (int d = 0; d < terrain::kDirectionCount; ++d)
+      bands.push_back({names[terrain::kDirectionCount * (1 + e) + d], &maps.entry_p[e][d]});
   std::map<std::string, std::string> meta = metadata;
-  meta["TRAVSIM_MAPS"] = "P(successful transition) per tile toward bands N,NE,E,SE,S,SW,W,NW; NaN unknown";
+  meta["TRAVSIM_MAPS"] = maps.hasEntries()
+                             ? "P(successful transition) per tile toward bands N,NE,E,SE,S,SW,W,NW (the mean over "
+                               "entries), then each direction entered turning -45, 0, +45 deg (N@-45 ...); NaN unknown"
+                             : "P(successful transition) per tile toward bands N,NE,E,SE,S,SW,W,NW; NaN unknown";
   meta["TRAVSIM_ROBOT"] = maps.robot;
   meta["TRAVSIM_TILE_M"] = std::to_string(maps.tile_m);
   meta["TRAVSIM_TERRAIN_HEIGHT_M"] = std::to_string(maps.terrain_height_m);
@@ -111,15 +147,28 @@ void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
       << " m in its metadata (resampled after travsim wrote it?): make the maps again with travsim map";
     throw MapsError(m.str());
   }
-  for (int b = 0; b < terrain::kDirectionCount; ++b)
-    for (int r = 0; r < maps.p[b].rows(); ++r)
-      for (int c = 0; c < maps.p[b].cols(); ++c) {
-        const float v = maps.p[b](r, c);
+  if (maps.hasEntries() && maps.entry_p.size() != static_cast<size_t>(kEntryTurns)) {
+    m << maps.entry_p.size() << " sets of entry-turn bands, expected " << kEntryTurns;
+    throw MapsError(m.str());
+  }
+  const auto names = mapsBandNames(maps.hasEntries());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const size_t set = i / terrain::kDirectionCount, b = i % terrain::kDirectionCount;
+    const terrain::Grid& band = set == 0 ? maps.p[b] : maps.entry_p[set - 1][b];
+    if (band.rows() != maps.geometry.rows || band.cols() != maps.geometry.cols) {
+      m << "band " << names[i] << " is " << band.rows() << " x " << band.cols() << " tiles, the maps "
+        << maps.geometry.rows << " x " << maps.geometry.cols;
+      throw MapsError(m.str());
+    }
+    for (int r = 0; r < band.rows(); ++r)
+      for (int c = 0; c < band.cols(); ++c) {
+        const float v = band(r, c);
         if (std::isnan(v) || (v >= 0 && v <= 1)) continue;
-        m << "band " << terrain::directionName(terrain::kDirections[b]) << ", tile row " << r << " col " << c << ": P(success) "
-          << v << " is outside [0, 1] (a probability, or NaN for unknown)";
+        m << "band " << names[i] << ", tile row " << r << " col " << c << ": P(success) " << v
+          << " is outside [0, 1] (a probability, or NaN for unknown)";
         throw MapsError(m.str());
       }
+  }
 }
 
 TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
@@ -127,10 +176,11 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
   GDALAllRegister();
   GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
   if (!ds) throw MapsError(path + ": not a raster");
-  const bool eight = ds->GetRasterCount() == terrain::kDirectionCount;
-  bool names_ok = eight;
-  for (int b = 0; names_ok && b < terrain::kDirectionCount; ++b)
-    names_ok = std::string(ds->GetRasterBand(b + 1)->GetDescription()) == terrain::directionName(terrain::kDirections[b]);
+  const bool entries = ds->GetRasterCount() == terrain::kDirectionCount * (1 + kEntryTurns);
+  const auto names = mapsBandNames(entries);
+  bool names_ok = ds->GetRasterCount() == static_cast<int>(names.size());
+  for (size_t b = 0; names_ok && b < names.size(); ++b)
+    names_ok = ds->GetRasterBand(static_cast<int>(b) + 1)->GetDescription() == names[b];
   const char* robot = ds->GetMetadataItem("TRAVSIM_ROBOT");
   const char* tile = ds->GetMetadataItem("TRAVSIM_TILE_M");
   const char* height = ds->GetMetadataItem("TRAVSIM_TERRAIN_HEIGHT_M");
@@ -142,13 +192,16 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
   maps.terrain_height_m = height ? std::atof(height) : 0;
   GDALClose(ds);
   if (!names_ok || !robot || !tile)
-    throw MapsError(path + ": not a travsim maps file (need 8 bands N..NW and TRAVSIM_ROBOT / TRAVSIM_TILE_M metadata)");
-  for (int b = 0; b < terrain::kDirectionCount; ++b) {
+    throw MapsError(path + ": not a travsim maps file (need 8 bands N..NW, or 32 with entry turns N@-45..NW@+45, "
+                    "and TRAVSIM_ROBOT / TRAVSIM_TILE_M metadata)");
+  if (entries) maps.entry_p.resize(kEntryTurns);
+  for (size_t i = 0; i < names.size(); ++i) {
     terrain::RasterLoadOptions opts;
-    opts.band = b + 1;
+    opts.band = static_cast<int>(i) + 1;
     terrain::Heightmap band = terrain::loadRaster(path, opts);  // NaN where unknown, georeferenced
-    if (b == 0) maps.geometry = band.geometry;
-    maps.p[b] = std::move(band.elevation_m);
+    if (i == 0) maps.geometry = band.geometry;
+    const size_t set = i / terrain::kDirectionCount, b = i % terrain::kDirectionCount;
+    (set == 0 ? maps.p[b] : maps.entry_p[set - 1][b]) = std::move(band.elevation_m);
   }
   checkMaps(maps, path);
   return maps;

@@ -10,6 +10,7 @@ namespace travsim::plan {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 constexpr double kSqrt2 = 1.41421356237309504880;
 
 struct Open {
@@ -31,7 +32,8 @@ double octileM(const CostGrid& g, std::int32_t node, Tile goal) {
 GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
   const auto t0 = std::chrono::steady_clock::now();
   GridPath out;
-  const bool turns = g.turn_exponent != 1.0;
+  const bool entries = !g.entry_p.empty();
+  const bool turns = entries || g.turn_exponent != 1.0;
   const int states = turns ? 9 : 1;  // incoming direction 0..7, 8 = none
   const int no_entry = turns ? 8 : 0;
   const std::int32_t n = g.rows * g.cols;
@@ -71,8 +73,15 @@ GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
       if (nr < 0 || nc < 0 || nr >= g.rows || nc >= g.cols) continue;
       double p = g.p[k], weight = g.cost[k];
       if (turns) {
-        const int steps = in == no_entry ? 0 : terrain::turnSteps(terrain::kDirections[in], terrain::kDirections[d]);
-        p = std::pow(p, 1.0 + (g.turn_exponent - 1.0) * steps);
+        const int signed_steps =
+            in == no_entry ? 0 : terrain::entryTurnSteps(terrain::kDirections[in], terrain::kDirections[d]);
+        if (entries) {
+          const int e = label::entryIndex(signed_steps);
+          if (e < 0) continue;
+          p = g.entry_p[k * label::kEntryTurns + static_cast<size_t>(e)];
+          if (std::isnan(p)) continue;
+        }
+        p = std::pow(p, 1.0 + (g.turn_exponent - 1.0) * std::abs(signed_steps));
         if (p < g.min_probability || p <= 0) continue;
         weight = g.tile_m * ((dr[d] != 0 && dc[d] != 0) ? kSqrt2 : 1.0) + g.lambda * -std::log(p);
       }
@@ -117,6 +126,7 @@ CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& mo
   g.turn_exponent = model.turn_exponent.value_or(maps.turn_exponent);
   g.cost.assign(static_cast<size_t>(g.rows) * g.cols * 8, kInf);
   g.p.assign(g.cost.size(), 0.0f);
+  if (maps.hasEntries()) g.entry_p.assign(g.cost.size() * label::kEntryTurns, kNaNf);
   for (int d = 0; d < 8; ++d) {
     const auto o = terrain::directionOffset(terrain::kDirections[d]);
     const double dist = g.tile_m * ((o[0] != 0 && o[1] != 0) ? kSqrt2 : 1.0);
@@ -126,7 +136,14 @@ CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& mo
         const size_t k = (static_cast<size_t>(r) * g.cols + c) * 8 + d;
         if (std::isnan(p)) continue;
         g.p[k] = p;
-        if (p < model.min_probability || p <= 0) continue;
+        float best = p;  // passable when some entry is
+        if (maps.hasEntries())
+          for (int e = 0; e < label::kEntryTurns; ++e) {
+            const float q = maps.entry_p[static_cast<size_t>(e)][d](r, c);
+            g.entry_p[k * label::kEntryTurns + static_cast<size_t>(e)] = q;
+            if (q > best) best = q;
+          }
+        if (best < model.min_probability || best <= 0) continue;
         g.cost[k] = static_cast<float>(dist + model.lambda * -std::log(p));
       }
   }

@@ -7,8 +7,12 @@
 // the product of its edge p (the probability that every transition succeeds): lambda is the detour, in
 // metres, worth one nat of failure log-probability (lambda = 10: a 1 m detour that lifts P from 0.90
 // to 0.99 is taken). The cost is never below the distance, so the octile distance is an admissible A*
-// heuristic. With a turn exponent E > 1 the nodes are (tile, incoming direction) and an edge entered
-// turning by k x 45 deg weighs p^(1 + (E - 1) k) in both the cost and P(path) (CostModel::turn_exponent).
+// heuristic. With maps that hold entry turns (label::TraversabilityMaps::entry_p) or a turn exponent
+// E > 1 the nodes are (tile, incoming direction): an edge's p is then the map's value for the turn the
+// path makes onto it, straight on or 45 deg either way, the entries trials measure (a path that would turn
+// sharper at a tile is not taken: nothing measured it), or the averaged p; entered turning by k x 45
+// deg it then weighs p^(1 + (E - 1) k), in both the cost and P(path) (CostModel::turn_exponent). The
+// first edge counts as entered straight on (a path starts at rest).
 #pragma once
 
 #include "label/maps.h"
@@ -50,12 +54,15 @@ struct PlannedPath {
 };
 using GridPath = PlannedPath;
 
-/// Edge weights of every tile x direction, precomputed once per map (infinity = impassable).
+/// Edge weights of every tile x direction, precomputed once per map (infinity = impassable: below
+/// min_probability for every entry).
 struct CostGrid {
   int rows = 0, cols = 0;
   double tile_m = 0;
   std::vector<float> cost;  ///< [(row * cols + col) * 8 + dir]
   std::vector<float> p;     ///< same layout
+  /// Empty, or p per entry turn: [((row * cols + col) * 8 + dir) * label::kEntryTurns + entry]
+  std::vector<float> entry_p;
   double lambda = 10.0, min_probability = 0.5, turn_exponent = 1.0;  ///< the CostModel it was made with
 };
 CostGrid makeCostGrid(const label::TraversabilityMaps& maps, const CostModel& model);

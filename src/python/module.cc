@@ -243,10 +243,19 @@ py::array_t<double> predict(const label::Model& m, const py::object& x) {
       if (cols.back().size() != static_cast<py::ssize_t>(dirs.size()))
         throw label::ModelError("predict: column '" + name + "' has another length than 'dir'");
     }
+    // A model of approach trials also takes the entry turn (45 deg steps); absent: straight on.
+    std::optional<py::array_t<double, py::array::forcecast>> entry;
+    if (m.knowsEntryTurns() && d.contains(label::kEntryTurnFeature)) {
+      entry = d[label::kEntryTurnFeature].cast<py::array_t<double, py::array::forcecast>>();
+      if (entry->size() != static_cast<py::ssize_t>(dirs.size()))
+        throw label::ModelError(std::string("predict: column '") + label::kEntryTurnFeature + "' has another length than 'dir'");
+    }
     for (size_t i = 0; i < dirs.size(); ++i) {
       std::vector<double> f;
       for (const auto& c : cols) f.push_back(c.at(static_cast<py::ssize_t>(i)));
-      rows.push_back(label::modelInputs(f, terrain::parseDirection(dirs[i].cast<std::string>())));
+      std::optional<int> steps;
+      if (m.knowsEntryTurns()) steps = entry ? static_cast<int>(std::lround(entry->at(static_cast<py::ssize_t>(i)))) : 0;
+      rows.push_back(label::modelInputs(f, terrain::parseDirection(dirs[i].cast<std::string>()), steps));
     }
   } else {
     const auto a = x.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();

@@ -106,6 +106,12 @@ int turnSteps(Direction from, Direction to) {
   return std::min((b - a + 8) % 8, (a - b + 8) % 8);
 }
 
+int entryTurnSteps(Direction incoming, Direction outgoing) {
+  // Directions are numbered clockwise, headings counter-clockwise.
+  const int s = (static_cast<int>(outgoing) - static_cast<int>(incoming) + 8) % 8;
+  return s > 4 ? s - 8 : s;
+}
+
 double directionYawRad(Direction d) {
   const auto v = directionVector(d);
   return std::atan2(v[1], v[0]);

@@ -70,6 +70,10 @@ std::array<double, 2> directionVector(Direction d);
 double directionYawRad(Direction d);
 /// The 45 deg steps that turn heading `from` into `to`, either way round (0..4).
 int turnSteps(Direction from, Direction to);
+/// The turn from heading `incoming` onto `outgoing` as an approach trial's turn (sim::TrialSpec::
+/// approach_turn_rad = incoming's heading - outgoing's), in 45 deg steps, -3..4: +1 when the robot comes
+/// in 45 deg counter-clockwise of where it goes on.
+int entryTurnSteps(Direction incoming, Direction outgoing);
 
 /// How a grid is cut into tiles. Build with makeTileGrid.
 /// A tile's row and column (row 0 north).

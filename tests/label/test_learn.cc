@@ -1,5 +1,6 @@
 // Learned models and maps on a real campaign: accuracy, the wall map, round trips, bad inputs.
 #include "label/label.h"
+#include "sim/trial.h"
 #include "terrain/terrain.h"
 #include "campaign_cache.h"
 #include "test_util.h"
@@ -84,6 +85,85 @@ TEST(Learn, FlatGroundIsPassableAndAWallIsNot) {
         }
     }
   }
+}
+
+// A campaign of approach trials gives models the entry turn as an input (drawn from each trial's
+// seed), and their maps a value per entry. Here only straight-on entries succeed: the maps say so per
+// entry, their first eight bands hold the mean, and the GeoTIFF keeps all 32 bands.
+TEST(EntryTurns, AnApproachCampaignsModelAndMapsKnowEachEntry) {
+  const auto dir = scratchDir("entry_turns");
+  terrain::GeneratorParams g;
+  g.kind = terrain::TerrainKind::Rough;
+  g.size_x_m = g.size_y_m = 6.5;
+  g.seed = 5;
+  const terrain::Heightmap ground = terrain::generateTerrain(g);
+  const terrain::Footprint fp{0.7, 0.6};
+  const auto features = terrain::computeAllTransitionFeatures(ground, 0.65, fp);
+  std::vector<TrialRecord> trials;
+  int turned = 0;
+  for (std::uint64_t seed = 1; trials.size() < 1200; ++seed) {
+    const auto& f = features[(seed * 7919) % features.size()];
+    if (!f.valid) continue;
+    TrialRecord t;
+    t.id = static_cast<std::int64_t>(trials.size()) + 1;
+    t.row = f.row, t.col = f.col, t.dir = f.dir, t.seed = seed, t.features = f.values();
+    const bool straight = std::abs(sim::approachTurnFromSeed(seed)) < 0.1;
+    turned += !straight;
+    t.outcome = straight ? sim::Outcome::Success : sim::Outcome::Stuck;
+    trials.push_back(t);
+  }
+  EXPECT_GT(turned, 700);  // a third of the seeds come in straight on
+  const auto approach = dir / "approach", centre = dir / "centre";
+  std::filesystem::create_directories(approach);
+  std::filesystem::create_directories(centre);
+  writeTrialsCsv((approach / "trials.csv").string(), "summit_xl", fp, trials);
+  writeTrialsCsv((centre / "trials.csv").string(), "summit_xl", fp, trials);
+  std::ofstream((approach / "manifest.json").string()) << R"({"config": {"approach_m": 0.3}})";
+
+  const Dataset with = loadDataset(approach.string()), without = loadDataset(centre.string());
+  EXPECT_EQ(with.feature_names, modelFeatureNames(true));
+  EXPECT_EQ(without.feature_names, modelFeatureNames(false));
+  ASSERT_EQ(with.x.size(), trials.size());
+  for (size_t i = 0; i < trials.size(); ++i)
+    ASSERT_EQ(with.x[i].back() == 0, trials[i].outcome == sim::Outcome::Success) << "row " << i;
+  TrainParams p;
+  p.kind = ModelKind::Tree;  // a forest's random feature subsets would blur the one rule
+  p.max_depth = 3;
+  p.seed = 3;
+  const Model model = trainModel(with, p, evaluateBySplits(with, p, 2, 0.2));
+  EXPECT_TRUE(model.knowsEntryTurns());
+  EXPECT_FALSE(trainModel(without, p, {}).knowsEntryTurns());
+
+  const TraversabilityMaps maps = computeMaps(model, ground, 0.65);
+  ASSERT_TRUE(maps.hasEntries());
+  int known = 0;
+  for (int d = 0; d < terrain::kDirectionCount; ++d)
+    for (int r = 0; r < maps.geometry.rows; ++r)
+      for (int c = 0; c < maps.geometry.cols; ++c) {
+        const float mean = maps.p[d](r, c);
+        if (std::isnan(mean)) continue;
+        ++known;
+        const float left = maps.entry_p[0][d](r, c), on = maps.entry_p[1][d](r, c), right = maps.entry_p[2][d](r, c);
+        EXPECT_GT(on, 0.9f);
+        EXPECT_LT(left, 0.1f);
+        EXPECT_LT(right, 0.1f);
+        EXPECT_NEAR(mean, (left + on + right) / 3, 1e-5);
+      }
+  EXPECT_GT(known, 300);
+  const std::string tif = (dir / "maps.tif").string();
+  writeMapsGeoTiff(tif, maps);
+  const TraversabilityMaps back = loadMapsGeoTiff(tif);
+  ASSERT_TRUE(back.hasEntries());
+  for (int e = 0; e < kEntryTurns; ++e)
+    for (int d = 0; d < terrain::kDirectionCount; ++d)
+      for (int r = 0; r < maps.geometry.rows; ++r)
+        for (int c = 0; c < maps.geometry.cols; ++c) {
+          const float a = maps.entry_p[e][d](r, c), b = back.entry_p[e][d](r, c);
+          ASSERT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << "entry " << e << " dir " << d;
+        }
+  // A map of a centre-start model stays the 8 bands it was.
+  writeMapsGeoTiff(tif, computeMaps(trainModel(without, p, {}), ground, 0.65));
+  EXPECT_FALSE(loadMapsGeoTiff(tif).hasEntries());
 }
 
 TEST(Learn, ModelFileRoundTripsAndTrainingIsDeterministic) {

@@ -351,6 +351,59 @@ TEST(TurnExponent, TurnsCostMoreAndTheirEdgesCountWithTheExponent) {
   EXPECT_DOUBLE_EQ(label::loadMapsGeoTiff(tif).turn_exponent, 20.0);
 }
 
+// Maps that hold a value per entry turn: each edge of a path weighs the entry the path drives it with
+// (the first straight on), and a turn sharper than 45 deg, which no trial measures, is not taken.
+TEST(EntryTurns, EachEdgeWeighsItsEntryAndSharperTurnsAreNotTaken) {
+  label::TraversabilityMaps maps = corridorMaps();
+  maps.entry_p.resize(label::kEntryTurns);
+  for (int e = 0; e < label::kEntryTurns; ++e)
+    for (int d = 0; d < terrain::kDirectionCount; ++d) maps.entry_p[e][d] = maps.p[d];
+  for (int d = 0; d < terrain::kDirectionCount; ++d) {
+    maps.entry_p[0][d].setConstant(0.97f);  // turning -45 deg
+    maps.entry_p[1][d].setConstant(0.999f);
+    maps.entry_p[2][d].setConstant(0.95f);  // turning +45 deg
+    maps.p[d].setConstant((0.97f + 0.999f + 0.95f) / 3);
+  }
+  RouteRequest req;
+  req.from = {0.5, 0.5};  // row 4, col 0
+  req.to = {11.5, 3.5};   // row 1, col 11
+  const Route r = planRoute(maps, req);
+  ASSERT_TRUE(r.found);
+  ASSERT_EQ(r.edge_p.size() + 1, r.tiles.size());
+  double product = 1;
+  int turns = 0;
+  for (size_t i = 0; i < r.edge_p.size(); ++i) {
+    int steps = 0;
+    if (i > 0)
+      steps = terrain::entryTurnSteps(*stepDirection(r.tiles[i - 1], r.tiles[i]), *stepDirection(r.tiles[i], r.tiles[i + 1]));
+    ASSERT_LE(std::abs(steps), 1) << "edge " << i;
+    turns += steps != 0;
+    EXPECT_FLOAT_EQ(static_cast<float>(r.edge_p[i]), maps.entry_p[static_cast<size_t>(steps + 1)][0](0, 0)) << "edge " << i;
+    product *= r.edge_p[i];
+  }
+  EXPECT_EQ(turns, 1);  // it sets off on the diagonal (a first edge is straight on) and turns off it once
+  EXPECT_NEAR(r.success_probability, product, 1e-9);
+  // Only an L with a right-angle corner joins the two ends: the averaged maps drive round it, the
+  // maps with entries refuse it.
+  for (auto* set : {&maps.p, &maps.entry_p[0], &maps.entry_p[1], &maps.entry_p[2]})
+    for (int d = 0; d < terrain::kDirectionCount; ++d) {
+      const auto o = terrain::directionOffset(terrain::kDirections[d]);
+      for (int row = 0; row < 5; ++row)
+        for (int c = 0; c < 12; ++c) {
+          auto on_l = [](int rr, int cc) { return (rr == 4 && cc <= 5) || (cc == 5 && rr <= 4); };
+          const bool corner_cut = (row == 4 && c == 4 && d == 1) || (row == 3 && c == 5 && d == 5);  // NE, SW
+          if (!on_l(row, c) || !on_l(row + o[0], c + o[1]) || corner_cut) (*set)[d](row, c) = std::nanf("");
+        }
+    }
+  req.to = {5.5, 4.5};  // row 0, col 5
+  EXPECT_FALSE(planRoute(maps, req).found);
+  label::TraversabilityMaps averaged = maps;
+  averaged.entry_p.clear();
+  const Route around = planRoute(averaged, req);
+  ASSERT_TRUE(around.found);
+  EXPECT_EQ(around.tiles.size(), 10u);
+}
+
 TEST(MinPathProbability, TradesLengthForSafetyOrRefusesNamingTheBestP) {
   const label::TraversabilityMaps maps = corridorMaps();
   RouteRequest req;

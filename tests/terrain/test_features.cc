@@ -34,6 +34,22 @@ TEST(Directions, NamesOffsetsAndVectors) {
   EXPECT_NEAR(directionYawRad(Direction::N), M_PI / 2, 1e-12);
 }
 
+// An entry turn is an approach trial's turn: the trial comes in on outgoing's heading + steps x 45 deg.
+TEST(Directions, EntryTurnStepsAreApproachTurns) {
+  EXPECT_EQ(entryTurnSteps(Direction::N, Direction::N), 0);
+  EXPECT_EQ(entryTurnSteps(Direction::N, Direction::NE), 1);
+  EXPECT_EQ(entryTurnSteps(Direction::NE, Direction::N), -1);
+  EXPECT_EQ(entryTurnSteps(Direction::E, Direction::N), -2);
+  EXPECT_EQ(entryTurnSteps(Direction::N, Direction::S), 4);
+  for (Direction in : kDirections)
+    for (Direction out : kDirections) {
+      const int s = entryTurnSteps(in, out);
+      EXPECT_EQ(std::abs(s), turnSteps(in, out));
+      const double approach = directionYawRad(out) + s * M_PI / 4 - directionYawRad(in);
+      EXPECT_NEAR(std::remainder(approach, 2 * M_PI), 0.0, 1e-9) << directionName(in) << " -> " << directionName(out);
+    }
+}
+
 TEST(Tiles, GridAndErrors) {
   const Heightmap m = make(TerrainKind::Flat);
   const TileGrid g = makeTileGrid(m.geometry, kTile);
