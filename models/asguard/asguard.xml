@@ -5,7 +5,9 @@
      Frame: x forward, y left, z up; the base body origin is at axle height. -->
 <mujoco model="asguard">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicit"/>
+  <!-- Euler (joint damping implicit): h kv / I ~ 0.5 for the wheel servos, stable and monotone; the
+       implicit integrator cost 30 % of a step and changed no outcome beyond chaos (README: Speed) -->
+  <option timestep="0.002" integrator="Euler"/>
   <default>
     <default class="asguard">
       <geom contype="2" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.005 1"/>

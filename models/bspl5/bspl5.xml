@@ -9,8 +9,10 @@
      x 0.25 kg at the hips, links 4 x (2 x 0.06 + 2 x 0.065) kg. -->
 <mujoco model="bspl5">
   <compiler angle="radian" autolimits="true"/>
-  <!-- 1 ms step (closed chains and light links); implicit integration damps the stiff hip servos -->
-  <option timestep="0.001" integrator="implicit"/>
+  <!-- 1 ms step (closed chains and light links). Euler: the hip servos are position-only (kp, no kv),
+       so MuJoCo 2.2's implicit integrator added nothing Euler's implicit joint damping lacks, at 45 %
+       of a step -->
+  <option timestep="0.001" integrator="Euler"/>
   <default>
     <default class="bspl">
       <geom contype="0" conaffinity="0" condim="3" friction="1.0 0.005 0.0001"/>

@@ -286,10 +286,17 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
 // No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver
 // blow-up, and everything after it is noise.
 constexpr double kMaxBaseSpeedMps = 20.0;
+// Nor does a base turn 20 deg within one step (over 80 rad/s at 4 ms): a step that coarse resolves
+// nothing, whatever the integrator makes of it (Euler tumbles where implicit blows up).
+constexpr double kMaxBaseTurnPerStepRad = 0.35;
 
 bool stepChecked(const World& w, mjData* d) {
   const mjModel* m = w.model();
+  const mjtNum* q = d->qpos + w.root_qpos + 3;
+  const Eigen::Quaterniond before(q[0], q[1], q[2], q[3]);
   mj_step(m, d);
+  const Eigen::Quaterniond after(q[0], q[1], q[2], q[3]);
+  if (before.angularDistance(after) > kMaxBaseTurnPerStepRad) return false;
   if (w.robot.locomotion == Locomotion::Tracks)
     updateBelts(m, d, BeltDrive{w.robot.belt_max_force_n, w.robot.belt_inertia_kg});
   if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||

@@ -204,10 +204,10 @@ TEST(Campaign, ResumeRefusesAnotherCampaignAndReRunRefusesWithoutResume) {
 
 TEST(Campaign, InstabilityIsRecordedAndTheCampaignGoesOn) {
   const auto dir = scratchDir("campaign_unstable");
-  // TRADR at 50 ms, the largest step a campaign accepts: some settles blow up (2 of these 6).
+  // TRADR at 20 ms (5x its step): some settles blow up (2 of these 6; at 30-50 ms, every one).
   CampaignConfig c = smallConfig(2, 6);
   c.robot = "tradr";
-  c.timestep_s = 0.05;
+  c.timestep_s = 0.02;
   const auto s = runCampaign(c, (dir / "c").string(), false);
   EXPECT_EQ(s.progress.done, 6);
   ASSERT_TRUE(s.progress.outcomes.count(sim::Outcome::SimError));
