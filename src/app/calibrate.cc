@@ -57,15 +57,19 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
     }
     out.rows += r.rows;
     out.failures += r.failures;
-    if (out.failures == 0 || out.failures == out.rows) {
+    if (out.failures < kMinCalibrationFailures || out.rows - out.failures < kMinCalibrationFailures) {
       std::ostringstream o;
       if (out.rows == 0)
         o << "calibrate: no path was planned on " << terrain_name << " in " << round
           << " round(s): the maps leave no route between the pairs (a robot that fails most trials there)";
-      else
+      else if (out.failures == 0 || out.failures == out.rows)
         o << "calibrate: the " << out.rows << " transitions driven on " << terrain_name << " in " << round
           << " round(s) were all " << (out.failures == 0 ? "successes" : "failures")
           << "; nothing to fit on (more --pairs, or a harder terrain)";
+      else
+        o << "calibrate: " << out.failures << " of the " << out.rows << " transitions driven on " << terrain_name
+          << " in " << round << " round(s) failed; a fit on fewer than " << kMinCalibrationFailures
+          << " failures and successes each is noise (more --pairs or --rounds)";
       if (round == config.rounds) throw label::ModelError(o.str());
       if (log) log(o.str());
       out.rounds.push_back(r);

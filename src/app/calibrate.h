@@ -14,11 +14,16 @@
 #include "app/validate.h"
 #include "label/learn.h"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 namespace travsim::app {
+
+/// Fewest failed (and successful) driven transitions a closed-loop fit is made on: the demo's bspl5
+/// drove 2 and 9 transitions with 1 and 2 failures and got a = 0.001, b = 0.69, every map value 0.5.
+inline constexpr std::int64_t kMinCalibrationFailures = 5;
 
 struct CalibrateConfig {
   ValidateConfig paths;  ///< pairs planned and driven a round (the seed advances by the round)

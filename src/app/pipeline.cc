@@ -151,7 +151,9 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
 }
 
 // The report's opening: one line per robot (does it reach its goal?) and the validation table.
-std::pair<std::string, std::string> robotVerdicts(const json& robots) {
+constexpr int kMinPathsToJudge = 5;
+
+std::pair<std::string, std::string> robotVerdicts(const json& robots, double min_path_probability) {
   std::ostringstream headline, vtable;
   // The last column splits the failed paths: the failing transition also fails as the trial that
   // labels it (the map over-rated it) / succeeds as that trial (the path failed in motion).
@@ -162,6 +164,10 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots) {
     const std::string name = r["robot"].get<std::string>();
     const json& p = r["path"];
     std::string demo = "no path between the demo's start and goal";
+    // Refused, not absent: say how close the safest path came to the bar.
+    const double best = p.value("best_success_probability", 0.0);
+    if (!p["found"].get<bool>() && best > 0)
+      demo = "the demo path was refused (its safest P " + fixed(best, 2) + " is below " + fixed(min_path_probability, 2) + ")";
     if (p["found"].get<bool>() && r.contains("replay"))
       demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
                                                 : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
@@ -179,13 +185,18 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots) {
       // How far the map's own promise is from what happened: the reader's measure of calibration.
       const double predicted = v["mean_predicted_p"].get<double>(), rate = double(reached) / planned;
       const double gap = predicted - rate;
+      // A handful of paths cannot tell a 13-point gap from luck: two standard errors of the observed
+      // rate, were the prediction right, is the noise.
+      const double noise = 2 * std::sqrt(std::max(predicted * (1 - predicted), 1e-4) / planned);
       const std::string calibration =
-          std::abs(gap) <= 0.05 ? "well calibrated"
-                                : std::string(gap > 0 ? "over" : "under") + "-confident by " + fixed(100 * std::abs(gap), 0) +
-                                      " points";
+          planned < kMinPathsToJudge ? "too few paths to judge the map's calibration"
+          : std::abs(gap) <= 0.05    ? "the map is well calibrated"
+          : std::abs(gap) <= noise   ? "the map agrees with it within the noise of " + std::to_string(planned) + " paths"
+                                     : std::string("the map is ") + (gap > 0 ? "over" : "under") + "-confident by " +
+                                         fixed(100 * std::abs(gap), 0) + " points";
       headline << (reached == planned ? "reached the goal on all " : "reached the goal on " + std::to_string(reached) + " of ")
                << planned << " planned paths (" << fixed(100 * rate, 0) << " %) at a predicted " << fixed(100 * predicted, 0)
-               << " %: the map is " << calibration << "; " << planned << " of " << pairs << " random pairs got a path";
+               << " %: " << calibration << "; " << planned << " of " << pairs << " random pairs got a path";
     }
     headline << "; " << demo << ".\n";
     vtable << "| " << name << " | " << pairs << " | " << planned << " | " << reached << " | "
@@ -216,7 +227,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     throw PipelineError(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
-  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "approach_m", "map_model", "calibration_pairs",
+  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "map_model", "calibration_pairs",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
                "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
@@ -226,6 +237,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   if (j.contains("training_terrain")) c.training = terrainFrom(j["training_terrain"], path + ": training_terrain", c.training);
   if (j.contains("target_terrain")) c.target = terrainFrom(j["target_terrain"], path + ": target_terrain", c.target);
   c.trials = get<long long>(j, "trials", path, c.trials);
+  c.robot_trials = get<std::map<std::string, long long>>(j, "robot_trials", path, c.robot_trials);
   c.tile_m = get<double>(j, "tile_m", path, c.tile_m);
   c.approach_m = get<double>(j, "approach_m", path, c.approach_m);
   c.map_model = get<std::string>(j, "map_model", path, c.map_model);
@@ -252,6 +264,11 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   };
   if (c.robots.empty()) throw PipelineError(path + ": field 'robots' is empty");
   range("trials", static_cast<double>(c.trials), 1, 1e7);
+  for (const auto& [robot, n] : c.robot_trials) {
+    range(("robot_trials." + robot).c_str(), static_cast<double>(n), 1, 1e7);
+    if (j.contains("robot_trials") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
+      throw PipelineError(path + ": robot_trials: unknown robot '" + robot + "' (not one of the config's robots)");
+  }
   range("tile_m", c.tile_m, 0.05, 100);
   range("approach_m", c.approach_m, 0, c.tile_m);
   if (c.map_model != "forest" && c.map_model != "mlp" && c.map_model != "tree")
@@ -275,7 +292,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
 
 std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
-              {"trials", c.trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
+              {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
               {"calibration_pairs", c.calibration_pairs}, {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
@@ -337,7 +354,7 @@ json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::
   label::CampaignConfig cc;
   cc.robot = robot;
   cc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
-  cc.trials = c.trials;
+  cc.trials = c.trialsFor(robot);
   cc.seed = c.seed;
   cc.threads = c.threads;
   cc.tile_m = c.tile_m;
@@ -435,7 +452,8 @@ Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, 
     r["path_error"] = e.what();
   }
   r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
-               {"cost", route.cost}, {"success_probability", route.success_probability}};
+               {"cost", route.cost}, {"success_probability", route.success_probability},
+               {"best_success_probability", route.best_success_probability}};
   if (route.found) writeRoute((rdir / "path.geojson").string(), maps, route);
   return route;
 }
@@ -561,13 +579,21 @@ std::string datasetSection(const json& d) {
   return md.str();
 }
 
+// " (bspl5 750, ...)" for the robots of the run whose trial count is their own.
+std::string trialOverrides(const PipelineConfig& c) {
+  std::string out;
+  for (const std::string& robot : c.robots)
+    if (c.robot_trials.count(robot)) out += (out.empty() ? " (" : ", ") + robot + " " + std::to_string(c.robot_trials.at(robot));
+  return out.empty() ? out : out + ")";
+}
+
 std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison, const json& dataset,
                            const std::vector<std::pair<std::string, double>>& timings) {
-  const auto [headline, vtable] = robotVerdicts(robots);
+  const auto [headline, vtable] = robotVerdicts(robots, c.min_path_probability);
   std::ostringstream md;
   md << "# travsim pipeline report\n\n" << headline << "\n" << c.robots.size() << " robots; training terrain "
      << terrainSummary(c.training) << "; target terrain (held out) " << terrainSummary(c.target) << "; " << c.trials
-     << " trials per robot, seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
+     << " trials per robot" << trialOverrides(c) << ", seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
      << " m x -ln p, edges with p < " << c.min_probability << " impassable"
      << (c.min_path_probability > 0 ? ", paths with P < " + fixed(c.min_path_probability, 2) + " refused" : std::string())
@@ -719,7 +745,10 @@ std::string runPipeline(const PipelineConfig& c, const std::string& dir, const s
       for (const Waypoint& w : route.points) fp.points.push_back({w.x, w.y});
       figure_paths.push_back(std::move(fp));
     }
-    comparison << "| " << robot << " | " << (route.found ? std::to_string(route.tiles.size()) : "no path") << " | "
+    const std::string tiles = route.found                           ? std::to_string(route.tiles.size())
+                              : route.best_success_probability > 0 ? "refused (safest P " + fixed(route.best_success_probability, 2) + ")"
+                                                                   : "no path";
+    comparison << "| " << robot << " | " << tiles << " | "
                << fixed(route.length_m, 2) << " | " << fixed(route.cost, 2) << " | " << fixed(route.success_probability)
                << " | " << fixed(route.time_s * 1000, 2) << " | " << run.replay_text << " |\n";
     robots.push_back(run.summary);

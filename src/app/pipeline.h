@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 #include <stdexcept>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,15 @@ struct PipelineConfig {
   /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,500:
   /// 14 m 02 s from a fresh clone; 1,000: 9 m 23 s, but maps that refused 95 of 100 pairs).
   long long trials = 1500;
+  /// Per-robot trial counts that replace `trials`. bspl5 and asguard_coop: 750. Their trials cost 2-3 x
+  /// a summit_xl's in the demo (85 and 100 s of its 11 min for 1,500 each) and neither robot gets a
+  /// path at edges >= 0.9 there (bspl5 succeeds in 28 % of trials, asguard_coop in 35 %), so their
+  /// maps do not need the extra trials to show what they show; the demo must stay within 10 min.
+  std::map<std::string, long long> robot_trials{{"asguard_coop", 750}, {"bspl5", 750}};
+  long long trialsFor(const std::string& robot) const {
+    const auto it = robot_trials.find(robot);
+    return it == robot_trials.end() ? trials : it->second;
+  }
   /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
   /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
   double approach_m = 0.3;

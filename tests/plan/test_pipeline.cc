@@ -74,6 +74,9 @@ TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
   expect2("{ \"trials\": \"many\" }", "field 'trials' has the wrong type");
   expect2("{ \"trials\": 0 }", "field 'trials'");
   expect2("{ \"robots\": [\"hovercraft\"] }", "unknown robot 'hovercraft'");
+  expect2("{ \"robot_trials\": {\"bspl5\": 0} }", "field 'robot_trials.bspl5'");
+  expect2("{ \"robot_trials\": {\"bspl5\": \"few\"} }", "field 'robot_trials' has the wrong type");
+  expect2("{ \"robot_trials\": {\"hovercraft\": 10} }", "robot_trials: unknown robot 'hovercraft'");
   expect2("{ \"training_terrain\": {\"generator\": {\"kind\": \"mixed\", \"size\": 3}} }", "unknown field 'size'");
   expect2("{ not json", "not valid JSON");
   std::ofstream(dir / "ok.json") << kSmall;
