@@ -25,12 +25,13 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
   std::vector<int> outcome;
   std::vector<int> turn_steps;  // 45 deg steps the path turned entering the transition (0 on the first leg)
   for (int round = 1; round <= config.rounds; ++round) {
-    const label::TraversabilityMaps maps =
-        round == 1 ? raw : label::computeMaps(out.model, terrain, config.tile_m);
+    // Until there is a fit (round 1, or too few failures so far) the rounds plan on the raw maps.
+    const bool fitted = !out.model.calibration.empty();
+    const label::TraversabilityMaps maps = fitted ? label::computeMaps(out.model, terrain, config.tile_m) : raw;
     ValidateConfig vc = config.paths;
     vc.seed = config.paths.seed + static_cast<std::uint64_t>(round - 1);
-    // Round 1's raw P is on another scale: neither threshold means there what it means calibrated.
-    if (round == 1) vc.cost.min_probability = config.first_round_min_p, vc.min_path_probability = 0;
+    // Raw P is on another scale: neither threshold means there what it means calibrated.
+    if (!fitted) vc.cost.min_probability = config.first_round_min_p, vc.min_path_probability = 0;
     const ValidateResult v = runValidation(model.robot, terrain, maps, vc);
     CalibrateRound r;
     r.round = round;

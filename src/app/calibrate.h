@@ -5,9 +5,10 @@
 // the scale, where a campaign has few failures to learn from. This fits a power calibration
 // (label/calibration.h: p' = e^-b p^a, which keeps the planner's ranking of paths) on the transitions
 // actually driven along replayed paths: the edges a path crossed before its failure succeeded, the
-// failing one failed, the rest were never tried. Round 1 plans with the raw model (edge threshold
-// first_round_min_p, no path threshold); each further round plans with the calibration so far (its
-// paths go elsewhere) and the rows are pooled. Only the calibration terrain's replays are used: a
+// failing one failed, the rest were never tried. Round 1, and any round before the rows hold
+// kMinCalibrationFailures failures, plans with the raw model (edge threshold first_round_min_p, no
+// path threshold); each further round plans with the calibration so far (its paths go elsewhere) and
+// the rows are pooled. Only the calibration terrain's replays are used: a
 // check terrain stays unseen.
 #pragma once
 
