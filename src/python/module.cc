@@ -472,7 +472,8 @@ PYBIND11_MODULE(_travsim, mod) {
         return d;
       })
       .def("predict", &predict, py::arg("features"),
-           "P(success) per transition: a dict as features() returns, or a 2-D array in model_inputs order")
+           "P(success) per transition: a dict as features() returns (a model of approach trials also reads an "
+           "entry_turn_steps column, -1/0/+1 x 45 deg; absent: straight on), or a 2-D array in model_inputs order")
       .def("save", [](const label::Model& m, const std::string& path) { label::saveModel(m, path); }, py::arg("path"));
   mod.def("train", &train, py::arg("campaign"), py::kw_only(), py::arg("kind") = "mlp", py::arg("hidden") = 10,
           py::arg("max_depth") = 8, py::arg("repeats") = 100, py::arg("test_fraction") = 0.2, py::arg("seed") = 0,
