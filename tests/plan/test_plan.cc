@@ -128,23 +128,29 @@ std::string wallTerrain(const std::filesystem::path& dir) {
 }
 
 // Models of two robots with different step envelopes (summit_xl ~0.22 m, asguard_coop ~0.38 m),
-// trained on the shared test campaigns; built once for all test processes (lock file).
+// forests trained on the shared test campaigns; built once for all test processes (lock file).
+// asguard_coop needs 800 trials: from 500 (and its MLP) the 0.30 m step came out at p 0.25-0.6, below
+// the comparison's 0.6, once its trials ran under Euler integration (outcomes within chaos of before).
 std::string models() {
   const std::filesystem::path base = std::filesystem::path(TEST_TMP_DIR) / "plan_models";
   std::filesystem::create_directories(base);
   const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
   flock(lock, LOCK_EX);
-  for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 500}}) {
+  for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 800}}) {
     const std::string campaign = testing::sharedCampaign(robot, trials);
     const std::string model = (base / (robot + ".json")).string();
-    if (std::filesystem::exists(model)) {
-      try {  // a model left by an older build is trained again
+    // A model left by an older build, or trained before its campaign was run again (a robot model
+    // changed), is trained again.
+    if (std::filesystem::exists(model) &&
+        std::filesystem::last_write_time(model) > std::filesystem::last_write_time(campaign + "/trials.sqlite")) {
+      try {
         if (label::loadModel(model).feature_names == label::modelFeatureNames()) continue;
       } catch (const label::LabelError&) {
       }
     }
     const label::Dataset data = label::loadDataset(campaign);
     label::TrainParams tp;
+    tp.kind = label::ModelKind::Forest;  // the pipeline's map model
     tp.seed = 3;
     label::saveModel(label::trainModel(data, tp, label::evaluateBySplits(data, tp, 3, 0.2)), model);
   }
