@@ -112,14 +112,13 @@ void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& m
   sim::TrialSpec spec;
   spec.row = a.row, spec.col = a.col, spec.dir = *dir;
   if (k > 0) {  // the replay starts leg 1 at rest at the first centre, as a centre trial does
-    const plan::Tile prev = p.tiles[k - 1];
-    const double in = std::atan2(grid.centerY(a.row) - grid.centerY(prev.row), grid.centerX(a.col) - grid.centerX(prev.col));
-    double turn = terrain::directionYawRad(*dir) - in;
-    turn = std::atan2(std::sin(turn), std::cos(turn));
+    const auto in = plan::stepDirection(p.tiles[k - 1], a);
+    if (!in) return;
     spec.approach_m = 0.3;
-    // The trial starts on the approach heading = A->B's heading + turn; the path came in on `in`.
-    spec.approach_turn_rad = -turn;
-    p.entry_turn_rad = turn;
+    // The approach turn exactly as a campaign's trial draws it (a multiple of 45 deg).
+    const int steps = terrain::entryTurnSteps(*in, *dir);
+    spec.approach_turn_rad = steps * 0.25 * kPi;
+    p.entry_turn_rad = -steps * 0.25 * kPi;  // the path's turn, the other way round
   }
   spec.goal_tolerance_m = sim::legGoalToleranceM(maps.tile_m);
   sim::DataPtr d = sim::makeData(world);

@@ -30,6 +30,13 @@ std::vector<std::string> mapsBandNames(bool entries) {
   return names;
 }
 
+// Band i in mapsBandNames order (Maps: TraversabilityMaps, const or not).
+template <class Maps>
+auto& bandAt(Maps& maps, size_t i) {
+  const size_t set = i / terrain::kDirectionCount, d = i % terrain::kDirectionCount;
+  return set == 0 ? maps.p[d] : maps.entry_p[set - 1][d];
+}
+
 }  // namespace
 
 TraversabilityMaps computeMaps(const Model& model, const terrain::Heightmap& terrain, double tile_m) {
@@ -110,10 +117,7 @@ void writeMapsGeoTiff(const std::string& path, const TraversabilityMaps& maps,
                       const std::map<std::string, std::string>& metadata) {
   std::vector<terrain::RasterBand> bands;
   const auto names = mapsBandNames(maps.hasEntries());
-  for (terrain::Direction d : terrain::kDirections) bands.push_back({names[static_cast<size_t>(d)], &maps.p[static_cast<int>(d)]});
-  for (size_t e = 0; e < maps.entry_p.size(); ++e)
-    for (int d = 0; d < terrain::kDirectionCount; ++d)
-      bands.push_back({names[terrain::kDirectionCount * (1 + e) + d], &maps.entry_p[e][d]});
+  for (size_t i = 0; i < names.size(); ++i) bands.push_back({names[i], &bandAt(maps, i)});
   std::map<std::string, std::string> meta = metadata;
   meta["TRAVSIM_MAPS"] = maps.hasEntries()
                              ? "P(successful transition) per tile toward bands N,NE,E,SE,S,SW,W,NW (the mean over "
@@ -153,8 +157,7 @@ void checkMaps(const TraversabilityMaps& maps, const std::string& path) {
   }
   const auto names = mapsBandNames(maps.hasEntries());
   for (size_t i = 0; i < names.size(); ++i) {
-    const size_t set = i / terrain::kDirectionCount, b = i % terrain::kDirectionCount;
-    const terrain::Grid& band = set == 0 ? maps.p[b] : maps.entry_p[set - 1][b];
+    const terrain::Grid& band = bandAt(maps, i);
     if (band.rows() != maps.geometry.rows || band.cols() != maps.geometry.cols) {
       m << "band " << names[i] << " is " << band.rows() << " x " << band.cols() << " tiles, the maps "
         << maps.geometry.rows << " x " << maps.geometry.cols;
@@ -200,8 +203,7 @@ TraversabilityMaps loadMapsGeoTiff(const std::string& path) {
     opts.band = static_cast<int>(i) + 1;
     terrain::Heightmap band = terrain::loadRaster(path, opts);  // NaN where unknown, georeferenced
     if (i == 0) maps.geometry = band.geometry;
-    const size_t set = i / terrain::kDirectionCount, b = i % terrain::kDirectionCount;
-    (set == 0 ? maps.p[b] : maps.entry_p[set - 1][b]) = std::move(band.elevation_m);
+    bandAt(maps, i) = std::move(band.elevation_m);
   }
   checkMaps(maps, path);
   return maps;

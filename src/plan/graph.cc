@@ -26,9 +26,10 @@ double octileM(const CostGrid& g, std::int32_t node, Tile goal) {
   return g.tile_m * (std::max(a, b) + (kSqrt2 - 1) * std::min(a, b));
 }
 
-// Dijkstra (A* with the heuristic) over one state per tile, or, with a turn exponent, one per (tile,
-// incoming direction): an edge entered turning by k x 45 deg then weighs p^(1 + (turn_exponent - 1) k).
-// The start has no incoming direction (the first leg starts at rest).
+// Dijkstra (A* with the heuristic) over one state per tile, or, with entry-turn maps or a turn
+// exponent, one per (tile, incoming direction): an edge then weighs its entry's p (no turn sharper
+// than 45 deg), raised to 1 + (turn_exponent - 1) k for a turn of k x 45 deg. The start has no
+// incoming direction (the first leg starts at rest, as straight on).
 GridPath search(const CostGrid& g, Tile start, Tile goal, bool use_heuristic) {
   const auto t0 = std::chrono::steady_clock::now();
   GridPath out;
