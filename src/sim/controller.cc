@@ -44,7 +44,7 @@ std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limi
 
 // An open-loop command clamped to the robot's limits.
 Twist clampedTwist(const RobotSpec& spec, double v, double w) {
-  return {std::clamp(v, -spec.nominal_speed_mps, spec.nominal_speed_mps),
+  return {std::clamp(v, -spec.max_speed_mps, spec.max_speed_mps),
           std::clamp(w, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps)};
 }
 
@@ -265,6 +265,9 @@ class TrackedController final : public CommandedController {
 // on the ground while they move back. Steering is stride asymmetry: each side's amplitude follows its
 // skid-steer surface speed (negative: that side walks backward). Heading feedback closes the loop in
 // twist mode too (an integrated reference heading), because an open-loop trot drifts.
+// gait.mode "raibert" (bspl5's) replaces the pattern generator by foot trajectories with Raibert foot
+// placement, gap-avoiding footholds, a terrain-aware swing and a careful gait on rugged ground
+// (raibertTrot below; gains and why in models/README.md).
 class LeggedController final : public CommandedController {
  public:
   explicit LeggedController(const World& w) : CommandedController(w) {
@@ -281,6 +284,11 @@ class LeggedController final : public CommandedController {
   }
 
   void onTwist() override { heading_ref_valid_ = false; }
+  // A stop ends the gait: the next command starts from a stand (placeRobot may also have reset time).
+  void onStop() override {
+    phase_ = 0, v_filtered_ = 0, careful_until_s_ = -1;
+    for (Leg& leg : legs_) leg = Leg{leg.a, leg.b, leg.side, leg.phase, leg.hip_x, leg.hip_y};
+  }
 
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
@@ -289,12 +297,15 @@ class LeggedController final : public CommandedController {
     // Standing uses it too: a robot dropped onto a cross-slope catches itself instead of rolling over.
     const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
     const auto [ground_roll, ground_pitch] = groundTilt(s);
-    const double roll_fb = spec_.posture_kp * (s.roll - ground_roll) + spec_.posture_kd * omega[0];
+    const double roll_fb = spec_.posture_kp * (s.roll - spec_.roll_ground_follow * ground_roll) + spec_.posture_kd * omega[0];
     const double pitch_fb = spec_.posture_kp * (s.pitch - ground_pitch) + spec_.posture_kd * omega[1];
     auto level = [&](const Leg& leg) { return (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_; };
     if (mode_ == Mode::Stop) {
       gait_ramp_ = 0;
-      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_ + level(leg));
+      for (Leg& leg : legs_) {
+        leg.in_stance = true, leg.x_now = 0;
+        setLeg(d, leg, 0.0, theta0_ + level(leg));
+      }
       return;
     }
     Twist t;
@@ -309,6 +320,18 @@ class LeggedController final : public CommandedController {
       heading_ref_ = s.yaw + err;
       t = {twist_.v, std::clamp(twist_.yaw_rate + spec_.heading_kp * err, -spec_.max_yaw_rate_radps,
                                 spec_.max_yaw_rate_radps)};
+    }
+    if (spec_.gait_mode == "raibert") {
+      // Rugged ground ahead selects the careful gait and holds it for a second past the last sighting.
+      if (ruggedAhead(s)) careful_until_s_ = d->time + 1.0;
+      const bool careful = d->time < careful_until_s_;
+      // Toward a goal, open ground is crossed at the top speed (the heading control's nominal scaled up).
+      if (mode_ == Mode::Goal && !careful) t.v *= spec_.max_speed_mps / spec_.nominal_speed_mps;
+      const auto [left, right] = sideSpeeds(spec_, t, careful ? std::min(spec_.careful_speed_mps, spec_.max_speed_mps)
+                                                              : spec_.max_speed_mps);
+      raibertTrot(m, d, s, left, right, roll_fb, pitch_fb, careful ? spec_.careful_frequency_hz : spec_.gait_frequency_hz,
+                  careful ? spec_.careful_duty_factor : spec_.duty_factor);
+      return;
     }
     const double v_max = spec_.nominal_speed_mps;
     const auto [left, right] = sideSpeeds(spec_, t, v_max);
@@ -330,7 +353,170 @@ class LeggedController final : public CommandedController {
     int a, b;
     double side, phase;
     double hip_x, hip_y;  ///< hip position on the base, m
+    // raibert: where the foot touched down and lifted off (body frame, fore-aft from the hip, m)
+    bool in_stance = true;
+    double x_touchdown = 0, x_liftoff = 0, x_now = 0, x_planned = 0;
+    double ground_liftoff_m = std::nan("");  ///< terrain height where the foot last lifted off
   };
+
+  // Steps, gaps or a slope along the way ahead (rear hips to kAheadM beyond the base centre, on both
+  // hip lines), or unknown ground: where the fast trot trips and the careful one is needed.
+  bool ruggedAhead(const BaseState& s) const {
+    constexpr double kBehindM = 0.35, kAheadM = 0.8, kSpacingM = 0.05, kHipLineM = 0.12;
+    const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
+    const double max_slope = std::tan(spec_.rugged_slope_deg * kPi / 180);
+    for (double lateral : {-kHipLineM, kHipLineM}) {
+      double prev = std::nan(""), first = std::nan("");
+      for (double a = -kBehindM; a <= kAheadM + 1e-9; a += kSpacingM) {
+        const double g = w_.terrainHeight(s.x + c * a - sn * lateral, s.y + sn * a + c * lateral);
+        if (std::isnan(g)) return true;
+        if (std::isnan(first)) first = g;
+        if (!std::isnan(prev) && std::abs(g - prev) > spec_.rugged_step_m) return true;
+        if (std::abs(g - first) > max_slope * (a + kBehindM) + spec_.rugged_step_m) return true;
+        prev = g;
+      }
+    }
+    return false;
+  }
+
+  // Raibert trot. Each leg's phase u in [0, 1) is stance for u < duty, swing after. In stance the foot
+  // moves back under the hip at its side's commanded speed (the body is carried forward at that speed);
+  // in swing it travels forward to the touchdown point x = v T_stance / 2 + k (v - v_cmd), v the hip's
+  // measured speed: the neutral point plus Raibert's correction, which brakes a body that runs ahead
+  // and catches one that lags (on a ramp, behind a step). The swing apex clears the highest ground
+  // along the foot's way by step_clearance_m (the heightmap, as the flipper controller reads it), so
+  // the foot comes down on a step instead of into it. Feet are set in the body frame as (r, psi).
+  void raibertTrot(const mjModel* m, mjData* d, const BaseState& s, double left, double right,
+                   double roll_fb, double pitch_fb, double f, double beta) {
+    const double t_stance = beta / f;
+    const double h = spec_.stance_height_m;
+    const double* R = d->xmat + 9 * w_.base_body;
+    const double* pos = d->xpos + 3 * w_.base_body;
+    const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
+    const double v_fwd = s.vx * R[0] + s.vy * R[3] + s.vz * R[6];  // along the body's x axis
+    // Low-pass (30 ms): the body's speed oscillates with every footfall.
+    const double alpha = std::min(1.0, m->opt.timestep / 0.03);
+    v_filtered_ += alpha * (v_fwd - v_filtered_);
+    phase_ += f * m->opt.timestep;
+    phase_ -= std::floor(phase_);
+    gait_ramp_ = std::min(1.0, gait_ramp_ + f * m->opt.timestep);
+    const double half_stride = 0.5 * spec_.max_stride_m;
+    // A foot placed behind its neutral point (a lagging body) still sweeps a whole stride.
+    constexpr double kStanceMarginM = 0.06;
+    // The swing's commanded foot is over its touchdown point at this share of the swing and on the
+    // ground at the next: the saturated servos lag the command by about a tenth of a swing.
+    constexpr double kSwingReachShare = 0.7, kSwingDownShare = 0.9;
+    // Strides are centred under the hip along gravity, not along the body's normal: on a slope the
+    // body follows the ground and body-normal legs would carry the weight on the downhill pair.
+    const double x_vertical = h * std::tan(std::clamp(s.pitch, -0.6, 0.6));
+    // Turning on the spot, the feet gather under the body: a stance foot at fore-aft distance a from
+    // the centre slips sideways by a dpsi while the body yaws, so shorter a leaves more of the legs'
+    // push for the turn (the front/rear spread of a skid-steer base, 0.42 m here, made shorter).
+    const double turn_share = std::abs(left - right) / (std::abs(left) + std::abs(right) + 1e-6);
+    for (Leg& leg : legs_) {
+      const double v_cmd = gait_ramp_ * (leg.side > 0 ? left : right);
+      const double x_neutral = x_vertical - (leg.hip_x > 0 ? 1 : -1) * spec_.turn_gather_m * turn_share;
+      const double v_hip = v_filtered_ - omega[2] * leg.hip_y;
+      double u = phase_ + leg.phase / (2 * kPi);
+      u -= std::floor(u);
+      const bool stance = u < beta;
+      const double extension = h + pitch_fb * leg.hip_x - roll_fb * leg.hip_y;
+      double x_target = x_neutral + std::clamp(0.5 * v_hip * t_stance + spec_.raibert_gain_s * (v_hip - v_cmd),
+                                                -half_stride, half_stride);
+      double x, z;
+      if (stance) {
+        if (!leg.in_stance) leg.in_stance = true, leg.x_touchdown = leg.x_now;
+        const double sigma = u / beta;
+        x = x_neutral + std::clamp(leg.x_touchdown - x_neutral - v_cmd * t_stance * sigma, -half_stride - kStanceMarginM,
+                                    half_stride + kStanceMarginM);
+        z = -extension;
+      } else {
+        if (leg.in_stance) {
+          leg.in_stance = false, leg.x_liftoff = leg.x_now;
+          leg.ground_liftoff_m = groundAt(R, pos, leg, leg.x_now, extension);
+        }
+        const double sigma = (u - beta) / (1 - beta);
+        // The foot is over its touchdown point early (kSwingReachShare) and then comes down onto it,
+        // the point fixed: a lagging servo lands it short otherwise (into the gap it was placed
+        // beyond), and a point re-chosen while it descends can jump across the gap.
+        if (sigma < kSwingReachShare)
+          leg.x_planned = foothold(R, pos, leg, x_target, extension, std::abs(x_neutral) + half_stride + kStanceMarginM);
+        x_target = leg.x_planned;
+        const double blend = 0.5 * (1 - std::cos(kPi * std::min(1.0, sigma / kSwingReachShare)));
+        x = leg.x_liftoff + (x_target - leg.x_liftoff) * blend;
+        const double apex = swingApex(R, pos, leg, std::min(leg.x_liftoff, x_target), std::max(leg.x_liftoff, x_target), extension);
+        // sqrt: the foot rises early and stays high until late in the swing.
+        z = -extension + gait_ramp_ * (apex + extension) * std::sqrt(std::sin(kPi * std::min(1.0, sigma / kSwingDownShare)));
+      }
+      leg.x_now = x;
+      const double r = std::clamp(std::hypot(x, z), spec_.distal_m - spec_.proximal_m + 0.005,
+                                  spec_.distal_m + spec_.proximal_m - 0.005);
+      setLeg(d, leg, std::atan2(x, -z), meanAngleFor(r));
+    }
+  }
+
+  // Ground height under a body-frame point fore-aft of a hip, at the stance foot's depth.
+  double groundAt(const double* R, const double* pos, const Leg& leg, double x, double extension) const {
+    const double bx = leg.hip_x + x;
+    return w_.terrainHeight(pos[0] + R[0] * bx + R[1] * leg.hip_y - R[2] * extension,
+                            pos[1] + R[3] * bx + R[4] * leg.hip_y - R[5] * extension);
+  }
+
+  // The touchdown point moved out of a gap: ground more than kGapDepthM below the ground the foot
+  // lifted off, with ground at that level again within kGapWidthM beyond (a ditch, a hole, a crack;
+  // not a step down), or on a wall. The nearest sound point from kLandShortM behind it to two foot radii ahead,
+  // within the leg's reach, behind first (a long stride over the gap lands short of its target when the
+  // servos saturate; a foot set down before the gap leaves the next stride to cross it); none: the
+  // point itself.
+  double foothold(const double* R, const double* pos, const Leg& leg, double x, double extension, double limit) const {
+    constexpr double kGapDepthM = 0.04, kGapWidthM = 0.4, kFootRadiusM = 0.02;
+    constexpr double kLandShortM = 0.05;  // a lagging servo lands a foot up to this far short of its target
+    const double ref = leg.ground_liftoff_m;
+    if (std::isnan(ref)) return x;
+    auto gapAt = [&](double cx) {
+      const double g = groundAt(R, pos, leg, cx, extension);
+      if (!std::isnan(g) && g >= ref - kGapDepthM) return false;
+      for (double ahead = 0.05; ahead <= kGapWidthM + 1e-9; ahead += 0.05) {
+        const double far = groundAt(R, pos, leg, cx + ahead, extension);
+        if (!std::isnan(far) && far >= ref - kGapDepthM) return true;
+      }
+      return std::isnan(g);
+    };
+    // Ground higher above the lift-off point than the leg's travel (a wall) is out of reach: a foot
+    // set against it only levers the body over backwards.
+    const double reach_up = (spec_.distal_m + spec_.proximal_m) - (spec_.distal_m - spec_.proximal_m);
+    auto sound = [&](double cx) {
+      for (double dx : {-kLandShortM, -0.5 * kLandShortM, 0.0, kFootRadiusM, 2 * kFootRadiusM}) {
+        if (gapAt(cx + dx)) return false;
+        const double g = groundAt(R, pos, leg, cx + dx, extension);
+        if (!std::isnan(g) && g > ref + reach_up) return false;
+      }
+      return true;
+    };
+    if (sound(x)) return x;
+    for (double off = 0.01; off <= 2 * limit + 1e-9; off += 0.01)
+      for (double cand : {x - off, x + off})
+        if (std::abs(cand) <= limit && sound(cand)) return cand;
+    return x;
+  }
+
+  // Body-frame height of the swing's apex: the flat-ground lift, or higher where the ground under the
+  // foot's way (x0..x1 from the hip, and a foot radius beyond) rises toward the hip.
+  double swingApex(const double* R, const double* pos, const Leg& leg, double x0, double x1, double extension) const {
+    double apex = -extension + spec_.swing_height_m;
+    double ground_max = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 6; ++i) {
+      const double g = groundAt(R, pos, leg, x0 - 0.03 + (x1 - x0 + 0.06) * i / 6.0, extension);
+      if (!std::isnan(g)) ground_max = std::max(ground_max, g);
+    }
+    if (std::isfinite(ground_max)) {
+      const double hip_z = pos[2] + R[6] * leg.hip_x + R[7] * leg.hip_y;
+      const double cos_tilt = std::max(0.5, R[8]);
+      constexpr double kFootRadiusM = 0.02;
+      apex = std::max(apex, (ground_max + kFootRadiusM - hip_z) / cos_tilt + spec_.step_clearance_m);
+    }
+    return std::min(apex, -(spec_.distal_m - spec_.proximal_m + 0.005));
+  }
 
   // The ground's roll and pitch under the hips (same signs as the body's), each side's height the mean
   // over the toe's fore-aft reach. The posture reflex levels the body to this plane, not to gravity:
@@ -375,7 +561,8 @@ class LeggedController final : public CommandedController {
   }
 
   std::vector<Leg> legs_;
-  double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0;
+  double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0, v_filtered_ = 0,
+         careful_until_s_ = -1;
   bool heading_ref_valid_ = false;
 };
 

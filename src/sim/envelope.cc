@@ -100,7 +100,7 @@ void measureFlat(const RobotSpec& robot, double* speed_mps, double* turn_rate_ra
   auto controller = makeController(world);
   placeRobot(world, data.get(), 4.0, course.start_y_m, 0.0);
   settle(world, data.get(), *controller, kSettleMaxS, nullptr);
-  const TwistResult fwd = runTwist(world, data.get(), *controller, robot.nominal_speed_mps, 0.0, 4.0);
+  const TwistResult fwd = runTwist(world, data.get(), *controller, robot.max_speed_mps, 0.0, 4.0);
   placeRobot(world, data.get(), 4.0, course.start_y_m, 0.0);
   settle(world, data.get(), *controller, kSettleMaxS, nullptr);
   const TwistResult turn = runTwist(world, data.get(), *controller, 0.0, robot.max_yaw_rate_radps, 4.0);

@@ -193,6 +193,23 @@ void readLegs(const Sidecar& s, const std::string& file, RobotSpec& r) {
   r.lift_amplitude_rad = s.number("gait.lift_amplitude_rad", 0, 1.5);
   r.posture_kp = s.numberOr("gait.posture_kp", r.posture_kp, 0, 10);
   r.posture_kd = s.numberOr("gait.posture_kd", r.posture_kd, 0, 10);
+  r.roll_ground_follow = s.numberOr("gait.roll_ground_follow", r.roll_ground_follow, 0, 1);
+  r.gait_mode = s.stringOr("gait.mode", r.gait_mode);
+  if (r.gait_mode != "open_loop" && r.gait_mode != "raibert")
+    throw RobotError(file + ": field 'gait.mode' = '" + r.gait_mode + "' is neither open_loop nor raibert");
+  r.stance_height_m = s.numberOr("gait.stance_height_m", r.stance_extension_m,
+                                 r.distal_m - r.proximal_m + 0.01, r.distal_m + r.proximal_m - 0.01);
+  r.duty_factor = s.numberOr("gait.duty_factor", r.duty_factor, 0.2, 0.9);
+  r.swing_height_m = s.numberOr("gait.swing_height_m", r.swing_height_m, 0, 1);
+  r.step_clearance_m = s.numberOr("gait.step_clearance_m", r.step_clearance_m, 0, 1);
+  r.raibert_gain_s = s.numberOr("gait.raibert_gain_s", r.raibert_gain_s, 0, 1);
+  r.turn_gather_m = s.numberOr("gait.turn_gather_m", r.turn_gather_m, 0, 1);
+  r.max_stride_m = s.numberOr("gait.max_stride_m", r.max_stride_m, 0.01, 2);
+  r.careful_speed_mps = s.numberOr("gait.careful_speed_mps", r.careful_speed_mps, 0.01, 10);
+  r.careful_duty_factor = s.numberOr("gait.careful_duty_factor", r.duty_factor, 0.2, 0.9);
+  r.careful_frequency_hz = s.numberOr("gait.careful_frequency_hz", r.careful_frequency_hz, 0.1, 20);
+  r.rugged_step_m = s.numberOr("gait.rugged_step_m", r.rugged_step_m, 0.001, 1);
+  r.rugged_slope_deg = s.numberOr("gait.rugged_slope_deg", r.rugged_slope_deg, 0, 90);
   const json& legs = s.node("gait.legs");
   if (!legs.is_array() || legs.empty())
     throw RobotError(file + ": field 'gait.legs' must be a non-empty array of legs");
@@ -267,6 +284,7 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   r.mass_kg = s.number("mass_kg", 0.01, 1e4);
   r.timestep_s = s.number("timestep_s", 1e-5, 0.05);
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
+  r.max_speed_mps = s.numberOr("max_speed_mps", r.nominal_speed_mps, r.nominal_speed_mps, 50);
   r.max_yaw_rate_radps = s.number("max_yaw_rate_radps", 0.01, 50);
   r.footprint_m = s.pair("footprint_m");
   for (double side : r.footprint_m)  // placement and the footprint features rest on it

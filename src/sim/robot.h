@@ -41,7 +41,10 @@ struct RobotSpec {
   Locomotion locomotion = Locomotion::SkidSteer;
   double mass_kg = 0;
   double timestep_s = 0.002;
-  double nominal_speed_mps = 0;   ///< forward speed the controller commands
+  double nominal_speed_mps = 0;   ///< forward speed the controller commands; time budgets assume it
+  /// Top speed on open ground (sidecar "max_speed_mps", default nominal): a legged robot's fast trot
+  /// where its heightmap look-ahead sees no rugged ground. The envelope's flat speed commands it.
+  double max_speed_mps = 0;
   double max_yaw_rate_radps = 0;  ///< largest yaw rate the controller commands
   std::array<double, 2> footprint_m{0, 0};  ///< length (x), width (y)
   double spawn_height_m = 0;      ///< base origin above the ground when resting on flat ground
@@ -76,12 +79,31 @@ struct RobotSpec {
   double gait_frequency_hz = 2.0;
   double swing_amplitude_rad = 0.3;  ///< fore-aft toe swing at full stride
   double lift_amplitude_rad = 0.35;  ///< mean-motor-angle change that lifts a swinging foot
+  /// "open_loop" (the pattern generator above) or "raibert": foot trajectories in the body frame with
+  /// Raibert foot placement from the measured speed and a terrain-aware swing (sim/controller.cc).
+  std::string gait_mode = "open_loop";
+  /// raibert: hip-to-toe distance of a stance leg on level ground; longer legs carry more (a five-bar's
+  /// mean angle gains leverage as it straightens) at a higher centre of mass
+  double stance_height_m = 0.20;
+  double duty_factor = 0.5;        ///< raibert: share of the cycle a foot is on the ground
+  double swing_height_m = 0.06;    ///< raibert: foot lift over flat ground
+  double step_clearance_m = 0.03;  ///< raibert: foot height over the highest ground along its swing
+  double raibert_gain_s = 0.05;    ///< raibert: touchdown shift per m/s of speed error
+  double turn_gather_m = 0.0;      ///< raibert: feet drawn in toward the body centre on an on-the-spot turn
+  double max_stride_m = 0.24;      ///< raibert: fore-aft foot travel limit (touchdown to lift-off)
+  /// raibert: the careful gait, chosen where the ground ahead has a rise of more than rugged_step_m
+  /// between points 5 cm apart or climbs faster than rugged_slope_deg
+  double careful_speed_mps = 0.4, careful_frequency_hz = 2.0, careful_duty_factor = 0.5;
+  double rugged_step_m = 0.03, rugged_slope_deg = 8;
   /// The robot's camera (sidecar "camera": forward_m, height_m, pitch_deg, vfov_deg; all optional),
   /// for `render dataset`: ahead of the base centre, above the base origin, pitched down. forward < 0:
   /// the footprint's front edge.
   double camera_forward_m = -1, camera_height_m = 0.35, camera_pitch_deg = 20, camera_vfov_deg = 45;
   double posture_kp = 1.0;   ///< fraction of body roll/pitch the legs' extensions correct (m/m)
   double posture_kd = 0.05;  ///< s: the same on the roll/pitch rates
+  /// Share of the ground's cross-slope the body's roll follows (1: parallel to the ground, 0: level):
+  /// a level body on a side slope keeps its centre of mass over the uphill feet too.
+  double roll_ground_follow = 1.0;
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
 };
 

@@ -23,7 +23,7 @@ const Expectation kRobots[] = {
     {"asguard", 0.20, 0.30, 30, 40},
     {"asguard_coop", 0.30, 0.50, 30, 45},
     {"tradr", 0.20, 0.45, 40, 50},
-    {"bspl5", 0.05, 0.15, 5, 25},
+    {"bspl5", 0.10, 0.20, 20, 35},
     {"trx4", 0.08, 0.20, 40, 60},
 };
 
@@ -145,7 +145,21 @@ TEST(Tradr, ClimbsAFlightOfStairs) {
   EXPECT_GT(r.end.z, 0.85);
 }
 
-// Open-loop trot with heading feedback on flat ground: 5 m at the nominal command.
+// Issue 21's goals for the closed-loop trot (a Minitaur runs 2 m/s and turns 1 rad/s): 1.11 m/s and
+// 1.03 rad/s measured; the turn needs the feet gathered under the body (turn_gather_m).
+TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond) {
+  double speed = 0, turn = 0;
+  measureFlat(loadRobot("bspl5"), &speed, &turn);
+  EXPECT_GE(speed, 1.0);
+  EXPECT_LE(speed, 1.3);
+  EXPECT_GE(turn, 0.8);
+  RobotSpec spread = loadRobot("bspl5");
+  spread.turn_gather_m = 0;
+  measureFlat(spread, &speed, &turn);
+  EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
+}
+
+// Trot with heading feedback on flat ground: 5 m at the nominal command.
 TEST(Bspl5, TrotsAtLeastThirtyCentimetresPerSecondAndHoldsItsHeadingOverFiveMetres) {
   const RobotSpec robot = loadRobot("bspl5");
   const ProbeCourse course = makeProbeCourse(robot, ProbeFamily::Flat, 8.0);

@@ -248,6 +248,27 @@ TEST(Robots, BadLeggedRobotsGetClearErrors) {
   writeRobot(dir / "reach", reach, mjcf);
   EXPECT_NE(errorOf((dir / "reach").string()).find("gait.stance_extension_m"), std::string::npos);
 
+  std::string mode = sidecar;
+  mode.replace(mode.find("\"mode\": \"raibert\""), 17, "\"mode\": \"gallop\"");
+  writeRobot(dir / "mode", mode, mjcf);
+  EXPECT_NE(errorOf((dir / "mode").string()).find("'gait.mode' = 'gallop' is neither open_loop nor raibert"),
+            std::string::npos);
+
+  std::string tall = sidecar;
+  tall.replace(tall.find("\"stance_height_m\": 0.20"), 23, "\"stance_height_m\": 0.31");
+  writeRobot(dir / "tall", tall, mjcf);
+  EXPECT_NE(errorOf((dir / "tall").string()).find("gait.stance_height_m"), std::string::npos);
+
+  std::string duty = sidecar;
+  duty.replace(duty.find("\"duty_factor\": 0.7"), 18, "\"duty_factor\": 1.5");
+  writeRobot(dir / "duty", duty, mjcf);
+  EXPECT_NE(errorOf((dir / "duty").string()).find("gait.duty_factor"), std::string::npos);
+
+  std::string slow_top = sidecar;
+  slow_top.replace(slow_top.find("\"max_speed_mps\": 1.0"), 20, "\"max_speed_mps\": 0.2");
+  writeRobot(dir / "slow_top", slow_top, mjcf);
+  EXPECT_NE(errorOf((dir / "slow_top").string()).find("max_speed_mps"), std::string::npos);
+
   std::string motor = sidecar;
   motor.replace(motor.find("\"rr_b\""), 6, "\"rr_x\"");
   writeRobot(dir / "motor", motor, mjcf);
