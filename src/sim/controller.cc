@@ -325,8 +325,8 @@ class LeggedController final : public CommandedController {
       // Rugged ground ahead selects the careful gait and holds it for a second past the last sighting.
       if (ruggedAhead(s)) careful_until_s_ = d->time + 1.0;
       const bool careful = d->time < careful_until_s_;
-      // Toward a goal, open ground is crossed at the top speed (the heading control's nominal scaled up).
-      if (mode_ == Mode::Goal && !careful) t.v *= spec_.max_speed_mps / spec_.nominal_speed_mps;
+      // Toward a goal it walks at the nominal speed even on open ground: trials and replays then drive
+      // the same way (running a path at 1 m/s, 6 of 7 tips were on transitions that succeed as trials).
       const auto [left, right] = sideSpeeds(spec_, t, careful ? std::min(spec_.careful_speed_mps, spec_.max_speed_mps)
                                                               : spec_.max_speed_mps);
       raibertTrot(m, d, s, left, right, roll_fb, pitch_fb, careful ? spec_.careful_frequency_hz : spec_.gait_frequency_hz,
