@@ -42,8 +42,8 @@ struct RobotSpec {
   double mass_kg = 0;
   double timestep_s = 0.002;
   double nominal_speed_mps = 0;   ///< forward speed the controller commands; time budgets assume it
-  /// Top speed on open ground (sidecar "max_speed_mps", default nominal): a legged robot's fast trot
-  /// where its heightmap look-ahead sees no rugged ground. The envelope's flat speed commands it.
+  /// Top speed of a twist command (sidecar "max_speed_mps", default nominal); the envelope's flat
+  /// speed commands it. Driving to a goal stays at the nominal speed, as trials and replays must.
   double max_speed_mps = 0;
   double max_yaw_rate_radps = 0;  ///< largest yaw rate the controller commands
   std::array<double, 2> footprint_m{0, 0};  ///< length (x), width (y)
