@@ -5,6 +5,7 @@
 #include "plan/plan.h"
 #include "terrain/raster_io.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,12 +21,14 @@ struct CompareConfig {
   plan::CostModel cost;
   double time_s = 1.0;  ///< sampling planners
   double tile_m = 0.65;
+  bool replay = false;  ///< also drive each robot's path in MuJoCo (plan::replayRoute)
 };
 
 struct CompareRow {
   std::string robot;
   plan::Route route;      ///< found = false when the robot has no path (or its start/goal is blocked)
   std::string path_file;  ///< OUT/path_ROBOT.geojson when found
+  std::optional<plan::ReplayResult> replay;  ///< when replayed (config.replay and a path)
 };
 
 /// Maps every robot's model onto the terrain (OUT/maps_ROBOT.tif), plans its path (OUT/path_ROBOT.geojson)

@@ -71,6 +71,7 @@ void runPlan(const PlanArgs& a) {
 struct CompareArgs {
   std::string robots, terrain, from, to, models, out, planner = "dijkstra";
   double tile_m = 0.65, time_s = 1.0;
+  bool replay = false;
   plan::CostModel cost;
   terrain::RasterLoadOptions load;
 };
@@ -85,7 +86,7 @@ void runCompareCmd(const CompareArgs& a) {
   const auto from = parsePair("--from", a.from), to = parsePair("--to", a.to);
   c.terrain_path = a.terrain, c.load = a.load, c.models_dir = a.models;
   c.from = {from[0], from[1]}, c.to = {to[0], to[1]};
-  c.planner = a.planner, c.cost = a.cost, c.time_s = a.time_s, c.tile_m = a.tile_m;
+  c.planner = a.planner, c.cost = a.cost, c.time_s = a.time_s, c.tile_m = a.tile_m, c.replay = a.replay;
   const std::vector<app::CompareRow> rows = app::runCompare(c, a.out);
   std::cout << app::compareTableMarkdown(rows) << "wrote " << a.out << "/compare.{md,csv,json}\n";
 }
@@ -163,6 +164,7 @@ void registerPlanCommands(CLI::App& app) {
   c->add_option("--time-s", ca->time_s, "Sampling planners: planning time")->capture_default_str();
   c->add_option("--lambda", ca->cost.lambda, "Risk weight")->capture_default_str();
   c->add_option("--min-p", ca->cost.min_probability, "Edges below this P(success) are impassable")->capture_default_str();
+  c->add_flag("--replay", ca->replay, "Also drive each robot's path in MuJoCo and report whether it reaches the goal");
   c->add_option("-o,--output", ca->out, "Output directory: compare.md/.csv/.json, paths, maps")->required();
   addRasterLoadOptions(*c, ca->load);
   c->callback([ca] { runCompareCmd(*ca); });

@@ -303,7 +303,8 @@ void generateMixed(Canvas& cv, const GeneratorParams& p, Rng& rng) {
 // - a fenced enclosure x 14..26, y 14..26 (walls 0.1 m thick, 1.0 m high) whose only way in is a
 //   1.3 m gap in the south wall at x 19.35..20.65;
 // - terraces south (y 2..11): the ground steps up 0.25, 0.30 and 0.35 m at x = 20, 24 and 28, then
-//   drops 0.9 m at x = 32;
+//   drops 0.9 m at x = 32; the top terrace also descends north by a 12 deg ramp (x 28..32, y 11..15.2),
+//   so a robot that cannot climb the steps reaches it the long way round;
 // - ridges south-west: 12 deg (x 2..7) and 25 deg (x 8..12) ramps rising north over y 4..10 to a
 //   plateau (1.3 and 2.8 m up) and down again over y 12..18;
 // - rubble north-west: x 3..12, y 27..37, rocks 0.05..0.25 m, 1.2 per m2;
@@ -322,6 +323,7 @@ void generateArena(Canvas& cv, const GeneratorParams& p, Rng& rng) {
       const bool wall_y = in_x && (std::abs(y - 25.95) <= 0.05 || (std::abs(y - 14.05) <= 0.05 && (x < 19.35 || x > 20.65)));
       if (wall_x || wall_y) add = 1.0;
       if (y >= 2.0 && y <= 11.0 && x >= 20.0 && x < 32.0) add = x < 24.0 ? 0.25 : x < 28.0 ? 0.55 : 0.90;
+      if (y > 11.0 && x >= 28.0 && x < 32.0) add = std::max(0.0, 0.90 - std::tan(12 * kPi / 180) * (y - 11.0));
       for (const auto [x0, x1, deg] : {std::array<double, 3>{2.0, 7.0, 12.0}, std::array<double, 3>{8.0, 12.0, 25.0}})
         if (x >= x0 && x <= x1 && y >= 4.0 && y <= 18.0)  // up 4..10, a plateau to 12, down to 18
           add = std::tan(deg * kPi / 180) * std::min({y - 4.0, 6.0, 18.0 - y});
@@ -462,7 +464,7 @@ std::string terrainKindHelp(TerrainKind kind) {
     case TerrainKind::Arena:
       return "the robot-comparison arena, 40 x 40 m (size fixed): a 1.5 m cliff east of x = 36, a fenced enclosure "
              "(x, y 14..26) entered through a 1.3 m gap in its south wall, terraces of 0.25/0.30/0.35 m and a 0.9 m drop "
-             "(y 2..11), ridges with 12 and 25 deg ramps (south-west), seeded rubble 0.05-0.25 m (north-west), rough ground";
+             "(y 2..11; the top one also reached by a 12 deg ramp from the north, x 28..32), ridges with 12 and 25 deg ramps (south-west), seeded rubble 0.05-0.25 m (north-west), rough ground";
   }
   return "";
 }

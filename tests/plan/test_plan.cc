@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -127,8 +128,9 @@ std::string wallTerrain(const std::filesystem::path& dir) {
   return path;
 }
 
-// Models of two robots with different step envelopes (summit_xl ~0.22 m, asguard_coop ~0.38 m),
-// forests trained on the shared test campaigns; built once for all test processes (lock file).
+// Models of the five robots (step envelopes: summit_xl and asguard ~0.22 m, tradr 0.32 m, asguard_coop
+// ~0.38 m, bspl5 0.12 m), forests trained on 800 trials each of the shared test campaigns (mixed
+// terrain); built once for all test processes (lock file).
 // asguard_coop needs 800 trials: from 500 (and its MLP) the 0.30 m step came out at p 0.25-0.6, below
 // the comparison's 0.6, once its trials ran under Euler integration (outcomes within chaos of before).
 std::string models() {
@@ -136,7 +138,8 @@ std::string models() {
   std::filesystem::create_directories(base);
   const int lock = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
   flock(lock, LOCK_EX);
-  for (const auto& [robot, trials] : {std::pair<std::string, int>{"summit_xl", 800}, {"asguard_coop", 800}}) {
+  for (const std::string robot : {"summit_xl", "asguard_coop", "asguard", "tradr", "bspl5"}) {
+    constexpr int trials = 800;
     const std::string campaign = testing::sharedCampaign(robot, trials);
     const std::string model = (base / (robot + ".json")).string();
     // A model left by an older build, or trained before its campaign was run again (a robot model
@@ -168,6 +171,7 @@ TEST(Compare, RobotsThatClimbTheStepTakeTheShortWay) {
   c.models_dir = models();
   c.from = {2, 6.5}, c.to = {17, 6.5};
   c.cost.min_probability = 0.6;
+  c.replay = true;
   const std::string out = (dir / "out").string();
   const std::vector<app::CompareRow> rows = app::runCompare(c, out);
   ASSERT_EQ(rows.size(), 2u);
@@ -193,19 +197,57 @@ TEST(Compare, RobotsThatClimbTheStepTakeTheShortWay) {
   std::ifstream in(out + "/compare.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_DOUBLE_EQ(j["robots"][1]["length_m"].get<double>(), coop.length_m);
+  // Each path was driven: the files carry the replay as the row does.
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_TRUE(rows[i].replay.has_value()) << rows[i].robot;
+    EXPECT_EQ(j["robots"][i]["replay"]["reached"].get<bool>(), rows[i].replay->reached);
+    EXPECT_GT(rows[i].replay->time_s, 0.0);
+  }
+  EXPECT_NE(app::compareTableMarkdown(rows).find("| replay |"), std::string::npos);
   EXPECT_EQ(readLineString(rows[0].path_file).size(), summit.points.size());
   for (const char* f : {"/compare.md", "/compare.csv", "/path_summit_xl.csv", "/maps_asguard_coop.tif"})
     EXPECT_TRUE(std::filesystem::exists(out + f)) << f;
+}
+
+// Issue 21's comparison on the arena: from the ground west of the terraces (y 6.5) onto the top one
+// (0.90 m up, x 28..32). asguard_coop climbs the 0.25, 0.30 and 0.35 m steps straight ahead; the
+// robots whose steps stop below 0.35 m go round by the top terrace's ramp from the north (x 28..32,
+// y 11..15.2), about twice as far.
+TEST(Compare, OnTheArenaTheCoopClimbsTheTerracesWhereTheOthersGoRound) {
+  const auto dir = scratchDir("compare_arena");
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Arena;
+  app::CompareConfig c;
+  c.terrain_path = (dir / "arena.tif").string();
+  terrain::writeHeightmap(c.terrain_path, terrain::generateTerrain(p));
+  c.robots = {"summit_xl", "asguard", "asguard_coop", "tradr", "bspl5"};
+  c.models_dir = models();
+  c.from = {18.0, 6.5}, c.to = {30.0, 6.5};
+  const std::vector<app::CompareRow> rows = app::runCompare(c, (dir / "out").string());
+  ASSERT_EQ(rows.size(), 5u);
+  std::map<std::string, Route> by_robot;
+  for (const app::CompareRow& row : rows) {
+    EXPECT_TRUE(row.route.found) << row.robot << " has no path";
+    by_robot[row.robot] = row.route;
+  }
+  const Route& coop = by_robot["asguard_coop"];
+  const Route& asguard = by_robot["asguard"];
+  ASSERT_TRUE(coop.found && asguard.found);
+  EXPECT_LT(coop.tiles.size(), asguard.tiles.size());
+  EXPECT_LT(coop.length_m, 16.0);  // up the steps
+  double asguard_max_y = 0;
+  for (const Waypoint& w : asguard.points) asguard_max_y = std::max(asguard_max_y, w.y);
+  EXPECT_GT(asguard_max_y, 11.0);  // round by the ramp
 }
 
 // The CLI around it: exit codes and messages.
 TEST(CompareCli, AMissingModelIsExitTwoNamingTheRobot) {
   const auto dir = scratchDir("compare_cli");
   const std::string terrain_tif = wallTerrain(dir);
-  const auto r = runTravsim("compare --robots summit_xl,tradr --terrain " + terrain_tif + " --from 2,6.5 --to 17,6.5 --models " +
+  const auto r = runTravsim("compare --robots summit_xl,trx4 --terrain " + terrain_tif + " --from 2,6.5 --to 17,6.5 --models " +
                             models() + " -o " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("compare: no model for 'tradr'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("compare: no model for 'trx4'"), std::string::npos) << r.output;
 }
 
 TEST(PlanCli, ExitCodesAndFiles) {

@@ -150,6 +150,8 @@ TEST(Generators, ArenaHasItsCliffEnclosureGapTerracesRidgesAndRubble) {
   EXPECT_NEAR(at(25, 6) - at(21, 6), 0.30, 2 * rough);
   EXPECT_NEAR(at(29, 6) - at(25, 6), 0.35, 2 * rough);
   EXPECT_NEAR(at(33, 6) - at(18, 6), 0.0, 2 * rough);
+  EXPECT_NEAR(at(30, 13) - at(30, 10), -2 * std::tan(12 * M_PI / 180), 2 * rough);  // the top terrace's ramp
+  EXPECT_NEAR(at(30, 16) - at(18, 16), 0.0, 2 * rough);                              // ends on the ground
   EXPECT_NEAR(at(4.5, 11) - at(4.5, 2), 6 * std::tan(12 * M_PI / 180), 2 * rough);  // ridge plateaus
   EXPECT_NEAR(at(10, 11) - at(10, 2), 6 * std::tan(25 * M_PI / 180), 2 * rough);
   EXPECT_NEAR(at(10, 7) - at(10, 6), std::tan(25 * M_PI / 180), 2 * rough);         // 25 deg of ramp
