@@ -412,7 +412,9 @@ class LeggedController final : public CommandedController {
     // Turning on the spot, the feet gather under the body: a stance foot at fore-aft distance a from
     // the centre slips sideways by a dpsi while the body yaws, so shorter a leaves more of the legs'
     // push for the turn (the front/rear spread of a skid-steer base, 0.42 m here, made shorter).
-    const double turn_share = std::abs(left - right) / (std::abs(left) + std::abs(right) + 1e-6);
+    // Only a spin gathers them (sides opposite and equal: 1; one side still: 0): a robot turning while
+    // it walks needs its full fore-aft support.
+    const double turn_share = std::clamp(-left * right / std::max({left * left, right * right, 1e-12}), 0.0, 1.0);
     for (Leg& leg : legs_) {
       const double v_cmd = gait_ramp_ * (leg.side > 0 ? left : right);
       const double x_neutral = x_vertical - (leg.hip_x > 0 ? 1 : -1) * spec_.turn_gather_m * turn_share;

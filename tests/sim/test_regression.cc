@@ -145,8 +145,8 @@ TEST(Tradr, ClimbsAFlightOfStairs) {
   EXPECT_GT(r.end.z, 0.85);
 }
 
-// Issue 21's goals for the closed-loop trot (a Minitaur runs 2 m/s and turns 1 rad/s): 1.11 m/s and
-// 1.03 rad/s measured; the turn needs the feet gathered under the body (turn_gather_m).
+// Issue 21's goals for the closed-loop trot (a Minitaur runs 2 m/s and turns 1 rad/s): 1.14 m/s and
+// 1.00 rad/s measured; the turn needs the feet gathered under the body (turn_gather_m).
 TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond) {
   double speed = 0, turn = 0;
   measureFlat(loadRobot("bspl5"), &speed, &turn);
