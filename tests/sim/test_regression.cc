@@ -159,6 +159,19 @@ TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond)
   EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
 }
 
+// The open-loop pattern generator is still a mode a sidecar can choose (gait.mode open_loop): with
+// bspl5's links it walks forward on flat ground, much slower than the closed-loop trot.
+TEST(Bspl5, TheOpenLoopModeStillWalks) {
+  RobotSpec robot = loadRobot("bspl5");
+  ASSERT_EQ(robot.gait_mode, "raibert");
+  robot.gait_mode = "open_loop";
+  robot.gait_frequency_hz = 2.0, robot.skid_factor = 2.0, robot.heading_kp = 2.0;  // the former sidecar's
+  double speed = 0, turn = 0;
+  measureFlat(robot, &speed, &turn);
+  EXPECT_GT(speed, 0.3);
+  EXPECT_LT(speed, 0.8);
+}
+
 // Trot with heading feedback on flat ground: 5 m at the nominal command.
 TEST(Bspl5, TrotsAtLeastThirtyCentimetresPerSecondAndHoldsItsHeadingOverFiveMetres) {
   const RobotSpec robot = loadRobot("bspl5");
