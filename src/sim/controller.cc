@@ -302,10 +302,7 @@ class LeggedController final : public CommandedController {
     auto level = [&](const Leg& leg) { return (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_; };
     if (mode_ == Mode::Stop) {
       gait_ramp_ = 0;
-      for (Leg& leg : legs_) {
-        leg.in_stance = true, leg.x_now = 0;
-        setLeg(d, leg, 0.0, theta0_ + level(leg));
-      }
+      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_ + level(leg));
       return;
     }
     Twist t;
@@ -321,7 +318,7 @@ class LeggedController final : public CommandedController {
       t = {twist_.v, std::clamp(twist_.yaw_rate + spec_.heading_kp * err, -spec_.max_yaw_rate_radps,
                                 spec_.max_yaw_rate_radps)};
     }
-    if (spec_.gait_mode == "raibert") {
+    if (raibert_) {
       // Rugged ground ahead selects the careful gait and holds it for a second past the last sighting.
       if (ruggedAhead(s)) careful_until_s_ = d->time + 1.0;
       const bool careful = d->time < careful_until_s_;
@@ -566,6 +563,7 @@ class LeggedController final : public CommandedController {
   double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0, v_filtered_ = 0,
          careful_until_s_ = -1;
   bool heading_ref_valid_ = false;
+  const bool raibert_ = spec_.gait_mode == "raibert";  ///< the sidecar's gait.mode, read once
 };
 
 // Front-wheel steering (Ackermann geometry) with every wheel driven at one speed (locked diffs). A car
