@@ -5,7 +5,7 @@
      Frame: x forward, y left, z up; the base body origin is at axle height. -->
 <mujoco model="asguard">
   <compiler angle="radian" autolimits="true"/>
-  <!-- Euler (joint damping implicit): h kv / I ~ 0.5 for the wheel servos, stable and monotone; the
+  <!-- Euler (joint damping implicit): h kv / I ~ 0.03 for the wheel servos, stable and monotone; the
        implicit integrator cost 30 % of a step and changed no outcome beyond chaos (README: Speed) -->
   <option timestep="0.002" integrator="Euler"/>
   <default>
@@ -14,8 +14,13 @@
       <default class="spoke">
         <geom type="capsule" size="0.025" mass="0.12" friction="1.0 0.01 0.0001" rgba="0.2 0.2 0.2 1"/>
       </default>
+      <!-- armature: the geared drive's rotor seen at the wheel (~3e-5 kg m2 x a 1:100 gear squared).
+           It decides skid-steering: at 0.01 a wheel stopped at each spoke's touchdown (traced: 0.5 of
+           2.6 rad/s; its kv 4 servo gives ~8 N m, the spoke's grip takes ~10), so the planted spokes
+           gripped and the robot hardly turned: coop on the spot 0.10 -> 0.16 rad/s, asguard 0.65 ->
+           1.58 rad/s (models/README) -->
       <default class="star">
-        <joint type="hinge" axis="0 1 0" armature="0.01" damping="0.05"/>
+        <joint type="hinge" axis="0 1 0" armature="0.3" damping="0.05"/>
       </default>
     </default>
   </default>
