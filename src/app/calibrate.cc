@@ -1,5 +1,6 @@
 #include "app/calibrate.h"
 
+#include "common/files.h"
 #include "label/maps.h"
 #include "plan/graph.h"
 
@@ -52,6 +53,7 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
         predicted.push_back(q);
         outcome.push_back(ok);
         turn_steps.push_back(std::abs(steps));
+        out.driven.push_back({round, q, std::abs(steps), ok != 0});
         ++r.rows;
         r.failures += !ok;
       }
@@ -83,10 +85,10 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
       char line[256];
       std::snprintf(line, sizeof line,
                     "calibrate %s round %d: reached %d of %d paths (mean predicted P %.3f), %lld transitions driven, "
-                    "%lld failed; fit a %.3f, b %.3f, turn exponent %.2f",
+                    "%lld failed; fit a %.3f, k %.2f, b %.4f, turn exponent %.2f",
                     model.robot.c_str(), round, v.summary.reached, v.summary.planned, v.summary.mean_predicted_p,
-                    static_cast<long long>(r.rows), static_cast<long long>(r.failures), r.fit.a, r.fit.b,
-                    r.fit.turn_exponent);
+                    static_cast<long long>(r.rows), static_cast<long long>(r.failures), r.fit.a, r.fit.k,
+                    r.fit.b, r.fit.turn_exponent);
       log(line);
     }
   }
@@ -104,6 +106,14 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
   out.model.calibration_ece_raw = out.ece_raw;
   out.model.calibration_ece = out.ece;
   return out;
+}
+
+void writeDrivenTransitionsCsv(const std::string& path, const std::vector<DrivenTransition>& rows) {
+  std::ostringstream o;
+  o.precision(9);
+  o << "round,raw_p,turn_steps,success\n";
+  for (const DrivenTransition& t : rows) o << t.round << ',' << t.raw_p << ',' << t.turn_steps << ',' << (t.success ? 1 : 0) << '\n';
+  writeFileAtomically(path, o.str());
 }
 
 }  // namespace travsim::app

@@ -3,7 +3,7 @@
 // A trial measures one transition; a path chains 15-40 of them in motion, and its predicted P is
 // their product, so the planner needs every chosen edge's p right to the third decimal at the top of
 // the scale, where a campaign has few failures to learn from. This fits a power calibration
-// (label/calibration.h: p' = e^-b p^a, which keeps the planner's ranking of paths) on the transitions
+// (label/calibration.h: p' = exp(-(a (-ln p)^k + b)), monotone, so it keeps the ranking of edges) on the transitions
 // actually driven along replayed paths: the edges a path crossed before its failure succeeded, the
 // failing one failed, the rest were never tried. Round 1, and any round before the rows hold
 // kMinCalibrationFailures failures, plans with the raw model (edge threshold first_round_min_p, no
@@ -48,9 +48,18 @@ struct CalibrateRound {
   label::Calibration fit;       ///< fitted on the rows of rounds 1..round
 };
 
+/// One transition driven along a replayed path: what the fit was made on.
+struct DrivenTransition {
+  int round = 0;         ///< 1-based
+  double raw_p = 0;      ///< the raw model's p for the direction and entry turn driven
+  int turn_steps = 0;    ///< 45 deg steps the path turned entering it (0 on the first leg)
+  bool success = false;  ///< false only for the transition a failed path stopped on
+};
+
 struct CalibrateResult {
   label::Model model;  ///< the input model with the closed-loop calibration
   std::vector<CalibrateRound> rounds;
+  std::vector<DrivenTransition> driven;  ///< every row of the fit, in the order driven
   std::int64_t rows = 0, failures = 0;
   double ece_raw = 0, ece = 0;  ///< of the pooled driven transitions, raw and calibrated (10 bins)
 };
@@ -60,5 +69,9 @@ struct CalibrateResult {
 CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::Heightmap& terrain,
                                     const std::string& terrain_name, const CalibrateConfig& config,
                                     const std::function<void(const std::string&)>& log = {});
+
+/// The fit's rows as CSV (round,raw_p,turn_steps,success), so a reader can check the calibration's
+/// form against the data it was fitted on.
+void writeDrivenTransitionsCsv(const std::string& path, const std::vector<DrivenTransition>& rows);
 
 }  // namespace travsim::app

@@ -406,11 +406,13 @@ label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, 
     try {
       const CalibrateResult cr = calibrateClosedLoop(model, training, "the training terrain", cc);
       label::saveModel(cr.model, file.string());
+      writeDrivenTransitionsCsv((rdir / "calibration_rows.csv").string(), cr.driven);
       json rounds = json::array();
       for (const CalibrateRound& k : cr.rounds)
         rounds.push_back({{"round", k.round}, {"planned", k.summary.planned}, {"reached", k.summary.reached},
                           {"mean_predicted_p", k.summary.mean_predicted_p}, {"transitions", k.rows}, {"failed", k.failures}});
-      j = {{"method", "power"}, {"a", cr.model.calibration.a}, {"b", cr.model.calibration.b}, {"transitions", cr.rows},
+      j = {{"method", "power"}, {"a", cr.model.calibration.a}, {"b", cr.model.calibration.b},
+           {"k", cr.model.calibration.k}, {"transitions", cr.rows},
            {"failed", cr.failures}, {"ece_raw", cr.ece_raw}, {"ece", cr.ece}, {"rounds", rounds}};
     } catch (const label::ModelError& e) {
       j = {{"error", e.what()}};
@@ -518,10 +520,10 @@ RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::p
 // What each robot's closed-loop calibration found on the training terrain.
 std::string calibrationTable(const json& robots) {
   std::ostringstream md, notes;
-  md << "\n## Calibration (closed loop, training terrain)\n\nEach map value is the model's P raised to the power a and "
-        "times e^-b, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h).\n\n"
-        "| robot | a | b | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md << "\n## Calibration (closed loop, training terrain)\n\nEach map value is p' = exp(-(a (-ln p)^k + b)) of the model's P "
+        "p, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h).\n\n"
+        "| robot | a | k | b | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   bool any = false;
   for (const json& r : robots) {
     if (!r.contains("calibration")) continue;
@@ -529,12 +531,12 @@ std::string calibrationTable(const json& robots) {
     const json& k = r["calibration"];
     md << "| " << r["robot"].get<std::string>() << " | ";
     if (k.contains("error")) {
-      md << "none (below) | | | | | | |\n";
+      md << "none (below) | | | | | | | |\n";
       notes << "- " << r["robot"].get<std::string>() << ": " << k["error"].get<std::string>() << "\n";
       continue;
     }
     const json& last = k["rounds"].back();
-    md << fixed(k["a"].get<double>()) << " | " << fixed(k["b"].get<double>(), 4) << " | " << k["transitions"].get<long long>()
+    md << fixed(k["a"].get<double>()) << " | " << fixed(k.value("k", 1.0), 2) << " | " << fixed(k["b"].get<double>(), 4) << " | " << k["transitions"].get<long long>()
        << " | " << k["failed"].get<long long>() << " | " << fixed(k["ece_raw"].get<double>()) << " | "
        << fixed(k["ece"].get<double>()) << " | " << last["reached"].get<int>() << " / " << last["planned"].get<int>() << " |\n";
   }

@@ -76,7 +76,7 @@ void registerValidateCommands(CLI::App& app) {
   });
 
   struct CalArgs {
-    std::string model, terrain, out;
+    std::string model, terrain, out, rows_csv;
     app::CalibrateConfig config;
     terrain::RasterLoadOptions load;
   };
@@ -85,7 +85,7 @@ void registerValidateCommands(CLI::App& app) {
   c->config.paths.pairs = 60;
   CLI::App* cal = app.add_subcommand(
       "calibrate", "Closed-loop calibration: replay planned paths on a terrain and fit the model's P to the transitions driven");
-  cal->footer("Fits a power calibration (p' = e^-b p^a) on the raw P of every transition driven along the replayed paths (success up to a "
+  cal->footer("Fits a power calibration (p' = exp(-(a (-ln p)^k + b))) on the raw P of every transition driven along the replayed paths (success up to a "
               "failure, the failure; the rest untried), round 1 planned with the raw model, later rounds with the fit so "
               "far, rows pooled; writes the model with calibration.source = closed_loop. Use the training terrain (or "
               "another one no check uses). Exit codes: 0 done, 2 bad input or nothing to fit on.");
@@ -106,6 +106,7 @@ void registerValidateCommands(CLI::App& app) {
   cal->add_flag("--fit-turns", c->config.fit_turns,
                 "Also fit how much harder a transition is entered turning (the turn exponent the planner then applies)");
   cal->add_option("-o,--output", c->out, "Calibrated model file (JSON)")->required();
+  cal->add_option("--rows-csv", c->rows_csv, "Also write the fit's rows (round,raw_p,turn_steps,success) to this CSV");
   addRasterLoadOptions(*cal, c->load);
   cal->callback([c] {
     if (!(c->config.paths.cost.lambda >= 0)) throw UsageError("--lambda must be >= 0");
@@ -117,9 +118,10 @@ void registerValidateCommands(CLI::App& app) {
     const app::CalibrateResult r = app::calibrateClosedLoop(model, terrain, c->terrain, c->config,
                                                             [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
     label::saveModel(r.model, c->out);
-    std::printf("%s: closed-loop calibration p' = exp(-(%.3f (-ln p) + %.4f)) on %lld driven transitions (%lld failed); their ECE %.3f raw, "
+    if (!c->rows_csv.empty()) app::writeDrivenTransitionsCsv(c->rows_csv, r.driven);
+    std::printf("%s: closed-loop calibration p' = exp(-(%.3f (-ln p)^%.2f + %.4f)) on %lld driven transitions (%lld failed); their ECE %.3f raw, "
                 "%.3f calibrated\nwrote %s\n",
-                model.robot.c_str(), r.model.calibration.a, r.model.calibration.b, static_cast<long long>(r.rows),
+                model.robot.c_str(), r.model.calibration.a, r.model.calibration.k, r.model.calibration.b, static_cast<long long>(r.rows),
                 static_cast<long long>(r.failures), r.ece_raw, r.ece, c->out.c_str());
   });
 }

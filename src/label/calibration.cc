@@ -18,7 +18,7 @@ double logit(double p) {
 
 double Calibration::apply(double p) const {
   if (!fitted || std::isnan(p)) return p;
-  if (method == Method::Power) return std::exp(-(a * -std::log(std::clamp(p, 1e-6, 1.0)) + b));
+  if (method == Method::Power) return std::exp(-(a * std::pow(-std::log(std::clamp(p, 1e-6, 1.0)), k) + b));
   return 1.0 / (1.0 + std::exp(-(a * logit(p) + b)));
 }
 
@@ -40,44 +40,69 @@ Calibration fitPowerWithTurns(const std::vector<double>& predicted, const std::v
   std::vector<double> u(predicted.size());
   for (size_t i = 0; i < u.size(); ++i) u[i] = -std::log(std::clamp(predicted[i], 1e-6, 1.0));
   const bool turns = std::any_of(turn_steps.begin(), turn_steps.end(), [](int k) { return k > 0; });
-  // Negative log-likelihood; concave in (a, b, c) is not guaranteed, so a bounded pattern search on
-  // (ln a, b, c) rather than Newton: three parameters and a few thousand rows cost nothing.
-  auto nll = [&](double la, double b, double c) {
+  // Negative log-likelihood; convex in (a, b, c, k) is not guaranteed, so a bounded pattern search on
+  // (ln a, b, c, k) rather than Newton: four parameters and a few thousand rows cost nothing.
+  std::vector<double> lu(u.size());
+  for (size_t i = 0; i < u.size(); ++i) lu[i] = std::log(std::max(u[i], 1e-300));
+  auto nll = [&](double la, double b, double c, double k) {
     const double a = std::exp(la);
     double l = 0;
     for (size_t i = 0; i < u.size(); ++i) {
-      const double cost = std::max((a * u[i] + b) * (1 + c * turn_steps[i]), 1e-12);  // -ln p'
+      const double hazard = u[i] > 0 ? a * std::exp(k * lu[i]) : 0.0;
+      const double cost = std::max((hazard + b) * (1 + c * turn_steps[i]), 1e-12);  // -ln p'
       l += outcome[i] ? cost : -std::log(-std::expm1(-cost));
     }
     return l;
   };
-  const double la_lo = std::log(1e-3), la_hi = std::log(1e3), b_lo = 0, b_hi = 5, c_lo = 0, c_hi = turns ? 20 : 0;
-  double la = 0, b = 0.01, c = 0, best = nll(la, b, c);
-  // Coarse grid first: the likelihood can be flat in one direction far from the optimum.
-  const std::vector<double> c_grid = turns ? std::vector<double>{0, 0.5, 1, 2, 4, 8} : std::vector<double>{0};
-  for (double gla = la_lo; gla <= la_hi + 1e-9; gla += 0.25)
-    for (double gb : {0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0})
-      for (double gc : c_grid) {
-        const double v = nll(gla, gb, gc);
-        if (v < best) best = v, la = gla, b = gb, c = gc;
+  struct Fit {
+    double nll, la, b, c, k;
+  };
+  // One bounded pattern search; k stays 1 unless free_k, and a free k starts from the linear fit `from`
+  // with only (k, a) on the grid (the full grid again cost 15 s on 20,000 rows).
+  auto search = [&](bool free_k, const Fit* from) {
+    const double la_lo = std::log(1e-3), la_hi = std::log(1e3), b_lo = 0, b_hi = 5, c_lo = 0, c_hi = turns ? 20 : 0,
+                 k_lo = free_k ? 0.5 : 1.0, k_hi = free_k ? 4.0 : 1.0;
+    Fit f{nll(0, 0.01, 0, 1), 0, 0.01, 0, 1};
+    // Coarse grid first: the likelihood can be flat in one direction far from the optimum.
+    const std::vector<double> c_grid = turns ? std::vector<double>{0, 0.5, 1, 2, 4, 8} : std::vector<double>{0};
+    const std::vector<double> b_grid = {0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0};
+    if (from) f = *from;
+    for (double gk : free_k ? std::vector<double>{0.5, 1.0, 1.5, 2.0, 3.0, 4.0} : std::vector<double>{1.0})
+      for (double gla = la_lo; gla <= la_hi + 1e-9; gla += 0.25)
+        for (double gb : from ? std::vector<double>{from->b} : b_grid)
+          for (double gc : from ? std::vector<double>{from->c} : c_grid) {
+            const double v = nll(gla, gb, gc, gk);
+            if (v < f.nll) f = {v, gla, gb, gc, gk};
+          }
+    double sa = 0.25, sb = std::max(1e-4, 0.5 * f.b), sc = turns ? 0.5 : 0.0, sk = free_k ? 0.25 : 0.0;
+    for (int it = 0; it < 800 && (sa > 1e-7 || sb > 1e-9 || sc > 1e-7 || sk > 1e-7); ++it) {
+      bool moved = false;
+      for (const auto& [da, db, dc, dk] :
+           {std::tuple{sa, 0.0, 0.0, 0.0}, {-sa, 0.0, 0.0, 0.0}, {0.0, sb, 0.0, 0.0}, {0.0, -sb, 0.0, 0.0},
+            {0.0, 0.0, sc, 0.0}, {0.0, 0.0, -sc, 0.0}, {0.0, 0.0, 0.0, sk}, {0.0, 0.0, 0.0, -sk},
+            // a and k trade off along a ridge (a u^k at the rows' typical u): move them together too
+            {sa, 0.0, 0.0, sk}, {-sa, 0.0, 0.0, -sk}, {sa, 0.0, 0.0, -sk}, {-sa, 0.0, 0.0, sk}}) {
+        const Fit n{0, std::clamp(f.la + da, la_lo, la_hi), std::clamp(f.b + db, b_lo, b_hi),
+                    std::clamp(f.c + dc, c_lo, c_hi), std::clamp(f.k + dk, k_lo, k_hi)};
+        const double v = nll(n.la, n.b, n.c, n.k);
+        if (v < f.nll - 1e-12) f = {v, n.la, n.b, n.c, n.k}, moved = true;
       }
-  double sa = 0.25, sb = std::max(1e-4, 0.5 * b), sc = turns ? 0.5 : 0.0;
-  for (int it = 0; it < 600 && (sa > 1e-7 || sb > 1e-9 || sc > 1e-7); ++it) {
-    bool moved = false;
-    for (const auto& [da, db, dc] : {std::tuple{sa, 0.0, 0.0}, {-sa, 0.0, 0.0}, {0.0, sb, 0.0}, {0.0, -sb, 0.0},
-                                      {0.0, 0.0, sc}, {0.0, 0.0, -sc}}) {
-      const double na = std::clamp(la + da, la_lo, la_hi), nb = std::clamp(b + db, b_lo, b_hi),
-                   nc = std::clamp(c + dc, c_lo, c_hi);
-      const double v = nll(na, nb, nc);
-      if (v < best - 1e-12) best = v, la = na, b = nb, c = nc, moved = true;
+      if (!moved) sa *= 0.5, sb *= 0.5, sc *= 0.5, sk *= 0.5;
     }
-    if (!moved) sa *= 0.5, sb *= 0.5, sc *= 0.5;
-  }
+    return f;
+  };
+  // The bend k is one more parameter, fitted on the few failures a calibration drives; it is kept only
+  // where the rows demand it (BIC: 2 x the log-likelihood gained > ln N). Otherwise k = 1: a free k
+  // fitted on tradr's 17 failures (gain 1.7 nats) read its top edges as safer than a held-out terrain
+  // found them (README: Closed-loop validation).
+  const Fit linear = search(false, nullptr), bent = search(true, &linear);
+  const Fit& f = 2 * (linear.nll - bent.nll) > std::log(static_cast<double>(u.size())) ? bent : linear;
   Calibration out;
   out.method = Calibration::Method::Power;
-  out.fitted = std::isfinite(la) && std::isfinite(b) && std::isfinite(c);
-  out.a = out.fitted ? std::exp(la) : 1, out.b = out.fitted ? b : 0;
-  out.turn_exponent = out.fitted ? 1 + c : 1;
+  out.fitted = std::isfinite(f.la) && std::isfinite(f.b) && std::isfinite(f.c) && std::isfinite(f.k);
+  out.a = out.fitted ? std::exp(f.la) : 1, out.b = out.fitted ? f.b : 0;
+  out.turn_exponent = out.fitted ? 1 + f.c : 1;
+  out.k = out.fitted ? f.k : 1;
   return out;
 }
 

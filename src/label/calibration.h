@@ -17,15 +17,18 @@ namespace travsim::label {
 /// edge from a 0.999 one (an isotonic fit pooled every edge above 0.9 into one value, and the
 /// planner then took the shortest of them). Empty = identity.
 ///
-/// Power (closed-loop fits): p' = exp(-(a (-ln p) + b)), a > 0, b >= 0. Linear in the planner's
-/// edge cost -ln p, so planning on calibrated maps is planning on raw ones with lambda x a plus b
-/// per edge: the ranking of paths survives, only the numbers become honest; b is the failure rate
-/// in motion that no edge escapes.
+/// Power (closed-loop fits): p' = exp(-(a (-ln p)^k + b)), a > 0, k > 0, b >= 0: a failure hazard
+/// -ln p' that grows with the planner's edge cost u = -ln p. k = 1 is linear in u (planning on
+/// calibrated maps is then planning on raw ones with lambda x a plus b per edge); the closed-loop rows
+/// say k ~ 2: the demo's raw forests fail 17-33 % where they say 0.5-0.7 and almost never where they
+/// say 0.97, so a line through both over-rated the one and under-rated the other (README: Closed-loop
+/// validation). b is the failure rate in motion that no edge escapes.
 struct Calibration {
   enum class Method { Platt, Power };
   bool fitted = false;
   Method method = Method::Platt;
   double a = 1, b = 0;
+  double k = 1;  ///< power fits: the hazard's exponent in -ln p (1: linear)
   /// Power fits with entry turns: a transition entered turning by k x 45 deg has p'^(1 + (turn_exponent
   /// - 1) k), p' = apply(p) (plan::CostModel::turn_exponent). 1: the turn does not matter.
   double turn_exponent = 1;
@@ -38,12 +41,12 @@ struct Calibration {
 /// Throws std::invalid_argument on mismatched sizes, fewer than 2 rows or a single class.
 Calibration fitPlatt(const std::vector<double>& predicted, const std::vector<int>& outcome);
 
-/// Maximum-likelihood a, b of the power form on (prediction, outcome) rows (a in [1e-3, 1e3], b in
-/// [0, 5]; predictions clamped to [1e-6, 1]). Throws like fitPlatt.
+/// Maximum-likelihood a, b and k of the power form on (prediction, outcome) rows (a in [1e-3, 1e3],
+/// b in [0, 5], k in [0.5, 4]; predictions clamped to [1e-6, 1]). Throws like fitPlatt.
 Calibration fitPower(const std::vector<double>& predicted, const std::vector<int>& outcome);
 
 /// The same with each row's entry turn in 45 deg steps (0 straight on or the first leg, 1, 2, ...):
-/// -ln p' = (a (-ln p) + b) (1 + c k), c = turn_exponent - 1 in [0, 20], all three by maximum likelihood.
+/// -ln p' = (a (-ln p)^k + b) (1 + c steps), c = turn_exponent - 1 in [0, 20], all four by maximum likelihood.
 Calibration fitPowerWithTurns(const std::vector<double>& predicted, const std::vector<int>& turn_steps,
                               const std::vector<int>& outcome);
 const char* calibrationMethodName(Calibration::Method m);

@@ -688,7 +688,7 @@ void saveModel(const Model& m, const std::string& path) {
                 m.calibration.empty()
                     ? json(nullptr)
                     : json{{"method", calibrationMethodName(m.calibration.method)}, {"folds", m.calibration_folds}, {"a", m.calibration.a},
-                           {"b", m.calibration.b}, {"turn_exponent", m.calibration.turn_exponent},
+                           {"b", m.calibration.b}, {"k", m.calibration.k}, {"turn_exponent", m.calibration.turn_exponent},
                            {"ece_raw", m.calibration_ece_raw}, {"ece", m.calibration_ece},
                            {"source", m.calibration_source.empty() ? "out_of_fold" : m.calibration_source},
                            {"rows", m.calibration_rows}, {"failures", m.calibration_failures},
@@ -749,6 +749,7 @@ Model loadModel(const std::string& path) {
       m.calibration.a = c.at("a").get<double>();
       m.calibration.b = c.at("b").get<double>();
       m.calibration.turn_exponent = c.value("turn_exponent", 1.0);  // absent: fitted before entry turns counted
+      m.calibration.k = c.value("k", 1.0);                          // absent: fitted linear in -ln p
       m.calibration.fitted = true;
       m.calibration_folds = c.contains("folds") ? wholeAt<int>(c, "folds") : 0;
       m.calibration_ece_raw = c.value("ece_raw", 0.0);
@@ -759,6 +760,8 @@ Model loadModel(const std::string& path) {
       m.calibration_terrain = c.value("terrain", std::string());
       if (!(std::isfinite(m.calibration.a) && m.calibration.a > 0 && std::isfinite(m.calibration.b)))
         throw ModelError(path + ": calibration a must be finite and positive, b finite");
+      if (!(std::isfinite(m.calibration.k) && m.calibration.k > 0 && m.calibration.k <= 100))
+        throw ModelError(path + ": calibration k must be finite and in (0, 100]");
       if (!(std::isfinite(m.calibration.turn_exponent) && m.calibration.turn_exponent >= 1))
         throw ModelError(path + ": calibration turn_exponent must be finite and >= 1");
       if (m.calibration.method == Calibration::Method::Power && !(m.calibration.b >= 0))

@@ -184,6 +184,36 @@ TEST(Learn, ModelFileRoundTripsAndTrainingIsDeterministic) {
   EXPECT_DOUBLE_EQ(back.footprint.width_m, 0.61);
 }
 
+// A bent power calibration survives the model file, and a file whose k is not a positive number is
+// refused naming the field (maps from it would be silently wrong).
+TEST(Learn, ThePowerCalibrationsExponentRoundTripsAndABadOneIsRefused) {
+  const auto dir = scratchDir("learn_calibration_k");
+  Model m = quickModel(ModelKind::Mlp);
+  m.calibration.fitted = true;
+  m.calibration.method = Calibration::Method::Power;
+  m.calibration.a = 1.3, m.calibration.b = 0.001, m.calibration.k = 1.9;
+  m.calibration_source = "closed_loop";
+  const std::string file = (dir / "bent.json").string();
+  saveModel(m, file);
+  const Model back = loadModel(file);
+  EXPECT_DOUBLE_EQ(back.calibration.k, 1.9);
+  EXPECT_DOUBLE_EQ(back.calibration.apply(0.95), m.calibration.apply(0.95));
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string key = "\"k\": 1.9";
+  const auto at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, key.size(), "\"k\": -2");
+  const std::string bad = (dir / "bad_k.json").string();
+  std::ofstream(bad) << text;
+  try {
+    loadModel(bad);
+    FAIL() << "a negative k was accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration k"), std::string::npos) << e.what();
+  }
+}
+
 // Random splits train in parallel threads; each split seeds its own shuffle and OpenCV's RNG, so the
 // metrics are the same numbers with one thread or four (and nothing crashes while they run at once).
 TEST(Learn, SplitsTrainedInParallelGiveTheSameMetrics) {
@@ -326,7 +356,7 @@ TEST(Calibration, PlattScalingMakesAnOverConfidentModelsEceSmallerOnHeldOutRows)
   EXPECT_THROW(fitPlatt({0.5, 0.6}, {1, 1}), std::invalid_argument);
 }
 
-// Closed-loop form: the robot succeeds with q = e^-b p^a, the model says p (raw forests: too low).
+// Closed-loop form: the robot succeeds with q = e^-b p^a (k = 1), the model says p (raw forests: too low).
 TEST(Calibration, PowerFitRecoversTheExponentAndKeepsThePlannersRanking) {
   std::mt19937 rng(5);  // test data only
   std::uniform_real_distribution<double> u(0.2, 1.0);
@@ -354,11 +384,36 @@ TEST(Calibration, PowerFitRecoversTheExponentAndKeepsThePlannersRanking) {
   const Reliability before = reliability(test_p, test_y), after = reliability(calibrated, test_y);
   EXPECT_GT(before.ece, 0.1);  // under-confident raw outputs
   EXPECT_LT(after.ece, 0.25 * before.ece);
-  // -ln p' = a (-ln p) + b: a path's calibrated cost is an affine function of its raw one.
-  const double raw_path = 0.9 * 0.8 * 0.95;
-  EXPECT_NEAR(c.apply(0.9) * c.apply(0.8) * c.apply(0.95), std::exp(-(c.a * -std::log(raw_path) + 3 * c.b)), 1e-12);
+  // Data linear in -ln p give a hazard exponent of 1: the form only bends where the data do.
+  EXPECT_NEAR(c.k, 1.0, 0.15);
+  for (double p : {0.3, 0.8, 0.99})
+    EXPECT_NEAR(c.apply(p), std::exp(-(c.a * std::pow(-std::log(p), c.k) + c.b)), 1e-12);
   EXPECT_LT(c.apply(0.9), c.apply(0.99));
   EXPECT_THROW(fitPower({0.5, 0.6}, {0, 0}), std::invalid_argument);
+}
+
+// What the closed-loop rows of the demo's robots look like (README: Closed-loop validation): raw
+// forests that fail 20-30 % where they say 0.6 and almost never where they say 0.97, a hazard
+// -ln q = 1.5 (-ln p)^2. A line through -ln p (k = 1) cannot be right at both ends; the fit finds the
+// bend and gets the top of the scale, where planned paths live, right to the third decimal.
+TEST(Calibration, PowerFitFindsAConvexHazardAndGetsTheTopOfTheScaleRight) {
+  std::mt19937 rng(11);  // test data only
+  std::uniform_real_distribution<double> u(0.4, 1.0), coin(0, 1);
+  const double true_a = 1.5, true_k = 2.0;
+  const auto truth = [&](double raw) { return std::exp(-true_a * std::pow(-std::log(raw), true_k)); };
+  std::vector<double> p;
+  std::vector<int> y;
+  for (int i = 0; i < 20000; ++i) {
+    const double raw = u(rng);
+    p.push_back(raw);
+    y.push_back(coin(rng) < truth(raw));
+  }
+  const Calibration c = fitPower(p, y);
+  ASSERT_FALSE(c.empty());
+  EXPECT_NEAR(c.k, true_k, 0.25);
+  EXPECT_NEAR(c.a, true_a, 0.4);
+  for (double raw : {0.9, 0.97, 0.99}) EXPECT_NEAR(c.apply(raw), truth(raw), 0.003) << raw;
+  EXPECT_NEAR(c.apply(0.6), truth(0.6), 0.03);
 }
 
 // Transitions entered turning fail more often: -ln p' = (a (-ln p) + b)(1 + c k) with k the 45 deg
