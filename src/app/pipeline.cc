@@ -228,6 +228,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
   onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "map_model", "calibration_pairs",
+               "robot_calibration_pairs",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
                "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
@@ -243,6 +244,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.map_model = get<std::string>(j, "map_model", path, c.map_model);
   c.calibration_pairs = get<int>(j, "calibration_pairs", path, c.calibration_pairs);
   c.calibration_rounds = get<int>(j, "calibration_rounds", path, c.calibration_rounds);
+  c.robot_calibration_pairs = get<std::map<std::string, int>>(j, "robot_calibration_pairs", path, c.robot_calibration_pairs);
   c.seed = get<unsigned long long>(j, "seed", path, c.seed);
   c.threads = get<int>(j, "threads", path, c.threads);
   c.start_m = get<std::array<double, 2>>(j, "start_m", path, c.start_m);
@@ -275,6 +277,11 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     throw PipelineError(path + ": field 'map_model' must be \"forest\", \"mlp\" or \"tree\", got \"" + c.map_model + "\"");
   range("calibration_pairs", c.calibration_pairs, 0, 100000);
   range("calibration_rounds", c.calibration_rounds, 1, 20);
+  for (const auto& [robot, n] : c.robot_calibration_pairs) {
+    range(("robot_calibration_pairs." + robot).c_str(), n, 0, 100000);
+    if (j.contains("robot_calibration_pairs") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
+      throw PipelineError(path + ": robot_calibration_pairs: unknown robot '" + robot + "' (not one of the config's robots)");
+  }
   range("threads", c.threads, 1, 256);
   range("lambda", c.lambda, 0, 1000);
   range("min_probability", c.min_probability, 0, 0.999);
@@ -293,7 +300,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
 std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
               {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
-              {"calibration_pairs", c.calibration_pairs}, {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
+              {"calibration_pairs", c.calibration_pairs}, {"robot_calibration_pairs", c.robot_calibration_pairs},
+              {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
               {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
@@ -394,12 +402,13 @@ label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r)
 // When the replays drove no failure to fit on, the raw model is kept and the report says so.
 label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, const terrain::Heightmap& training,
                             const fs::path& rdir, json& r) {
-  if (c.calibration_pairs < 1) return model;
+  const int pairs = c.calibrationPairsFor(model.robot);
+  if (pairs < 1) return model;
   const fs::path file = rdir / ("model_" + c.map_model + "_calibrated.json");
   const fs::path info = rdir / "calibration.json";
   if (!fs::exists(file) && !fs::exists(info)) {
     CalibrateConfig cc;
-    cc.paths = pairsConfig(c, c.calibration_pairs, c.seed + 1000);  // not the validation's pairs
+    cc.paths = pairsConfig(c, pairs, c.seed + 1000);  // not the validation's pairs
     cc.rounds = c.calibration_rounds;
     cc.tile_m = c.tile_m;
     json j;
@@ -589,6 +598,15 @@ std::string trialOverrides(const PipelineConfig& c) {
   return out.empty() ? out : out + ")";
 }
 
+// "; bspl5 20, ..." for the robots of the run whose calibration pairs are their own.
+std::string calibrationOverrides(const PipelineConfig& c) {
+  std::string out;
+  for (const std::string& robot : c.robots)
+    if (c.robot_calibration_pairs.count(robot))
+      out += (out.empty() ? "; " : ", ") + robot + " " + std::to_string(c.robot_calibration_pairs.at(robot));
+  return out;
+}
+
 std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison, const json& dataset,
                            const std::vector<std::pair<std::string, double>>& timings) {
   const auto [headline, vtable] = robotVerdicts(robots, c.min_path_probability);
@@ -608,7 +626,8 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
                             "it with, and turns at most 45 deg at a tile)"
                           : std::string())
      << (c.calibration_pairs > 0 ? ", calibrated closed-loop on the training terrain (" + std::to_string(c.calibration_rounds) +
-                                       " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths)"
+                                       " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths" +
+                                       calibrationOverrides(c) + ")"
                                  : std::string())
      << ".\n\n## Models (mean ± std over " << c.repeats
      << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"

@@ -68,9 +68,20 @@ struct PipelineConfig {
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
   int calibration_pairs = 40, calibration_rounds = 3;
+  /// Per-robot pairs a round that replace `calibration_pairs`. asguard_coop and bspl5: 20. Their
+  /// calibrations were 57 and 46 s of a 15 min demo, and with 40 pairs neither got a validated path;
+  /// 20 pairs a round still drive 10-20 failures to fit on.
+  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}, {"bspl5", 20}};
+  int calibrationPairsFor(const std::string& robot) const {  // calibration_pairs 0: no robot is calibrated
+    if (calibration_pairs < 1) return 0;
+    const auto it = robot_calibration_pairs.find(robot);
+    return it == robot_calibration_pairs.end() ? calibration_pairs : it->second;
+  }
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
-  int repeats = 100, hidden = 10, max_depth = 5;
+  /// Random splits behind the models' metrics (the saved model trains on every row either way): 30,
+  /// not 100, saved 30 s of the demo and moves no map.
+  int repeats = 30, hidden = 10, max_depth = 5;
   int render_width = 640, render_height = 480;
   /// Labelled camera frames (app/dataset.h) of the target terrain from the first robot's maps, at the
   /// render size; 0: none. 200 take about 10 s on 2 cores.
