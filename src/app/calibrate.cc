@@ -22,9 +22,20 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
 
   CalibrateResult out;
   out.model = raw_model;
-  std::vector<double> predicted;  // raw p of every driven transition, pooled over rounds
-  std::vector<int> outcome;
-  std::vector<int> turn_steps;  // 45 deg steps the path turned entering the transition (0 on the first leg)
+  // out.driven (pooled over rounds) as the columns the fits and the reliability table take.
+  struct Columns {
+    std::vector<double> predicted;
+    std::vector<int> turn_steps, outcome;
+  };
+  const auto columns = [&out] {
+    Columns c;
+    for (const DrivenTransition& t : out.driven) {
+      c.predicted.push_back(t.raw_p);
+      c.turn_steps.push_back(t.turn_steps);
+      c.outcome.push_back(t.success);
+    }
+    return c;
+  };
   for (int round = 1; round <= config.rounds; ++round) {
     // Until there is a fit (round 1, or too few failures so far) the rounds plan on the raw maps.
     const bool fitted = !out.model.calibration.empty();
@@ -50,9 +61,6 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
         const auto& band = entry >= 0 ? raw.entry_p[static_cast<size_t>(entry)] : raw.p;
         const double q = band[static_cast<size_t>(*dir)](p.tiles[e].row, p.tiles[e].col);
         const int ok = p.reached || static_cast<int>(e) != p.failed_step;
-        predicted.push_back(q);
-        outcome.push_back(ok);
-        turn_steps.push_back(std::abs(steps));
         out.driven.push_back({round, q, std::abs(steps), ok != 0});
         ++r.rows;
         r.failures += !ok;
@@ -78,7 +86,9 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
       out.rounds.push_back(r);
       continue;
     }
-    r.fit = config.fit_turns ? label::fitPowerWithTurns(predicted, turn_steps, outcome) : label::fitPower(predicted, outcome);
+    const Columns rows = columns();
+    r.fit = config.fit_turns ? label::fitPowerWithTurns(rows.predicted, rows.turn_steps, rows.outcome)
+                             : label::fitPower(rows.predicted, rows.outcome);
     out.model.calibration = r.fit;
     out.rounds.push_back(r);
     if (log) {
@@ -92,12 +102,13 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
       log(line);
     }
   }
-  std::vector<double> calibrated(predicted.size());
-  for (size_t i = 0; i < predicted.size(); ++i)
-    calibrated[i] = std::pow(out.model.calibration.apply(predicted[i]),
-                             1 + (out.model.calibration.turn_exponent - 1) * turn_steps[i]);
-  out.ece_raw = label::reliability(predicted, outcome).ece;
-  out.ece = label::reliability(calibrated, outcome).ece;
+  const Columns rows = columns();
+  std::vector<double> calibrated(rows.predicted.size());
+  for (size_t i = 0; i < calibrated.size(); ++i)
+    calibrated[i] = std::pow(out.model.calibration.apply(rows.predicted[i]),
+                             1 + (out.model.calibration.turn_exponent - 1) * rows.turn_steps[i]);
+  out.ece_raw = label::reliability(rows.predicted, rows.outcome).ece;
+  out.ece = label::reliability(calibrated, rows.outcome).ece;
   out.model.calibration_source = "closed_loop";
   out.model.calibration_folds = 0;
   out.model.calibration_rows = out.rows;
