@@ -13,19 +13,21 @@ namespace {
 
 struct Expectation {
   const char* robot;
-  double step_pass_m, step_fail_m;
-  double ramp_pass_deg, ramp_fail_deg;
+  // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics).
+  double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
 };
 
-// Passes are at or below the envelope; fails are clearly beyond it.
 const Expectation kRobots[] = {
-    {"summit_xl", 0.20, 0.30, 40, 60},
-    {"asguard", 0.20, 0.30, 30, 40},
-    {"asguard_coop", 0.30, 0.50, 30, 45},
-    {"tradr", 0.20, 0.45, 40, 50},
-    {"bspl5", 0.10, 0.20, 20, 35},
-    {"trx4", 0.08, 0.20, 40, 60},
+    {"summit_xl", 45, 0.22, 0.25},
+    {"asguard", 35, 0.22, 0.25},
+    {"asguard_coop", 40, 0.38, 0.40},
+    {"tradr", 40, 0.32, 0.30},
+    {"bspl5", 20, 0.16, 0.10},
+    {"trx4", 45, 0.08, 0.10},
 };
+
+// The probe sweeps' spacing (sim/envelope.h): a pin is one probe step either way.
+constexpr double kRampProbeStepDeg = 5, kStepProbeStepM = 0.02, kDitchProbeStepM = 0.05;
 
 class RobotRegression : public ::testing::TestWithParam<Expectation> {};
 
@@ -70,16 +72,14 @@ TEST_P(RobotRegression, AWallOfSixtyCentimetresStopsIt) {
   EXPECT_FALSE(passes(GetParam(), ProbeFamily::Step, 0.60, &why)) << why;
 }
 
-TEST_P(RobotRegression, PassesItsEnvelopeStepAndFailsAClearlyLargerOne) {
-  std::string why;
-  EXPECT_TRUE(passes(GetParam(), ProbeFamily::Step, GetParam().step_pass_m, &why)) << why;
-  EXPECT_FALSE(passes(GetParam(), ProbeFamily::Step, GetParam().step_fail_m, &why)) << why;
-}
-
-TEST_P(RobotRegression, PassesItsEnvelopeRampAndFailsAClearlySteeperOne) {
-  std::string why;
-  EXPECT_TRUE(passes(GetParam(), ProbeFamily::Ramp, GetParam().ramp_pass_deg, &why)) << why;
-  EXPECT_FALSE(passes(GetParam(), ProbeFamily::Ramp, GetParam().ramp_fail_deg, &why)) << why;
+// The whole sweep, pinned to the documented envelope within one probe step (issue 21): a model change
+// that moves a robot's ramp, step or ditch further than that must update models/README.md too.
+TEST_P(RobotRegression, ItsEnvelopeIsTheDocumentedOneWithinOneProbeStep) {
+  const Envelope e = runEnvelope(loadRobot(GetParam().robot));
+  constexpr double kSlack = 1e-9;
+  EXPECT_NEAR(e.ramp_up_deg, GetParam().envelope_ramp_deg, kRampProbeStepDeg + kSlack);
+  EXPECT_NEAR(e.step_m, GetParam().envelope_step_m, kStepProbeStepM + kSlack);
+  EXPECT_NEAR(e.ditch_m, GetParam().envelope_ditch_m, kDitchProbeStepM + kSlack);
 }
 
 TEST_P(RobotRegression, SameProbeSameNumbers) {
