@@ -271,6 +271,28 @@ std::optional<GroundPlane> groundPlaneUnder(const World& w, double x, double y, 
   return GroundPlane{p->height_m, p->across_rad, -p->along_rad, p->max_rise_m};  // nose up is negative pitch
 }
 
+namespace {
+
+// The plane fit sees the footprint's ground, not what sticks out of it (TRADR's flippers, a wheel
+// over a rock beside the tile): a geom started 0.19 m inside the ground makes MuJoCo push it out in
+// one step, which launches the robot. Lift it until no geom is inside, by the deepest penetration
+// at a time (a slanted contact normal needs more than one lift; the least lift that clears it).
+void liftOutOfTheGround(const World& w, mjData* d, double clearance_m) {
+  const mjModel* m = w.model();
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    double deepest = 0;
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& c = d->contact[i];
+      if (m->geom_bodyid[c.geom1] == 0 || m->geom_bodyid[c.geom2] == 0) deepest = std::max(deepest, -c.dist);
+    }
+    if (deepest < 1e-3) return;
+    d->qpos[w.root_qpos + 2] += deepest + (attempt == 0 ? clearance_m : 0.0);
+    mj_forward(m, d);
+  }
+}
+
+}  // namespace
+
 void placeRobotOnGround(const World& w, mjData* d, double x, double y, double yaw, double clearance_m) {
   placeRobot(w, d, x, y, yaw, clearance_m);
   const auto plane = groundPlaneUnder(w, x, y, yaw);
@@ -281,6 +303,7 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
   const Eigen::Quaterniond quat = orientationZYX(yaw, plane->pitch_rad, plane->roll_rad);
   q[3] = quat.w(), q[4] = quat.x(), q[5] = quat.y(), q[6] = quat.z();
   mj_forward(w.model(), d);
+  liftOutOfTheGround(w, d, clearance_m);
 }
 
 // No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver

@@ -91,6 +91,43 @@ TEST(World, PlacedOnASlopeTheRobotLiesOnItAndStaysPut) {
   }
 }
 
+// Deepest penetration of any robot geom into the terrain (m, >= 0).
+double deepestPenetrationM(const World& w, const mjData* d) {
+  double deepest = 0;
+  for (int i = 0; i < d->ncon; ++i)
+    if (d->contact[i].geom1 == w.terrain_geom || d->contact[i].geom2 == w.terrain_geom)
+      deepest = std::max(deepest, -d->contact[i].dist);
+  return deepest;
+}
+
+// The plane fit sees the ground under the footprint only: a robot backed up to a 0.2 m riser has its
+// rear (TRADR's flippers, a wheel, a foot) over the step. Placed there, nothing may start inside the
+// ground: a flipper started 0.19 m deep was thrown out by MuJoCo in one step, and the trial ended as
+// a sim error or a robot flung metres away (3 % of a TRADR campaign before the fix).
+TEST(World, PlacedWithItsRearOverARiserNothingStartsInsideTheGround) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Step;
+  p.size_x_m = 6, p.size_y_m = 3, p.resolution_m = 0.05, p.at_m = 3.0, p.step_height_m = 0.2;
+  const terrain::Heightmap step = terrain::generateTerrain(p);
+  for (const std::string robot : {"summit_xl", "asguard", "tradr", "bspl5"}) {
+    const World w = buildWorld(step, loadRobot(robot));
+    DataPtr d = makeData(w);
+    auto controller = makeController(w);
+    for (double back = -0.1; back <= 0.5 + 1e-9; back += 0.1) {
+      // Facing away from the riser (-x), the footprint's rear edge `back` m short of it.
+      const double x = 3.0 - 0.5 * w.robot.footprint_m[0] - back;
+      placeRobotOnGround(w, d.get(), x, 1.5, M_PI);
+      EXPECT_LT(deepestPenetrationM(w, d.get()), 0.002) << robot << " at x " << x;
+      const BaseState start = baseState(w, d.get());
+      ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr)) << robot << " at x " << x;
+      const BaseState end = baseState(w, d.get());
+      // Propped on the step, TRADR slides up to 0.55 m while settling; before the fix it was flung 12 m.
+      EXPECT_LT(std::hypot(end.x - start.x, end.y - start.y), 1.0) << robot << " at x " << x;
+      EXPECT_LT(std::abs(end.roll), 0.5) << robot << " at x " << x;
+    }
+  }
+}
+
 // Braked belts and stiff legs hum at a few cm/s without going anywhere; settling must still end.
 TEST(Settle, TrackedAndLeggedRobotsComeToRestBeforeTheLimit) {
   for (const std::string robot : {"tradr", "bspl5"}) {
