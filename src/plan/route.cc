@@ -1,5 +1,6 @@
 #include "plan/route.h"
 #include "common/files.h"
+#include "common/units.h"
 
 #include "sim/sim.h"
 #include "terrain/features.h"
@@ -259,8 +260,10 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
   // One continuous drive: stopping at every tile (as a centre trial starts) and 0.16 m at every
   // waypoint were measured and reached fewer paths (README: replay), the long robots weaving between
   // tile centres. Every leg, the last too, ends within legGoalToleranceM of its tile centre, as an
-  // approach trial does. The path's budget is the sum of its transitions' trial budgets plus 3 s a
-  // leg for the turns; the 4 s no-progress watchdog ends a robot that is stuck.
+  // approach trial does, and slows into every corner (ReplayOptions::corner_speed_fraction) so that
+  // the next leg starts nearer the way its trial starts, from rest. The path's budget is the sum of
+  // its transitions' trial budgets plus 3 s a leg for the turns; the 4 s no-progress watchdog ends a
+  // robot that is stuck.
   double budget_s = 0;
   for (size_t i = 1; i < pts.size(); ++i) {
     sim::DriveSpec spec;
@@ -272,6 +275,12 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     budget_s += 3.0 * std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y) / robot.nominal_speed_mps + 3.0;
     spec.time_limit_s = budget_s;
     spec.goal_tolerance_m = sim::legGoalToleranceM(options.tile_m);
+    if (i + 1 < pts.size()) {
+      const double in = std::atan2(pts[i].y - pts[i - 1].y, pts[i].x - pts[i - 1].x);
+      const double out = std::atan2(pts[i + 1].y - pts[i].y, pts[i + 1].x - pts[i].x);
+      if (std::abs(std::remainder(out - in, 2 * kPi)) > 1e-3 && options.corner_speed_fraction < 1.0)
+        spec.arrive_speed_mps = options.corner_speed_fraction * robot.nominal_speed_mps;
+    }
     const sim::DriveResult dr = sim::driveToGoal(world, d.get(), *controller, spec);
     r.time_s += dr.time_s;
     r.distance_m += dr.distance_m;

@@ -73,6 +73,9 @@ std::vector<Waypoint> readLineString(const std::string& geojson_path);
 /// ends a stuck robot.
 struct ReplayOptions {
   double tile_m = 0.65;  ///< the maps' tile size: sets the goal tolerance
+  /// Into a tile where the path turns, arrive at no more than this fraction of the nominal speed
+  /// (sim::DriveSpec::arrive_speed_mps); 1: no slowing.
+  double corner_speed_fraction = 0.5;
 };
 struct ReplayResult {
   bool reached = false;

@@ -21,7 +21,7 @@ struct Twist {
 
 // Heading control toward a goal: turn in place beyond 60 deg of error, slow down in the last
 // slowdown radius.
-Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, double goal_y) {
+Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, double goal_y, double max_speed_mps) {
   const double dx = goal_x - s.x, dy = goal_y - s.y;
   const double dist = std::hypot(dx, dy);
   const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
@@ -29,7 +29,7 @@ Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, doub
   t.yaw_rate = std::clamp(spec.heading_kp * err, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps);
   const double align = std::max(0.0, (std::cos(err) - 0.5) / 0.5);
   const double near = spec.slowdown_radius_m > 0 ? std::min(1.0, dist / spec.slowdown_radius_m) : 1.0;
-  t.v = spec.nominal_speed_mps * align * std::max(near, 0.15);
+  t.v = std::min(spec.nominal_speed_mps, max_speed_mps) * align * std::max(near, 0.15);
   return t;
 }
 
@@ -65,9 +65,11 @@ void holdDriveJoints(const World& w, const mjModel* m, mjData* d, std::map<int, 
 class CommandedController : public Controller {
  public:
   explicit CommandedController(const World& w) : w_(w), spec_(w.robot) {}
-  void setGoal(double x, double y) final {
+  using Controller::setGoal;
+  void setGoal(double x, double y, double max_speed_mps) final {
     mode_ = Mode::Goal;
     goal_x_ = x, goal_y_ = y;
+    goal_speed_mps_ = std::min(spec_.nominal_speed_mps, max_speed_mps);
   }
   void setTwist(double v, double w) final {
     mode_ = Mode::Twist;
@@ -88,6 +90,7 @@ class CommandedController : public Controller {
   const RobotSpec& spec_;
   Mode mode_ = Mode::Stop;
   double goal_x_ = 0, goal_y_ = 0;
+  double goal_speed_mps_ = 0;  ///< the nominal speed, or less where the goal's caller asks
   Twist twist_;
 };
 
@@ -115,7 +118,7 @@ class SkidSteerController final : public CommandedController {
       holdDriveJoints(w_, m, d, brake_);
       return;
     }
-    const Twist t = mode_ == Mode::Goal ? twistToward(spec_, baseState(w_, d), goal_x_, goal_y_)
+    const Twist t = mode_ == Mode::Goal ? twistToward(spec_, baseState(w_, d), goal_x_, goal_y_, goal_speed_mps_)
                                         : twist_;
     const double r = spec_.wheel_radius_m;
     const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * r);
@@ -162,7 +165,7 @@ class TrackedController final : public CommandedController {
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
     Twist t;
-    if (mode_ == Mode::Goal) t = twistToward(spec_, s, goal_x_, goal_y_);
+    if (mode_ == Mode::Goal) t = twistToward(spec_, s, goal_x_, goal_y_, goal_speed_mps_);
     else if (mode_ == Mode::Twist) t = twist_;
     auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * spec_.wheel_radius_m);
     if (mode_ == Mode::Stop) {
@@ -307,7 +310,7 @@ class LeggedController final : public CommandedController {
     }
     Twist t;
     if (mode_ == Mode::Goal) {
-      t = twistToward(spec_, s, goal_x_, goal_y_);
+      t = twistToward(spec_, s, goal_x_, goal_y_, goal_speed_mps_);
     } else {
       if (!heading_ref_valid_) heading_ref_ = s.yaw, heading_ref_valid_ = true;
       // The reference never leads by more than 0.5 rad (anti-windup): a turn the legs cannot follow
@@ -592,7 +595,7 @@ class AckermannController final : public CommandedController {
       const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
       t.yaw_rate = std::clamp(spec_.heading_kp * err, -spec_.max_yaw_rate_radps, spec_.max_yaw_rate_radps);
       const double near = spec_.slowdown_radius_m > 0 ? std::min(1.0, dist / spec_.slowdown_radius_m) : 1.0;
-      t.v = spec_.nominal_speed_mps * std::max(0.3, near) * std::max(0.4, std::cos(err));
+      t.v = goal_speed_mps_ * std::max(0.3, near) * std::max(0.4, std::cos(err));
     }
     double v = t.v;
     if (std::abs(v) < 0.3 * spec_.nominal_speed_mps && std::abs(t.yaw_rate) > 0.05) v = 0.3 * spec_.nominal_speed_mps;

@@ -3,6 +3,7 @@
 
 #include "sim/world.h"
 
+#include <limits>
 #include <memory>
 
 namespace travsim::sim {
@@ -12,8 +13,10 @@ namespace travsim::sim {
 class Controller {
  public:
   virtual ~Controller() = default;
-  /// Drive toward (x, y) in the terrain frame at the nominal speed; slows inside the slowdown radius.
-  virtual void setGoal(double x_m, double y_m) = 0;
+  /// Drive toward (x, y) in the terrain frame at the nominal speed, or at most max_speed_mps; slows
+  /// inside the slowdown radius.
+  virtual void setGoal(double x_m, double y_m, double max_speed_mps) = 0;
+  void setGoal(double x_m, double y_m) { setGoal(x_m, y_m, std::numeric_limits<double>::infinity()); }
   /// Open loop: forward speed and yaw rate (clamped to the robot's limits).
   virtual void setTwist(double speed_mps, double yaw_rate_radps) = 0;
   /// Brake: zero drive speed (velocity servos hold the robot still).

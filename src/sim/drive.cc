@@ -88,12 +88,21 @@ DriveResult driveToGoal(const World& w, mjData* d, Controller& controller, const
   const double line_len = std::hypot(line_dx, line_dy);
   const bool follow = spec.follow_line && line_len > 1e-9;
   const double lookahead = std::max(spec.lookahead_m, w.robot.slowdown_radius_m);
+  const double nominal = w.robot.nominal_speed_mps;
+  auto speedLimit = [&](double dist_m) {
+    if (spec.arrive_speed_mps <= 0 || spec.arrive_speed_mps >= nominal) return nominal;
+    const double u = std::clamp((dist_m - spec.goal_tolerance_m) / std::max(spec.arrive_zone_m, 1e-6), 0.0, 1.0);
+    return spec.arrive_speed_mps + (nominal - spec.arrive_speed_mps) * u;
+  };
   while (true) {
+    const double limit = speedLimit(std::hypot(spec.goal_x_m - s.x, spec.goal_y_m - s.y));
     if (follow) {
       const double along = ((s.x - spec.line_from_x_m) * line_dx + (s.y - spec.line_from_y_m) * line_dy) / line_len;
       const double t = along + lookahead;
-      if (t >= line_len) controller.setGoal(spec.goal_x_m, spec.goal_y_m);
-      else controller.setGoal(spec.line_from_x_m + line_dx * t / line_len, spec.line_from_y_m + line_dy * t / line_len);
+      if (t >= line_len) controller.setGoal(spec.goal_x_m, spec.goal_y_m, limit);
+      else controller.setGoal(spec.line_from_x_m + line_dx * t / line_len, spec.line_from_y_m + line_dy * t / line_len, limit);
+    } else if (spec.arrive_speed_mps > 0) {
+      controller.setGoal(spec.goal_x_m, spec.goal_y_m, limit);
     }
     controller.update(m, d);
     if (!stepChecked(w, d)) return finish(Outcome::SimError, "MuJoCo instability (bad qacc/qvel or runaway speed)");

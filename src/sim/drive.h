@@ -28,6 +28,11 @@ struct DriveSpec {
   double lookahead_m = 0.3;
   /// Success when the base's planar distance to the goal falls below this.
   double goal_tolerance_m = 0.15;
+  /// Arrive no faster than this (m/s; 0: at the nominal speed): over the last arrive_zone_m before
+  /// the tolerance circle the speed limit falls linearly from the nominal speed to it. A path slows
+  /// into a corner so that the next leg starts as its trial does, not carried on by momentum.
+  double arrive_speed_mps = 0;
+  double arrive_zone_m = 0.5;
   /// Stuck when the distance to the goal shrank by less than min_progress_m over progress_window_s.
   double progress_window_s = 4.0;
   double min_progress_m = 0.05;

@@ -128,6 +128,30 @@ TEST(World, PlacedWithItsRearOverARiserNothingStartsInsideTheGround) {
   }
 }
 
+// A path slows into its corners (DriveSpec::arrive_speed_mps): on flat ground the summit_xl crosses
+// into the goal's tolerance circle at 1.17 m/s (1.5 nominal), and at no more than the asked 0.6 m/s
+// when asked; both arrive.
+TEST(Drive, ArrivesNoFasterThanAsked) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = 8, p.size_y_m = 3, p.resolution_m = 0.05;
+  const World w = buildWorld(terrain::generateTerrain(p), loadRobot("summit_xl"));
+  auto speedOnArrival = [&](double arrive_speed_mps) {
+    DataPtr d = makeData(w);
+    auto controller = makeController(w);
+    placeRobotOnGround(w, d.get(), 1.5, 1.5, 0.0);
+    EXPECT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+    DriveSpec spec;
+    spec.goal_x_m = 6.0, spec.goal_y_m = 1.5, spec.goal_tolerance_m = 0.3, spec.time_limit_s = 10;
+    spec.arrive_speed_mps = arrive_speed_mps;
+    const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+    EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
+    return std::hypot(d->qvel[w.root_dof], d->qvel[w.root_dof + 1]);
+  };
+  EXPECT_GT(speedOnArrival(0.0), 1.0);  // slowing inside its 0.4 m slowdown radius only
+  EXPECT_LT(speedOnArrival(0.6), 0.7);
+}
+
 // Braked belts and stiff legs hum at a few cm/s without going anywhere; settling must still end.
 TEST(Settle, TrackedAndLeggedRobotsComeToRestBeforeTheLimit) {
   for (const std::string robot : {"tradr", "bspl5"}) {
