@@ -228,7 +228,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
   onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "map_model", "calibration_pairs",
-               "robot_calibration_pairs",
+               "robot_calibration_pairs", "calibration_fit_turns",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
                "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
@@ -245,6 +245,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.calibration_pairs = get<int>(j, "calibration_pairs", path, c.calibration_pairs);
   c.calibration_rounds = get<int>(j, "calibration_rounds", path, c.calibration_rounds);
   c.robot_calibration_pairs = get<std::map<std::string, int>>(j, "robot_calibration_pairs", path, c.robot_calibration_pairs);
+  c.calibration_fit_turns = get<bool>(j, "calibration_fit_turns", path, c.calibration_fit_turns);
   c.seed = get<unsigned long long>(j, "seed", path, c.seed);
   c.threads = get<int>(j, "threads", path, c.threads);
   c.start_m = get<std::array<double, 2>>(j, "start_m", path, c.start_m);
@@ -301,6 +302,7 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
               {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
               {"calibration_pairs", c.calibration_pairs}, {"robot_calibration_pairs", c.robot_calibration_pairs},
+              {"calibration_fit_turns", c.calibration_fit_turns},
               {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
@@ -410,6 +412,7 @@ label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, 
     CalibrateConfig cc;
     cc.paths = pairsConfig(c, pairs, c.seed + 1000);  // not the validation's pairs
     cc.rounds = c.calibration_rounds;
+    cc.fit_turns = c.calibration_fit_turns;
     cc.tile_m = c.tile_m;
     json j;
     try {
@@ -421,7 +424,7 @@ label::Model calibrateStage(const PipelineConfig& c, const label::Model& model, 
         rounds.push_back({{"round", k.round}, {"planned", k.summary.planned}, {"reached", k.summary.reached},
                           {"mean_predicted_p", k.summary.mean_predicted_p}, {"transitions", k.rows}, {"failed", k.failures}});
       j = {{"method", "power"}, {"a", cr.model.calibration.a}, {"b", cr.model.calibration.b},
-           {"k", cr.model.calibration.k}, {"transitions", cr.rows},
+           {"k", cr.model.calibration.k}, {"turn_exponent", cr.model.calibration.turn_exponent}, {"transitions", cr.rows},
            {"failed", cr.failures}, {"ece_raw", cr.ece_raw}, {"ece", cr.ece}, {"rounds", rounds}};
     } catch (const label::ModelError& e) {
       j = {{"error", e.what()}};
@@ -530,9 +533,11 @@ RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::p
 std::string calibrationTable(const json& robots) {
   std::ostringstream md, notes;
   md << "\n## Calibration (closed loop, training terrain)\n\nEach map value is p' = exp(-(a (-ln p)^k + b)) of the model's P "
-        "p, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h).\n\n"
-        "| robot | a | k | b | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+        "p, fitted on the transitions driven along replayed paths on the training terrain (app/calibrate.h); a transition "
+        "entered turning by n x 45 deg counts as p'^(1 + (E - 1) n), the turn exponent E fitted with it (1: turns cost nothing "
+        "beyond the map's entry bands).\n\n"
+        "| robot | a | k | b | turn E | transitions driven | failed | ECE raw | ECE calibrated | last round: reached / planned |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   bool any = false;
   for (const json& r : robots) {
     if (!r.contains("calibration")) continue;
@@ -540,12 +545,13 @@ std::string calibrationTable(const json& robots) {
     const json& k = r["calibration"];
     md << "| " << r["robot"].get<std::string>() << " | ";
     if (k.contains("error")) {
-      md << "none (below) | | | | | | | |\n";
+      md << "none (below) | | | | | | | | |\n";
       notes << "- " << r["robot"].get<std::string>() << ": " << k["error"].get<std::string>() << "\n";
       continue;
     }
     const json& last = k["rounds"].back();
-    md << fixed(k["a"].get<double>()) << " | " << fixed(k.value("k", 1.0), 2) << " | " << fixed(k["b"].get<double>(), 4) << " | " << k["transitions"].get<long long>()
+    md << fixed(k["a"].get<double>()) << " | " << fixed(k.value("k", 1.0), 2) << " | " << fixed(k["b"].get<double>(), 4) << " | "
+       << fixed(k.value("turn_exponent", 1.0), 2) << " | " << k["transitions"].get<long long>()
        << " | " << k["failed"].get<long long>() << " | " << fixed(k["ece_raw"].get<double>()) << " | "
        << fixed(k["ece"].get<double>()) << " | " << last["reached"].get<int>() << " / " << last["planned"].get<int>() << " |\n";
   }
@@ -627,7 +633,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
                           : std::string())
      << (c.calibration_pairs > 0 ? ", calibrated closed-loop on the training terrain (" + std::to_string(c.calibration_rounds) +
                                        " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths" +
-                                       calibrationOverrides(c) + ")"
+                                       calibrationOverrides(c) + (c.calibration_fit_turns ? ", with a turn exponent" : "") + ")"
                                  : std::string())
      << ".\n\n## Models (mean ± std over " << c.repeats
      << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"

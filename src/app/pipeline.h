@@ -72,6 +72,11 @@ struct PipelineConfig {
   /// calibrations were 57 and 46 s of a 15 min demo, and with 40 pairs neither got a validated path;
   /// 20 pairs a round still drive 10-20 failures to fit on.
   std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}, {"bspl5", 20}};
+  /// Fit how much harder a transition entered turning is (CalibrateConfig::fit_turns). On: with maps
+  /// per entry turn, the bend k and slowing into corners, 2 x 100 held-out pairs were reached 75 / 78,
+  /// 111 / 118, 54 / 66 (summit_xl, asguard, tradr; gaps -0.03, -0.01, +0.04) against 78 / 80, 87 / 91,
+  /// 40 / 54 (-0.04, -0.04, +0.12) without (README, Closed-loop validation).
+  bool calibration_fit_turns = true;
   int calibrationPairsFor(const std::string& robot) const {  // calibration_pairs 0: no robot is calibrated
     if (calibration_pairs < 1) return 0;
     const auto it = robot_calibration_pairs.find(robot);

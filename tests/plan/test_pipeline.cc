@@ -79,6 +79,7 @@ TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
   expect2("{ \"robot_trials\": {\"hovercraft\": 10} }", "robot_trials: unknown robot 'hovercraft'");
   expect2("{ \"robot_calibration_pairs\": {\"bspl5\": -1} }", "field 'robot_calibration_pairs.bspl5'");
   expect2("{ \"robot_calibration_pairs\": {\"hovercraft\": 10} }", "robot_calibration_pairs: unknown robot 'hovercraft'");
+  expect2("{ \"calibration_fit_turns\": \"yes\" }", "field 'calibration_fit_turns' has the wrong type");
   expect2("{ \"training_terrain\": {\"generator\": {\"kind\": \"mixed\", \"size\": 3}} }", "unknown field 'size'");
   expect2("{ not json", "not valid JSON");
   std::ofstream(dir / "ok.json") << kSmall;
