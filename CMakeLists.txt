@@ -7,6 +7,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# -O2, not CMake's -O3: the simulation's hot loops are in MuJoCo's own library, and -O3 cost 38 s of
+# the demo's 4 m 49 s build on 2 cores (no -ffast-math either way, so the numbers are the same).
+if(CMAKE_CXX_FLAGS_RELEASE STREQUAL "-O3 -DNDEBUG")  # CMake's default; a flag given with -D stays
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Flags for Release builds" FORCE)
+endif()
 
 option(TRAVSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRAVSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)

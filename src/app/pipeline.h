@@ -41,11 +41,10 @@ struct PipelineConfig {
   /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,500:
   /// 14 m 02 s from a fresh clone; 1,000: 9 m 23 s, but maps that refused 95 of 100 pairs).
   long long trials = 1500;
-  /// Per-robot trial counts that replace `trials`. bspl5 and asguard_coop: 750. Their trials cost 2-3 x
-  /// a summit_xl's in the demo (85 and 100 s of its 11 min for 1,500 each) and neither robot gets a
-  /// path at edges >= 0.9 there (bspl5 succeeds in 28 % of trials, asguard_coop in 35 %), so their
-  /// maps do not need the extra trials to show what they show; the demo must stay within 10 min.
-  std::map<std::string, long long> robot_trials{{"asguard_coop", 750}, {"bspl5", 750}};
+  /// Per-robot trial counts that replace `trials`. bspl5: 750, asguard_coop: 500. Their trials cost
+  /// 2-3 x a summit_xl's (asguard_coop's 750 were 76 s of a 16 m 46 s demo) and the coop got no
+  /// held-out path at edges >= 0.9 with 750 either; bspl5's 750 gave 57 held-out paths, 84 % reached.
+  std::map<std::string, long long> robot_trials{{"asguard_coop", 500}, {"bspl5", 750}};
   long long trialsFor(const std::string& robot) const {
     const auto it = robot_trials.find(robot);
     return it == robot_trials.end() ? trials : it->second;
@@ -68,10 +67,10 @@ struct PipelineConfig {
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
   int calibration_pairs = 40, calibration_rounds = 3;
-  /// Per-robot pairs a round that replace `calibration_pairs`. asguard_coop and bspl5: 20. Their
-  /// calibrations were 57 and 46 s of a 15 min demo, and with 40 pairs neither got a validated path;
-  /// 20 pairs a round still drive 10-20 failures to fit on.
-  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}, {"bspl5", 20}};
+  /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 10, bspl5 15, tradr 30.
+  /// Their calibrations were 53, 31 and 72 s of a 16 m 46 s demo (the slow robots' paths take long to
+  /// drive); fewer pairs still drive 10-20 failures to fit on.
+  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 10}, {"bspl5", 15}, {"tradr", 30}};
   /// Fit how much harder a transition entered turning is (CalibrateConfig::fit_turns). On: with maps
   /// per entry turn, the bend k and slowing into corners, 2 x 100 held-out pairs were reached 75 / 78,
   /// 111 / 118, 54 / 66 (summit_xl, asguard, tradr; gaps -0.03, -0.01, +0.04) against 78 / 80, 87 / 91,
@@ -89,8 +88,8 @@ struct PipelineConfig {
   int repeats = 30, hidden = 10, max_depth = 5;
   int render_width = 640, render_height = 480;
   /// Labelled camera frames (app/dataset.h) of the target terrain from the first robot's maps, at the
-  /// render size; 0: none. 200 take about 10 s on 2 cores.
-  int dataset_frames = 200;
+  /// render size; 0: none. 100 take about 7 s on 2 cores.
+  int dataset_frames = 100;
 };
 
 /// The built-in default (above), as documented in the README.
