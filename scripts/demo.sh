@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds travsim, analyses the built-in regression course, measures every
-# robot's envelope and runs the main job (travsim pipeline, default config). Outputs go to out/demo/
+# Installs what is missing, builds travsim, analyses the built-in regression course (DEMO_ENVELOPES=1:
+# also measures every robot's envelope) and runs the main job (travsim pipeline, default config). Outputs go to out/demo/
 # (override with the first argument); out/demo/pipeline/report.html is the thing to read.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,10 +23,13 @@ echo "== geometric labels (slope < 0.5 rad traversable, > 0.8 rad not)"
 "$travsim" terrain labels "$out/terrain.tif" -o "$out/labels.tif"
 echo "== robots"
 "$travsim" robots
-echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
-# One probe sweep per core at a time (each envelope is single-threaded).
-printf '%s\n' summit_xl asguard asguard_coop tradr bspl5 trx4 |
-  xargs -P "$jobs" -I{} sh -c '"$0" envelope --robot "$1" -o "$2/envelope_$1.json" 2>/dev/null' "$travsim" {} "$out"
+if [ "${DEMO_ENVELOPES:-0}" = 1 ]; then
+  # Opt-in (35 s on 2 cores): models/README.md has the table and the regression tests pin it.
+  echo "== capability envelopes on fixed terrains (ramps, steps, ditches, flat)"
+  # One probe sweep per core at a time (each envelope is single-threaded).
+  printf '%s\n' summit_xl asguard asguard_coop tradr bspl5 trx4 |
+    xargs -P "$jobs" -I{} sh -c '"$0" envelope --robot "$1" -o "$2/envelope_$1.json" 2>/dev/null' "$travsim" {} "$out"
+fi
 
 echo "== the main job: travsim pipeline (default config: every robot, 2000 trials each; resumes if interrupted)"
 "$travsim" pipeline --threads "$jobs" -o "$out/pipeline"
