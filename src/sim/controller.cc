@@ -161,11 +161,12 @@ class TrackedController final : public CommandedController {
   }
 
   void onStop() override { hold_valid_ = false; }
+  void onTwist() override { stalled_since_s_ = back_off_until_s_ = -1; }
 
   void update(const mjModel* m, mjData* d) override {
     const BaseState s = baseState(w_, d);
     Twist t;
-    if (mode_ == Mode::Goal) t = twistToward(spec_, s, goal_x_, goal_y_, goal_speed_mps_);
+    if (mode_ == Mode::Goal) t = backingOffAWedgedPivot(s, twistToward(spec_, s, goal_x_, goal_y_, goal_speed_mps_), d->time);
     else if (mode_ == Mode::Twist) t = twist_;
     auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * spec_.wheel_radius_m);
     if (mode_ == Mode::Stop) {
@@ -248,6 +249,32 @@ class TrackedController final : public CommandedController {
     return "flat";
   }
 
+  // A pivot can wedge: the raised front flippers swing onto a rock beside the robot and both belts
+  // stall at their force limit (traced: held-out mixed seed 4, tile 14,13 NE entered at +45 deg, a
+  // 0.27 m rock 0.57 m off the centre; it stayed there for 30 s). As an operator would, the robot then
+  // backs off straight for kBackOffS at half its nominal speed and pivots again from there. Only a
+  // pivot (posture "turn") that neither turns nor moves for kStallS counts: a stall against a riser
+  // while climbing is left to the flippers. Measured with the demo's maps on held-out mixed seeds 3
+  // and 4 (100 pairs each): 54 of 66 planned paths reached before, 58 after; 400 approach trials
+  // gave the same outcomes (their 2 s watchdog ends a wedge before a back-off can pay).
+  Twist backingOffAWedgedPivot(const BaseState& s, const Twist& t, double now_s) {
+    constexpr double kStallS = 0.2, kBackOffS = 0.5;
+    constexpr double kStillMps = 0.05, kStillRadps = 0.1;
+    const Twist back_off{-0.5 * spec_.nominal_speed_mps, 0.0};
+    if (now_s < back_off_until_s_) return back_off;
+    const bool pivoting = posture_ == "turn" && std::abs(t.yaw_rate) > 3 * kStillRadps;
+    const bool still = std::abs(s.yaw_rate) < kStillRadps && std::hypot(s.vx, s.vy) < kStillMps;
+    if (!pivoting || !still) {
+      stalled_since_s_ = -1;
+      return t;
+    }
+    if (stalled_since_s_ < 0) stalled_since_s_ = now_s;
+    if (now_s - stalled_since_s_ < kStallS) return t;
+    stalled_since_s_ = -1;
+    back_off_until_s_ = now_s + kBackOffS;
+    return back_off;
+  }
+
   std::vector<int> front_, rear_;
   std::string posture_;
   double next_posture_time_ = 0;
@@ -255,6 +282,7 @@ class TrackedController final : public CommandedController {
   bool set_point_init_ = false;
   double hold_x_ = 0, hold_y_ = 0;
   bool hold_valid_ = false;
+  double stalled_since_s_ = -1, back_off_until_s_ = -1;
 };
 
 // Five-bar legs, open-loop trot. Each leg is set by its swing psi (toe direction from straight down,

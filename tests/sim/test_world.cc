@@ -152,6 +152,32 @@ TEST(Drive, ArrivesNoFasterThanAsked) {
   EXPECT_LT(speedOnArrival(0.6), 0.7);
 }
 
+// A replay leg that enters tile 14,13 of mixed terrain seed 4 heading north and turns 45 deg toward its
+// NE neighbour: TRADR pivots with its flippers raised, the front left one lands on a 0.27 m rock beside
+// the tile and both belts stall. Without backing off it sat there for 30 s ("stuck" in 4 of the
+// held-out validation's paths); with it the leg ends at the goal.
+TEST(Drive, ATrackedRobotWhosePivotWedgesOnARockBacksOffAndGetsThere) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Mixed;
+  p.size_x_m = p.size_y_m = 20.0;
+  p.seed = 4;
+  const terrain::Heightmap map = terrain::generateTerrain(p);
+  const World w = buildWorld(map, loadRobot("tradr"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(map.geometry, 0.65);
+  const double cx = grid.centerX(13), cy = grid.centerY(14);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobotOnGround(w, d.get(), cx, cy - 0.3, 0.5 * M_PI);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  DriveSpec spec;  // as plan::replayRoute drives a leg
+  spec.goal_x_m = grid.centerX(14), spec.goal_y_m = grid.centerY(13);
+  spec.follow_line = true, spec.line_from_x_m = cx, spec.line_from_y_m = cy;
+  spec.goal_tolerance_m = legGoalToleranceM(grid.tile_m);
+  spec.time_limit_s = 3.0 * std::hypot(spec.goal_x_m - cx, spec.goal_y_m - cy) / w.robot.nominal_speed_mps + 3.0;
+  const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+  EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
+}
+
 // Braked belts and stiff legs hum at a few cm/s without going anywhere; settling must still end.
 TEST(Settle, TrackedAndLeggedRobotsComeToRestBeforeTheLimit) {
   for (const std::string robot : {"tradr", "bspl5"}) {
