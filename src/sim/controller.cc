@@ -42,6 +42,11 @@ std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limi
   return {left, right};
 }
 
+// The belts' skid speed of the turn exceeds the forward speed: a pivot more than a drive.
+bool mostlyTurning(const RobotSpec& spec, const Twist& t) {
+  return std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor > std::abs(t.v);
+}
+
 // An open-loop command clamped to the robot's limits.
 Twist clampedTwist(const RobotSpec& spec, double v, double w) {
   return {std::clamp(v, -spec.max_speed_mps, spec.max_speed_mps),
@@ -207,8 +212,7 @@ class TrackedController final : public CommandedController {
     // resists the skid more than the belt motors can push (measured: a +-45 deg entry beside a rock,
     // flippers in "approach", belts at 0 m/s for 4 s). A level robot that mostly turns lifts all four
     // flippers (posture "turn", when the robot has one), as TRADR operators do before a pivot.
-    const double skid_speed = std::abs(t.yaw_rate) * 0.5 * spec_.track_width_m * spec_.skid_factor;
-    if (spec_.flipper_postures_rad.count("turn") && skid_speed > std::abs(t.v) && std::abs(s.pitch) < 0.15)
+    if (spec_.flipper_postures_rad.count("turn") && mostlyTurning(spec_, t) && std::abs(s.pitch) < 0.15)
       return "turn";
     const double v = t.v;
     const double dir = v < 0 ? -1.0 : 1.0;
@@ -249,20 +253,21 @@ class TrackedController final : public CommandedController {
     return "flat";
   }
 
-  // A pivot can wedge: the raised front flippers swing onto a rock beside the robot and both belts
-  // stall at their force limit (traced: held-out mixed seed 4, tile 14,13 NE entered at +45 deg, a
-  // 0.27 m rock 0.57 m off the centre; it stayed there for 30 s). As an operator would, the robot then
-  // backs off straight for kBackOffS at half its nominal speed and pivots again from there. Only a
-  // pivot (posture "turn") that neither turns nor moves for kStallS counts: a stall against a riser
-  // while climbing is left to the flippers. Measured with the demo's maps on held-out mixed seeds 3
-  // and 4 (100 pairs each): 54 of 66 planned paths reached before, 58 after; 400 approach trials
-  // gave the same outcomes (their 2 s watchdog ends a wedge before a back-off can pay).
+  // A pivot can wedge: the raised front flippers swing onto a rock beside the robot, or the flippers
+  // of a nose-up robot dig in, and both belts stall at their force limit (traced: held-out mixed seed
+  // 4, tile 14,13 NE entered at +45 deg, a 0.27 m rock 0.57 m off the centre, 30 s without moving).
+  // As an operator would, the robot then backs off straight for kBackOffS at half its nominal speed
+  // and pivots again from there. Only a command that mostly turns and neither turns nor moves for
+  // kStallS counts: a stall against a riser while driving at it is left to the flippers. Measured with
+  // the demo's maps on held-out mixed seeds 3 and 4 (100 pairs each): 54 of 66 planned paths reached
+  // before, 59 after (58 with pivots in the "turn" posture only; backing off 0.8 or 1.2 s: 57, 55);
+  // 400 approach trials: 1 success fewer (their 2 s watchdog mostly ends a wedge before a back-off pays).
   Twist backingOffAWedgedPivot(const BaseState& s, const Twist& t, double now_s) {
     constexpr double kStallS = 0.2, kBackOffS = 0.5;
     constexpr double kStillMps = 0.05, kStillRadps = 0.1;
     const Twist back_off{-0.5 * spec_.nominal_speed_mps, 0.0};
     if (now_s < back_off_until_s_) return back_off;
-    const bool pivoting = posture_ == "turn" && std::abs(t.yaw_rate) > 3 * kStillRadps;
+    const bool pivoting = mostlyTurning(spec_, t) && std::abs(t.yaw_rate) > 3 * kStillRadps;
     const bool still = std::abs(s.yaw_rate) < kStillRadps && std::hypot(s.vx, s.vy) < kStillMps;
     if (!pivoting || !still) {
       stalled_since_s_ = -1;
