@@ -368,7 +368,8 @@ TEST(Trial, TradrLiftsItsFlippersToTurnOnTheSpotAndNoLongerStallsBesideARock) {
 
 // A trial stops as stuck once it is clearly failing, not at its time limit: bspl5 against a 1.5 m
 // wall after 2 s without 5 cm of progress (the wheeled robots climb a vertical face and tip back); in a crawl that cannot arrive in time even at thrice its recent
-// rate (tradr, tile 20,19 W of the training terrain, which ran to its 4.44 s limit 0.735 m short).
+// rate (tradr, tile 23,20 SE of the training terrain; tile 20,19 W, which ran to its 4.44 s limit
+// 0.735 m short, ends by the first rule since tradr backs off a wedged pivot).
 TEST(Trial, AClearlyFailingTrialStopsEarly) {
   terrain::GeneratorParams p;
   p.kind = terrain::TerrainKind::Flat;
@@ -393,8 +394,8 @@ TEST(Trial, AClearlyFailingTrialStopsEarly) {
   const terrain::TileGrid grid = terrain::makeTileGrid(m.geometry, 0.65);
   sim::DataPtr td = sim::makeData(tradr);
   sim::TrialSpec crawl;
-  crawl.row = 20, crawl.col = 19, crawl.dir = terrain::Direction::W;
-  crawl.seed = 3279294537695293187ULL;
+  crawl.row = 23, crawl.col = 20, crawl.dir = terrain::Direction::SE;
+  crawl.seed = 13192468378517527909ULL;
   crawl.approach_m = 0.3;
   crawl.approach_turn_rad = sim::approachTurnFromSeed(crawl.seed);
   const sim::TrialResult slow = sim::runTrial(tradr, td.get(), grid, crawl);
