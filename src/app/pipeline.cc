@@ -164,6 +164,7 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, double min
     const std::string name = r["robot"].get<std::string>();
     const json& p = r["path"];
     std::string demo = "no path between the demo's start and goal";
+    if (p.contains("why_not")) demo += ": " + p["why_not"].get<std::string>();
     // Refused, not absent: say how close the safest path came to the bar.
     const double best = p.value("best_success_probability", 0.0);
     if (!p["found"].get<bool>() && best > 0)
@@ -468,6 +469,7 @@ Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, 
   r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
                {"cost", route.cost}, {"success_probability", route.success_probability},
                {"best_success_probability", route.best_success_probability}};
+  if (!route.found) r["path"]["why_not"] = r.contains("path_error") ? r["path_error"].get<std::string>() : route.why_not;
   if (route.found) writeRoute((rdir / "path.geojson").string(), maps, route);
   return route;
 }

@@ -101,7 +101,9 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
     r.found = p.found && p.success_probability >= req.min_path_probability;
     r.best_success_probability = p.found ? p.success_probability : 0;
     if (!p.found) {
-      r.why_not = "no chain of passable transitions (p >= " + std::to_string(req.cost.min_probability) + ") joins start and goal";
+      std::ostringstream o;
+      o << "no chain of passable transitions (p >= " << req.cost.min_probability << ") joins start and goal";
+      r.why_not = o.str();
       return r;
     }
     if (!r.found) {

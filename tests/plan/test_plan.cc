@@ -484,6 +484,15 @@ TEST(MinPathProbability, TradesLengthForSafetyOrRefusesNamingTheBestP) {
   EXPECT_GT(none.best_success_probability, 0.8);
   EXPECT_LT(none.best_success_probability, 0.9999);
   EXPECT_NE(none.why_not.find("safest path has P(success)"), std::string::npos) << none.why_not;
+  // No chain at all says so, with the bar as given (the pipeline's report quotes it): nothing leaves
+  // column 6.
+  label::TraversabilityMaps walled = maps;
+  for (auto& band : walled.p) band.col(6).setConstant(0.1f);
+  req.min_path_probability = 0;
+  req.cost.min_probability = 0.55;
+  const Route blocked = planRoute(walled, req);
+  EXPECT_FALSE(blocked.found);
+  EXPECT_EQ(blocked.why_not, "no chain of passable transitions (p >= 0.55) joins start and goal");
 }
 
 TEST(MinPathProbability, TheCliExitsThreeAndNamesTheBestP) {
