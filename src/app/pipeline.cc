@@ -465,12 +465,13 @@ Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, 
     route = planRoute(maps, req);
   } catch (const PlanInputError& e) {
     r["path_error"] = e.what();
+    route.why_not = e.what();
   }
   r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
                {"cost", route.cost}, {"success_probability", route.success_probability},
                {"best_success_probability", route.best_success_probability}};
-  if (!route.found) r["path"]["why_not"] = r.contains("path_error") ? r["path_error"].get<std::string>() : route.why_not;
   if (route.found) writeRoute((rdir / "path.geojson").string(), maps, route);
+  else r["path"]["why_not"] = route.why_not;
   return route;
 }
 
