@@ -371,7 +371,7 @@ const std::vector<std::string>& modelFeatureNames(bool entry_turns) {
                                               "footprint_path_rise_m",      "diagonal"};
   static const std::vector<std::string> with_entry = [] {
     auto n = names;
-    n.push_back(kEntryTurnFeature);
+    n.insert(n.end(), {"entry_pitch_rad", "entry_roll_rad", "entry_rise_m", kEntryTurnFeature});
     return n;
   }();
   return entry_turns ? with_entry : names;
@@ -380,13 +380,23 @@ const std::vector<std::string>& modelFeatureNames(bool entry_turns) {
 std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction dir, std::optional<int> entry_turn_steps) {
   // terrain::featureNames(): height_diff_m, slope_rad, roughness_m, max_height_m, max_step_m, nan_fraction,
   // corridor_step_m, corridor_rise_m, corridor_dip_m, cross_slope_rad, start_tilt_rad, target_tilt_rad,
-  // then the nine footprint features. max_step_m stays out: the largest cell-to-cell jump anywhere in A
+  // then the nine footprint features, then three per entry turn. max_step_m stays out: the largest cell-to-cell jump anywhere in A
   // and B (a rock's flank off the robot's way counts) made the asguard MLP 0.4-0.9 points less accurate
   // than corridor_step_m alone.
+  if (f.size() != terrain::featureNames().size())
+    throw ModelError(std::to_string(f.size()) + " transition features, expected " + std::to_string(terrain::featureNames().size()) +
+                     " (terrain::featureNames())");
   std::vector<double> in{f[0], f[1], f[2], f[3], f[6], f[7], f[8], f[9], f[10], f[11]};
   in.insert(in.end(), f.begin() + 12, f.begin() + 21);
   in.push_back(isDiagonal(dir) ? 1.0 : 0.0);
-  if (entry_turn_steps) in.push_back(*entry_turn_steps);
+  if (entry_turn_steps) {
+    const int steps = *entry_turn_steps;
+    if (steps < terrain::kEntryTurnSteps.front() || steps > terrain::kEntryTurnSteps.back())
+      throw ModelError("an entry turn of " + std::to_string(steps) + " x 45 deg: trials measure -1, 0 and +1 only");
+    const auto set = f.begin() + 21 + 3 * (steps - terrain::kEntryTurnSteps.front());
+    in.insert(in.end(), set, set + 3);
+    in.push_back(steps);
+  }
   return in;
 }
 

@@ -31,16 +31,18 @@ struct Dataset {
   std::int64_t positives() const;
 };
 
-/// The model inputs travsim uses (transition features without max_step_m and nan_fraction, plus
-/// `diagonal`), and with entry turns `entry_turn_steps` last: the approach trial's turn in 45 deg
-/// steps (-1, 0, +1; sim::approachTurnFromSeed). A campaign of approach trials gives a dataset, and so a
+/// The model inputs travsim uses (transition features without max_step_m, nan_fraction and the entry
+/// features, plus `diagonal`), and with entry turns the ground of that entry (`entry_pitch_rad`,
+/// `entry_roll_rad`, `entry_rise_m`: terrain's entry features of the turn) and `entry_turn_steps` last:
+/// the approach trial's turn in 45 deg steps (-1, 0, +1; sim::approachTurnFromSeed). A campaign of approach trials gives a dataset, and so a
 /// model, with it; a campaign of centre starts, without (it never saw a turn).
 inline constexpr const char* kEntryTurnFeature = "entry_turn_steps";
 const std::vector<std::string>& modelFeatureNames(bool entry_turns = false);
 /// Whether inputs in this order end with the entry turn.
 bool hasEntryTurns(const std::vector<std::string>& feature_names);
 /// Inputs of one transition in modelFeatureNames() order, from terrain::featureNames() values; with
-/// entry_turn_steps, in modelFeatureNames(true) order.
+/// entry_turn_steps, in modelFeatureNames(true) order. Throws ModelError on a turn no trial measures
+/// (|steps| > 1).
 std::vector<double> modelInputs(const std::vector<double>& transition_features, terrain::Direction dir,
                                 std::optional<int> entry_turn_steps = std::nullopt);
 

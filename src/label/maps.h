@@ -37,8 +37,8 @@ struct TraversabilityMaps {
   bool hasEntries() const { return !entry_p.empty(); }
 };
 
-inline constexpr int kEntryTurns = 3;
-inline constexpr std::array<int, kEntryTurns> kEntryTurnSteps{-1, 0, 1};
+using terrain::kEntryTurnSteps;  // the entry turns trials measure, each with its entry features
+inline constexpr int kEntryTurns = static_cast<int>(kEntryTurnSteps.size());
 /// Index into entry_p of an entry turn of `steps` x 45 deg; -1 when no trial measures it (|steps| > 1).
 inline int entryIndex(int steps) { return steps >= -1 && steps <= 1 ? steps + 1 : -1; }
 

@@ -216,7 +216,10 @@ const std::vector<std::string>& featureNames() {
                                               "footprint_start_rise_m",     "footprint_target_pitch_rad",
                                               "footprint_target_roll_rad",  "footprint_target_rise_m",
                                               "footprint_path_pitch_rad",   "footprint_path_roll_rad",
-                                              "footprint_path_rise_m"};
+                                              "footprint_path_rise_m",
+                                              "entry_m45_pitch_rad", "entry_m45_roll_rad", "entry_m45_rise_m",
+                                              "entry_0_pitch_rad",   "entry_0_roll_rad",   "entry_0_rise_m",
+                                              "entry_p45_pitch_rad", "entry_p45_roll_rad", "entry_p45_rise_m"};
   return names;
 }
 
@@ -226,7 +229,10 @@ std::vector<double> TransitionFeatures::values() const {
           start_tilt_rad, target_tilt_rad,
           footprint_start_pitch_rad,  footprint_start_roll_rad,  footprint_start_rise_m,
           footprint_target_pitch_rad, footprint_target_roll_rad, footprint_target_rise_m,
-          footprint_path_pitch_rad,   footprint_path_roll_rad,   footprint_path_rise_m};
+          footprint_path_pitch_rad,   footprint_path_roll_rad,   footprint_path_rise_m,
+          entry[0].pitch_rad, entry[0].roll_rad, entry[0].rise_m,
+          entry[1].pitch_rad, entry[1].roll_rad, entry[1].rise_m,
+          entry[2].pitch_rad, entry[2].roll_rad, entry[2].rise_m};
 }
 
 namespace {
@@ -286,35 +292,70 @@ void corridor(const Heightmap& map, const TileGrid& grid, const TileStats& a, co
   f.corridor_dip_m = std::min(a.mean_m, b.mean_m) - lo;
 }
 
-// Footprint planes at tile centres. For a whole map each (tile, heading) is fitted once, up front and on
-// several threads: the target plane of (A, dir) is the start plane of (B, dir).
+// Footprint planes around tile centres. For a whole map each (tile, pose) is fitted once, up front and on
+// several threads: the target plane of (A, dir) is the start plane of (B, dir), and an entry's poses
+// are shared by the transitions whose approach heading is the same.
 class CentrePlanes {
  public:
+  enum Pose { kCentre, kMidTurn, kBehind, kPoses };  // kMidTurn: heading d + 22.5 deg (ccw); kBehind: where an approach trial facing d starts
   CentrePlanes(const Heightmap& map, const TileGrid& grid, const Footprint& fp, bool cache)
-      : map_(map), grid_(grid), fp_(fp) {
+      : map_(map), grid_(grid), fp_(fp), any_unknown_(map.elevation_m.array().isNaN().any()) {
     if (!cache) return;
-    planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount);
+    planes_.resize(static_cast<size_t>(grid.rows) * grid.cols * kDirectionCount * kPoses);
     parallelFor(grid.rows, defaultThreads(), [&](int, std::int64_t r) {  // each row fills only its own slots
       for (int c = 0; c < grid.cols; ++c)
-        for (Direction d : kDirections) planes_[index(r, c, d)] = fit(r, c, d);
+        for (Direction d : kDirections)
+          for (int pose = 0; pose < kPoses; ++pose) planes_[index(r, c, d, pose)] = fit(r, c, d, pose);
     });
   }
-  std::optional<FootprintPlane> at(int row, int col, Direction d) const {
-    return planes_.empty() ? fit(row, col, d) : planes_[index(row, col, d)];
+  std::optional<FootprintPlane> at(int row, int col, Direction d, int pose = kCentre) const {
+    return planes_.empty() ? fit(row, col, d, pose) : planes_[index(row, col, d, pose)];
   }
   const Heightmap& map() const { return map_; }
   const Footprint& footprint() const { return fp_; }
 
  private:
-  size_t index(int row, int col, Direction d) const {
-    return (static_cast<size_t>(row) * grid_.cols + col) * kDirectionCount + static_cast<int>(d);
+  size_t index(int row, int col, Direction d, int pose) const {
+    return ((static_cast<size_t>(row) * grid_.cols + col) * kDirectionCount + static_cast<int>(d)) * kPoses + pose;
   }
-  std::optional<FootprintPlane> fit(int row, int col, Direction d) const {
-    return footprintPlane(map_, grid_.centerX(col), grid_.centerY(row), directionYawRad(d), fp_);
+  std::optional<FootprintPlane> fit(int row, int col, Direction d, int pose) const {
+    const double x = grid_.centerX(col), y = grid_.centerY(row), yaw = directionYawRad(d);
+    if (pose == kMidTurn) return footprintPlane(map_, x, y, yaw + M_PI / 8, fp_);
+    if (pose == kBehind) {
+      const double bx = x - kEntryApproachM * std::cos(yaw), by = y - kEntryApproachM * std::sin(yaw);
+      if (!footprintOverKnownGround(bx, by, yaw)) return std::nullopt;
+      return footprintPlane(map_, bx, by, yaw, fp_);
+    }
+    return footprintPlane(map_, x, y, yaw, fp_);
+  }
+  // Every sample of the footprint rectangle inside the terrain and known (sim's footprintOk: where an
+  // approach trial can start; else it starts at the centre).
+  bool footprintOverKnownGround(double x, double y, double yaw) const {
+    const GridGeometry& g = map_.geometry;
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    auto outside = [&](double px, double py) { return px < 0 || py < 0 || px > g.widthM() || py > g.heightM(); };
+    if (!any_unknown_) {  // a rectangle lies inside the terrain when its corners do
+      for (double u : {-0.5, 0.5})
+        for (double v : {-0.5, 0.5})
+          if (outside(x + c * u * fp_.length_m - s * v * fp_.width_m, y + s * u * fp_.length_m + c * v * fp_.width_m))
+            return false;
+      return true;
+    }
+    const double step = std::max(g.resolution_m, 0.02);
+    for (double u = -0.5 * fp_.length_m; u <= 0.5 * fp_.length_m + 1e-9; u += step)
+      for (double v = -0.5 * fp_.width_m; v <= 0.5 * fp_.width_m + 1e-9; v += step) {
+        const double px = x + c * u - s * v, py = y + s * u + c * v;
+        if (outside(px, py)) return false;
+        const int col = std::min(g.cols - 1, static_cast<int>(px / g.resolution_m));
+        const int row = std::min(g.rows - 1, static_cast<int>((g.heightM() - py) / g.resolution_m));
+        if (std::isnan(map_.elevation_m(row, col))) return false;
+      }
+    return true;
   }
   const Heightmap& map_;
   const TileGrid& grid_;
   Footprint fp_;
+  bool any_unknown_ = false;
   std::vector<std::optional<FootprintPlane>> planes_;
 };
 
@@ -344,6 +385,32 @@ void footprintFeatures(const TileGrid& grid, const CentrePlanes& planes, int row
   f.footprint_path_pitch_rad = pitch, f.footprint_path_roll_rad = roll, f.footprint_path_rise_m = rise;
 }
 
+// Directions are listed clockwise (N, NE, E, ...): the one 45 deg counter-clockwise of d, k times.
+Direction turnedCcw(Direction d, int k) {
+  return static_cast<Direction>(((static_cast<int>(d) - k) % kDirectionCount + kDirectionCount) % kDirectionCount);
+}
+
+void entryFeatures(const CentrePlanes& planes, int row, int col, Direction dir, TransitionFeatures& f) {
+  for (size_t i = 0; i < kEntryTurnSteps.size(); ++i) {
+    const int steps = kEntryTurnSteps[i];
+    const Direction approach = turnedCcw(dir, steps);  // the approach heading: dir + steps x 45 deg
+    auto start = planes.at(row, col, approach, CentrePlanes::kBehind);
+    if (!start) start = planes.at(row, col, dir);  // the trial's fallback: at the centre facing dir
+    // Half way through the turn: dir + 22.5 deg is the mid-turn pose of dir, dir - 22.5 deg that of
+    // the direction 45 deg clockwise.
+    const auto mid = steps == 0 ? planes.at(row, col, dir)
+                                : planes.at(row, col, steps > 0 ? dir : turnedCcw(dir, -1), CentrePlanes::kMidTurn);
+    TransitionFeatures::EntryGround& e = f.entry[i];
+    if (!start || !mid) {
+      e.pitch_rad = e.roll_rad = e.rise_m = kNaN;
+      continue;
+    }
+    e.pitch_rad = start->along_rad;
+    e.roll_rad = std::max(std::abs(start->across_rad), std::abs(mid->across_rad));
+    e.rise_m = std::max(start->max_rise_m, mid->max_rise_m);
+  }
+}
+
 TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
                            const std::vector<TileStats>& stats, const std::vector<int>& row_tile,
                            const std::vector<int>& col_tile, const CentrePlanes& planes, int row, int col,
@@ -371,6 +438,7 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
     f.footprint_start_pitch_rad = f.footprint_start_roll_rad = f.footprint_start_rise_m = kNaN;
     f.footprint_target_pitch_rad = f.footprint_target_roll_rad = f.footprint_target_rise_m = kNaN;
     f.footprint_path_pitch_rad = f.footprint_path_roll_rad = f.footprint_path_rise_m = kNaN;
+    for (auto& e : f.entry) e.pitch_rad = e.roll_rad = e.rise_m = kNaN;
     return f;
   }
   const auto u = directionVector(dir);
@@ -384,6 +452,7 @@ TransitionFeatures combine(const Heightmap& map, const TileGrid& grid,
   f.max_step_m = maxStep(map, grid, row_tile, col_tile, row, col, nrow, ncol, off[0], off[1]);
   corridor(map, grid, a, b, row, col, nrow, ncol, dir, f);
   footprintFeatures(grid, planes, row, col, nrow, ncol, dir, f);
+  entryFeatures(planes, row, col, dir, f);
   return f;
 }
 

@@ -36,7 +36,17 @@
 //                                                                footprints at 1/4, 1/2, 3/4 of the way
 // pitch = atan(plane's rise per m along u) (uphill positive; |pitch| on the path), roll = |atan(rise per m
 // across u)|, rise = how far the ground rises above the plane at most (a rock or edge under the robot).
-// They depend on the robot's footprint (a Footprint argument), the other features do not.
+// Entry extras — the ground a path's entry into A crosses, for an approach heading of u turned by
+// k x 45 deg, k = -1, 0, +1 (kEntryTurnSteps; the approach trial's turn, sim::TrialSpec): the footprint
+// where an approach trial starts (kEntryApproachM behind A's centre along that heading, facing along
+// it; at A's centre facing u where that footprint is not over known ground, as the trial does) and the
+// footprint at A's centre half way through the turn (heading u turned by k x 22.5 deg):
+//   entry_{m45,0,p45}_pitch_rad   the start footprint's pitch along the approach heading (signed)
+//   entry_{m45,0,p45}_roll_rad    the larger |roll| of the two footprints
+//   entry_{m45,0,p45}_rise_m      the larger rise of the two
+// The corridor and footprint features see only the straight strip from A to B; the demo's tradr map
+// rated entries at +-45 deg 0.93-0.995 that failed as trials (a downhill start, a rock beside A).
+// The footprint features depend on the robot's footprint (a Footprint argument), the others do not.
 // A transition touching a tile with any unknown cell is invalid: its features are NaN, valid = false.
 #pragma once
 
@@ -135,6 +145,11 @@ struct TileStats {
 /// Stats of every tile, row-major (index row * grid.cols + col).
 std::vector<TileStats> computeTileStats(const Heightmap& map, const TileGrid& grid);
 
+/// The entry turns that have entry features, in 45 deg steps (the approach trial's turn), and how far
+/// behind A's centre an approach trial starts (the pipeline's and the dataset's approach_m).
+inline constexpr std::array<int, 3> kEntryTurnSteps{-1, 0, 1};
+inline constexpr double kEntryApproachM = 0.3;
+
 /// Names of the feature columns, in the order of TransitionFeatures::values().
 const std::vector<std::string>& featureNames();
 
@@ -152,6 +167,11 @@ struct TransitionFeatures {
   double footprint_start_pitch_rad = 0, footprint_start_roll_rad = 0, footprint_start_rise_m = 0;
   double footprint_target_pitch_rad = 0, footprint_target_roll_rad = 0, footprint_target_rise_m = 0;
   double footprint_path_pitch_rad = 0, footprint_path_roll_rad = 0, footprint_path_rise_m = 0;
+  /// Ground of the entry turned kEntryTurnSteps[i] x 45 deg (see the header comment).
+  struct EntryGround {
+    double pitch_rad = 0, roll_rad = 0, rise_m = 0;
+  };
+  std::array<EntryGround, 3> entry{};
   /// The numeric features in featureNames() order.
   std::vector<double> values() const;
 };

@@ -124,8 +124,17 @@ TEST(EntryTurns, AnApproachCampaignsModelAndMapsKnowEachEntry) {
   EXPECT_EQ(with.feature_names, modelFeatureNames(true));
   EXPECT_EQ(without.feature_names, modelFeatureNames(false));
   ASSERT_EQ(with.x.size(), trials.size());
-  for (size_t i = 0; i < trials.size(); ++i)
+  for (size_t i = 0; i < trials.size(); ++i) {
     ASSERT_EQ(with.x[i].back() == 0, trials[i].outcome == sim::Outcome::Success) << "row " << i;
+    // Before the turn: the ground of that entry (terrain's entry_* features of the trial's turn).
+    const int steps = static_cast<int>(with.x[i].back());
+    const size_t n = with.x[i].size();
+    for (int k = 0; k < 3; ++k)
+      ASSERT_NEAR(with.x[i][n - 4 + k], trials[i].features[21 + 3 * (steps + 1) + k], 1e-6) << "row " << i;  // CSV digits
+  }
+  EXPECT_EQ(terrain::featureNames()[21 + 3 * 2 + 2], "entry_p45_rise_m");
+  EXPECT_THROW(modelInputs(trials[0].features, trials[0].dir, 2), ModelError);  // no trial turns 90 deg in
+  EXPECT_THROW(modelInputs(std::vector<double>(21, 0.0), trials[0].dir, 0), ModelError);  // features of an older version
   TrainParams p;
   p.kind = ModelKind::Tree;  // a forest's random feature subsets would blur the one rule
   p.max_depth = 3;

@@ -106,6 +106,42 @@ TEST(Features, TwentyDegreeRamp) {
   EXPECT_EQ(east, 15 * 14);
 }
 
+// The entry features see the ground a turned entry crosses: on the ramp its start footprint pitches
+// along the approach heading; a rock behind and beside A is under the +45 deg entry's start only.
+TEST(Features, EntryFeaturesSeeTheGroundTheTurnCrosses) {
+  const double slope = 20 * M_PI / 180;
+  const Heightmap ramp = make(TerrainKind::Ramp, [](GeneratorParams& p) { p.slope_deg = 20; });
+  const TileGrid grid = makeTileGrid(ramp.geometry, kTile);
+  const auto stats = computeTileStats(ramp, grid);
+  const TransitionFeatures north = transitionFeatures(ramp, grid, stats, 7, 7, Direction::N, kFootprint);
+  ASSERT_EQ(kEntryTurnSteps[0], -1);
+  // Approach headings NE (uphill ahead), N (across the slope), NW (downhill ahead).
+  EXPECT_NEAR(north.entry[0].pitch_rad, std::atan(std::tan(slope) * std::sqrt(0.5)), 1e-4);
+  EXPECT_NEAR(north.entry[1].pitch_rad, 0.0, 1e-6);
+  EXPECT_NEAR(north.entry[2].pitch_rad, -std::atan(std::tan(slope) * std::sqrt(0.5)), 1e-4);
+  // Roll: the larger of the start footprint's and the mid-turn one's (heading N -+ 22.5 deg).
+  EXPECT_NEAR(north.entry[0].roll_rad, std::atan(std::tan(slope) * std::cos(M_PI / 8)), 1e-4);
+  EXPECT_NEAR(north.entry[1].roll_rad, slope, 1e-4);
+  for (const auto& e : north.entry) EXPECT_NEAR(e.rise_m, 0.0, 1e-5);
+
+  Heightmap flat = make(TerrainKind::Flat);
+  // A 0.15 m block centred 0.4 m west and 0.4 m south of tile (7, 7)'s centre (4.875, 5.125) m, on
+  // the next tiles.
+  for (int r = 104; r <= 106; ++r)
+    for (int c = 88; c <= 90; ++c) flat.elevation_m(r, c) = 0.2f;
+  const TileGrid g = makeTileGrid(flat.geometry, kTile);
+  const TransitionFeatures east = transitionFeatures(flat, g, computeTileStats(flat, g), 7, 7, Direction::E, kFootprint);
+  EXPECT_NEAR(east.footprint_start_rise_m, 0.0, 1e-6);  // the straight footprints miss it
+  EXPECT_NEAR(east.corridor_rise_m, 0.0, 1e-6);
+  EXPECT_NEAR(east.entry[0].rise_m, 0.0, 1e-6);
+  EXPECT_NEAR(east.entry[1].rise_m, 0.0, 1e-6);
+  EXPECT_GT(east.entry[2].rise_m, 0.1);  // entered heading NE, the robot starts over it
+  const auto names = featureNames();
+  const auto values = east.values();
+  ASSERT_EQ(names.size(), values.size());
+  EXPECT_EQ(values[std::find(names.begin(), names.end(), "entry_p45_rise_m") - names.begin()], east.entry[2].rise_m);
+}
+
 TEST(Features, FootprintPlaneFollowsTheHeading) {
   const Heightmap m = make(TerrainKind::Ramp, [](GeneratorParams& p) { p.slope_deg = 20; });
   const double slope = 20 * M_PI / 180;
@@ -203,6 +239,7 @@ TEST(Features, TilesWithUnknownCellsAreMarkedNotAveraged) {
   EXPECT_TRUE(std::isnan(into.height_diff_m));
   EXPECT_TRUE(std::isnan(into.footprint_start_pitch_rad));
   EXPECT_TRUE(std::isnan(into.footprint_path_rise_m));
+  EXPECT_TRUE(std::isnan(into.entry[2].rise_m));
   EXPECT_GT(into.nan_fraction, 0.0);
   const TransitionFeatures away = transitionFeatures(m, grid, stats, 3, 3, Direction::E, kFootprint);
   EXPECT_TRUE(away.valid);
