@@ -195,8 +195,10 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, double min
           : std::abs(gap) <= noise   ? "the map agrees with it within the noise of " + std::to_string(planned) + " paths"
                                      : std::string("the map is ") + (gap > 0 ? "over" : "under") + "-confident by " +
                                          fixed(100 * std::abs(gap), 0) + " points";
-      headline << (reached == planned ? "reached the goal on all " : "reached the goal on " + std::to_string(reached) + " of ")
-               << planned << " planned paths (" << fixed(100 * rate, 0) << " %) at a predicted " << fixed(100 * predicted, 0)
+      headline << (planned == 1 ? std::string(reached ? "reached the goal on its one planned path (" : "failed on its one planned path (")
+                   : reached == planned ? "reached the goal on all " + std::to_string(planned) + " planned paths ("
+                                        : "reached the goal on " + std::to_string(reached) + " of " + std::to_string(planned) + " planned paths (")
+               << fixed(100 * rate, 0) << " %) at a predicted " << fixed(100 * predicted, 0)
                << " %: " << calibration << "; " << planned << " of " << pairs << " random pairs got a path";
     }
     headline << "; " << demo << ".\n";

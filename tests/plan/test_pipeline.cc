@@ -57,6 +57,13 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
     EXPECT_GT(a[0]["calibration"]["transitions"].get<int>(), 0);
   }
   EXPECT_NE(report.find("Stage timings"), std::string::npos);
+  // The front page's verdict is the validation's count, in words that fit it (one path is not "all 1").
+  const int planned = a[0]["validation"]["planned"], reached = a[0]["validation"]["reached"];
+  const std::string verdict = planned == 0 ? "no path for any of"
+                              : planned == 1 ? (reached ? "reached the goal on its one planned path" : "failed on its one planned path")
+                              : reached == planned ? "reached the goal on all " + std::to_string(planned) + " planned paths"
+                                                   : "reached the goal on " + std::to_string(reached) + " of " + std::to_string(planned) + " planned paths";
+  EXPECT_NE(report.find("**summit_xl**: " + verdict), std::string::npos) << report;
   r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());  // every stage is done
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(robotsOf(dir / "a"), a);
