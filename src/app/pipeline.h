@@ -67,11 +67,14 @@ struct PipelineConfig {
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
   int calibration_pairs = 40, calibration_rounds = 3;
-  /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 10, bspl5 15. Their
-  /// calibrations were 53 and 31 s of a 16 m 46 s demo (slow robots' paths take long to drive) and
-  /// fewer pairs still drive 10-20 failures to fit on. Not tradr: with 30 its turn exponent came out 1
-  /// and 2 x 100 held-out pairs were reached 47 / 63 at a predicted 0.86, against 54 / 66 with 40.
-  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 10}, {"bspl5", 15}};
+  /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 20, bspl5 30 (slow robots'
+  /// paths take long to drive: 37 and 42 s of the demo). With 10 and 15 (13-19 replayed paths) their
+  /// fits swung with any change of the forest: after the entry features bspl5's floor hazard b came out
+  /// 0.013 and 2 x 100 held-out pairs got 3 paths (37 before), the coop's turn exponent fell 4.9 -> 1
+  /// and it got 40 paths, 22 reached; with 30 and 20: bspl5 62 / 69 reached (predicted 0.87), the coop
+  /// 0 / 1. Not tradr with fewer: with 30 its turn exponent came out 1 and 2 x 100 held-out pairs were
+  /// reached 47 / 63 at a predicted 0.86, against 54 / 66 with 40.
+  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}, {"bspl5", 30}};
   /// Fit how much harder a transition entered turning is (CalibrateConfig::fit_turns). On: with maps
   /// per entry turn, the bend k and slowing into corners, 2 x 100 held-out pairs were reached 75 / 78,
   /// 111 / 118, 54 / 66 (summit_xl, asguard, tradr; gaps -0.03, -0.01, +0.04) against 78 / 80, 87 / 91,
