@@ -390,10 +390,9 @@ std::vector<double> modelInputs(const std::vector<double>& f, terrain::Direction
   in.insert(in.end(), f.begin() + 12, f.begin() + 21);
   in.push_back(isDiagonal(dir) ? 1.0 : 0.0);
   if (entry_turn_steps) {
-    const int steps = *entry_turn_steps;
-    if (steps < terrain::kEntryTurnSteps.front() || steps > terrain::kEntryTurnSteps.back())
-      throw ModelError("an entry turn of " + std::to_string(steps) + " x 45 deg: trials measure -1, 0 and +1 only");
-    const auto set = f.begin() + 21 + 3 * (steps - terrain::kEntryTurnSteps.front());
+    const int steps = *entry_turn_steps, index = terrain::entryTurnIndex(steps);
+    if (index < 0) throw ModelError("an entry turn of " + std::to_string(steps) + " x 45 deg: trials measure -1, 0 and +1 only");
+    const auto set = f.begin() + 21 + 3 * index;
     in.insert(in.end(), set, set + 3);
     in.push_back(steps);
   }

@@ -40,7 +40,7 @@ struct TraversabilityMaps {
 using terrain::kEntryTurnSteps;  // the entry turns trials measure, each with its entry features
 inline constexpr int kEntryTurns = static_cast<int>(kEntryTurnSteps.size());
 /// Index into entry_p of an entry turn of `steps` x 45 deg; -1 when no trial measures it (|steps| > 1).
-inline int entryIndex(int steps) { return steps >= -1 && steps <= 1 ? steps + 1 : -1; }
+inline int entryIndex(int steps) { return terrain::entryTurnIndex(steps); }
 
 /// Features of every tile x 8 directions, predicted in one batch. Throws MapsError when the model
 /// expects other features, terrain::TerrainError for a bad tile size.

@@ -16,17 +16,8 @@ double unitFromSeed(std::uint64_t seed, int k) {  // in [-1, 1)
   return static_cast<double>(mix64(seed + 0x51ed2701ULL * (k + 1)) >> 11) * 0x1.0p-52 - 1.0;
 }
 
-// Footprint corners and interior sample points inside the terrain and over known ground.
 bool footprintOk(const World& w, double x, double y, double yaw) {
-  const double half_l = 0.5 * w.robot.footprint_m[0], half_w = 0.5 * w.robot.footprint_m[1];
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  const double step = std::max(w.terrain.geometry.resolution_m, 0.02);
-  for (double u = -half_l; u <= half_l + 1e-9; u += step)
-    for (double v = -half_w; v <= half_w + 1e-9; v += step) {
-      const double px = x + c * u - s * v, py = y + s * u + c * v;
-      if (!w.insideTerrain(px, py) || std::isnan(w.terrainHeight(px, py))) return false;
-    }
-  return true;
+  return terrain::footprintOverKnownGround(w.terrain, x, y, yaw, {w.robot.footprint_m[0], w.robot.footprint_m[1]});
 }
 
 }  // namespace

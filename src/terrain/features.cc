@@ -42,6 +42,20 @@ void checkFootprint(const Footprint& fp) {
 
 }  // namespace
 
+bool footprintOverKnownGround(const Heightmap& map, double x_m, double y_m, double yaw_rad, const Footprint& footprint) {
+  const GridGeometry& g = map.geometry;
+  const double half_l = 0.5 * footprint.length_m, half_w = 0.5 * footprint.width_m;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const double step = std::max(g.resolution_m, 0.02);
+  for (double u = -half_l; u <= half_l + 1e-9; u += step)
+    for (double v = -half_w; v <= half_w + 1e-9; v += step) {
+      const double px = x_m + c * u - s * v, py = y_m + s * u + c * v;
+      const bool inside = px >= 0 && py >= 0 && px <= g.widthM() && py <= g.heightM();
+      if (!inside || std::isnan(heightAt(map, px, py))) return false;
+    }
+  return true;
+}
+
 std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x, double y, double yaw,
                                              const Footprint& footprint) {
   checkFootprint(footprint);
@@ -328,27 +342,16 @@ class CentrePlanes {
     }
     return footprintPlane(map_, x, y, yaw, fp_);
   }
-  // Every sample of the footprint rectangle inside the terrain and known (sim's footprintOk: where an
-  // approach trial can start; else it starts at the centre).
+  // Where an approach trial can start (else it starts at the centre). On a map without unknown cells
+  // only the terrain's edge can refuse a footprint, and a rectangle lies inside when its corners do.
   bool footprintOverKnownGround(double x, double y, double yaw) const {
+    if (any_unknown_) return terrain::footprintOverKnownGround(map_, x, y, yaw, fp_);
     const GridGeometry& g = map_.geometry;
     const double c = std::cos(yaw), s = std::sin(yaw);
-    auto outside = [&](double px, double py) { return px < 0 || py < 0 || px > g.widthM() || py > g.heightM(); };
-    if (!any_unknown_) {  // a rectangle lies inside the terrain when its corners do
-      for (double u : {-0.5, 0.5})
-        for (double v : {-0.5, 0.5})
-          if (outside(x + c * u * fp_.length_m - s * v * fp_.width_m, y + s * u * fp_.length_m + c * v * fp_.width_m))
-            return false;
-      return true;
-    }
-    const double step = std::max(g.resolution_m, 0.02);
-    for (double u = -0.5 * fp_.length_m; u <= 0.5 * fp_.length_m + 1e-9; u += step)
-      for (double v = -0.5 * fp_.width_m; v <= 0.5 * fp_.width_m + 1e-9; v += step) {
-        const double px = x + c * u - s * v, py = y + s * u + c * v;
-        if (outside(px, py)) return false;
-        const int col = std::min(g.cols - 1, static_cast<int>(px / g.resolution_m));
-        const int row = std::min(g.rows - 1, static_cast<int>((g.heightM() - py) / g.resolution_m));
-        if (std::isnan(map_.elevation_m(row, col))) return false;
+    for (double u : {-0.5, 0.5})
+      for (double v : {-0.5, 0.5}) {
+        const double px = x + c * u * fp_.length_m - s * v * fp_.width_m, py = y + s * u * fp_.length_m + c * v * fp_.width_m;
+        if (px < 0 || py < 0 || px > g.widthM() || py > g.heightM()) return false;
       }
     return true;
   }

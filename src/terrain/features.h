@@ -133,6 +133,11 @@ struct FootprintPlane {
 std::optional<FootprintPlane> footprintPlane(const Heightmap& map, double x_m, double y_m, double yaw_rad,
                                              const Footprint& footprint);
 
+/// Whether a robot of `footprint` centred at (x, y) with heading yaw can stand there: every sample of
+/// the rectangle (every raster cell, at least 2 cm apart) inside the terrain and over known ground.
+/// Where a trial can be placed (sim) and where an approach trial's start footprint is (entry features).
+bool footprintOverKnownGround(const Heightmap& map, double x_m, double y_m, double yaw_rad, const Footprint& footprint);
+
 /// Fitted plane and statistics of one tile.
 struct TileStats {
   bool valid = false;       ///< no unknown cell
@@ -149,6 +154,10 @@ std::vector<TileStats> computeTileStats(const Heightmap& map, const TileGrid& gr
 /// behind A's centre an approach trial starts (the pipeline's and the dataset's approach_m).
 inline constexpr std::array<int, 3> kEntryTurnSteps{-1, 0, 1};
 inline constexpr double kEntryApproachM = 0.3;
+/// Index into kEntryTurnSteps of an entry turn of `steps` x 45 deg; -1 when no trial measures it.
+inline int entryTurnIndex(int steps) {
+  return steps >= kEntryTurnSteps.front() && steps <= kEntryTurnSteps.back() ? steps - kEntryTurnSteps.front() : -1;
+}
 
 /// Names of the feature columns, in the order of TransitionFeatures::values().
 const std::vector<std::string>& featureNames();
@@ -171,7 +180,7 @@ struct TransitionFeatures {
   struct EntryGround {
     double pitch_rad = 0, roll_rad = 0, rise_m = 0;
   };
-  std::array<EntryGround, 3> entry{};
+  std::array<EntryGround, kEntryTurnSteps.size()> entry{};
   /// The numeric features in featureNames() order.
   std::vector<double> values() const;
 };
