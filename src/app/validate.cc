@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -225,6 +226,72 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   result.summary.entry_turns = maps.hasEntries();
   result.summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+std::vector<std::string> validationNames(const std::vector<std::string>& terrain_paths) {
+  std::vector<std::string> names;
+  for (const std::string& path : terrain_paths) {
+    const std::string stem = fs::path(path).stem().string().empty() ? "terrain" : fs::path(path).stem().string();
+    std::string name = stem;
+    for (int k = 2; std::find(names.begin(), names.end(), name) != names.end(); ++k) name = stem + "_" + std::to_string(k);
+    names.push_back(name);
+  }
+  return names;
+}
+
+ValidateSummary poolValidations(const std::vector<ValidateResult>& results) {
+  if (results.empty()) throw std::invalid_argument("no validations to pool");
+  std::vector<PairResult> pairs;
+  double wall_s = 0;
+  for (const ValidateResult& r : results) {
+    if (r.summary.robot != results.front().summary.robot)
+      throw std::invalid_argument("validations of '" + results.front().summary.robot + "' and '" + r.summary.robot +
+                                  "' cannot be pooled");
+    pairs.insert(pairs.end(), r.pairs.begin(), r.pairs.end());
+    wall_s += r.summary.wall_s;
+  }
+  ValidateSummary s = summarise(results.front().summary.robot, pairs);
+  s.turn_exponent = results.front().summary.turn_exponent;
+  s.entry_turns = results.front().summary.entry_turns;
+  s.wall_s = wall_s;
+  return s;
+}
+
+void writeValidationSet(const std::string& dir, const ValidationSet& set, const ValidateConfig& cfg,
+                        const std::string& title) {
+  if (set.names.size() != set.results.size()) throw std::invalid_argument("writeValidationSet: a name per result");
+  fs::create_directories(dir);
+  const ValidateSummary& s = set.pooled;
+  json j = json::parse(validationSummaryJson(ValidateResult{s, {}}, cfg));
+  j["terrains"] = json::array();
+  for (size_t k = 0; k < set.results.size(); ++k) {
+    json t = json::parse(validationSummaryJson(set.results[k], cfg));
+    t.erase("config");
+    t["name"] = set.names[k];
+    j["terrains"].push_back(std::move(t));
+  }
+  writeFileAtomically((fs::path(dir) / "validate.json").string(), j.dump(2) + "\n");
+
+  std::ostringstream md;
+  md << "# Closed-loop validation: " << title << "\n\n"
+     << "**" << s.robot << " reached the goal on " << s.reached << " of " << s.planned << " planned paths ("
+     << fixed(100 * s.reach_rate, 1) << " %) on " << set.results.size() << " terrains; predicted "
+     << fixed(100 * s.mean_predicted_p, 1) << " % on average.** " << s.planned << " of " << s.pairs << " pairs ("
+     << fixed(100 * s.planned_share, 1) << " %) got a path.\n\n"
+     << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") on each terrain, planned and driven as in each terrain's "
+     << "own `validate.md` (NAME/); gap = mean predicted P - reach rate.\n\n"
+     << "| terrain | pairs | planned | reached | reach rate | mean predicted P | gap | ECE (paths) | failures: trial fails / trial succeeds |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& name, const ValidateSummary& r) {
+    md << "| " << name << " | " << r.pairs << " | " << r.planned << " | " << r.reached << " | " << fixed(r.reach_rate)
+       << " | " << fixed(r.mean_predicted_p) << " | " << fixed(r.mean_predicted_p - r.reach_rate) << " | "
+       << fixed(r.paths.ece) << " | " << r.failures_trial_failed << " / " << r.failures_trial_succeeded << " |\n";
+  };
+  for (size_t k = 0; k < set.results.size(); ++k) row("[" + set.names[k] + "](" + set.names[k] + "/validate.md)", set.results[k].summary);
+  row("**all**", s);
+  md << "\n## Paths, all terrains\n\n" << reliabilityTableMarkdown(s.paths, "path P") << "\n## Transitions driven, all terrains ("
+     << s.transitions.count << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p");
+  writeFileAtomically((fs::path(dir) / "validate.md").string(), md.str());
 }
 
 std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what) {

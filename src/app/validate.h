@@ -89,6 +89,29 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
 /// What validate.json holds: counts, rates, reliability of paths and transitions, the config.
 std::string validationSummaryJson(const ValidateResult& result, const ValidateConfig& config);
 
+/// Validations of one model on several terrains, pooled: a check of a map on ground it never saw
+/// wants more pairs than one terrain holds, and its failures cluster where pairs share a corridor.
+/// Each terrain's pairs are drawn with the config's seed, so its result is the one a run on that
+/// terrain alone gives.
+struct ValidationSet {
+  std::vector<std::string> names;       ///< one per terrain, unique (validationNames)
+  std::vector<ValidateResult> results;  ///< in the order of names
+  ValidateSummary pooled;               ///< every terrain's pairs counted together (poolValidations)
+};
+
+/// Directory names for terrain files: their stems, made unique with _2, _3, ... in order.
+std::vector<std::string> validationNames(const std::vector<std::string>& terrain_paths);
+
+/// One summary over every result's pairs (reliability bins pooled, wall time summed). Throws
+/// std::invalid_argument on no results or results of different robots.
+ValidateSummary poolValidations(const std::vector<ValidateResult>& results);
+
+/// DIR/validate.json ("terrains": each name with its summary, and the pooled counts at the top level,
+/// as a one-terrain validate.json has them) and DIR/validate.md (a row per terrain and one for all);
+/// each terrain's own files are writeValidation's, in DIR/NAME. Atomic writes.
+void writeValidationSet(const std::string& dir, const ValidationSet& set, const ValidateConfig& config,
+                        const std::string& title);
+
 /// The summary as markdown lines (a table row block used by validate.md and the pipeline's report).
 std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what);
 

@@ -6,16 +6,29 @@
 #include "terrain/terrain.h"
 
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <iostream>
 #include <memory>
 #include <thread>
 #include <unistd.h>
 
 namespace travsim::cli {
+namespace {
+
+void printSummary(const std::string& what, const app::ValidateSummary& s) {
+  std::printf("%s: reached %d of %d planned paths (%.1f %%), mean predicted P %.3f, path ECE %.3f, transition ECE %.3f; "
+              "%d of %d pairs got a path; %.1f s (%.2f pairs/s)\n",
+              what.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
+              s.planned, s.pairs, s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0);
+}
+
+}  // namespace
 
 void registerValidateCommands(CLI::App& app) {
   struct Args {
-    std::string robot, terrain, model, maps, out;
+    std::string robot, model, maps, out;
+    std::vector<std::string> terrains;
     double tile_m = 0.65;
     double turn_exponent = 0;  // 0: the maps' own
     app::ValidateConfig config;
@@ -25,8 +38,10 @@ void registerValidateCommands(CLI::App& app) {
   a->config.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   CLI::App* v = app.add_subcommand("validate", "Closed-loop check of a model or maps: plan random pairs, replay each path in MuJoCo");
   v->footer("Writes DIR/validate.json, validate.md, pairs.csv, validate.png. Pair k depends only on --seed and k: the same "
-            "pairs.csv with any --threads. Exit codes: 0 done, 2 bad input.");
-  v->add_option("--terrain", a->terrain, "Terrain raster the paths are driven on")->required();
+            "pairs.csv with any --threads. With several terrains (--model only): each terrain's files in DIR/NAME (NAME = "
+            "the file's stem), the same as a run on it alone, and DIR/validate.json, validate.md pooling them. "
+            "Exit codes: 0 done, 2 bad input.");
+  v->add_option("--terrain", a->terrains, "Terrain raster(s) the paths are driven on (repeat, or list, for several)")->required();
   v->add_option("--model", a->model, "Model file: the maps are computed on the terrain");
   v->add_option("--maps", a->maps, "Maps GeoTIFF of this terrain (instead of --model)");
   v->add_option("--robot", a->robot, "Robot (default: the model's or the maps')");
@@ -52,27 +67,39 @@ void registerValidateCommands(CLI::App& app) {
     if (!(a->config.min_path_probability >= 0 && a->config.min_path_probability <= 1))
       throw UsageError("--min-path-p must be in [0, 1]");
     if (!(a->config.min_distance_m >= 0)) throw UsageError("--min-distance-m must be >= 0");
-    const terrain::Heightmap terrain = terrain::loadRaster(a->terrain, a->load);
-    label::TraversabilityMaps maps;
-    if (!a->model.empty()) {
-      maps = label::computeMaps(label::loadModel(a->model), terrain, a->tile_m);
-    } else {
-      maps = label::loadMapsGeoTiff(a->maps);
-    }
+    if (!a->maps.empty() && a->terrains.size() > 1)
+      throw UsageError("validate: --maps belong to one terrain; give --model to validate on " + std::to_string(a->terrains.size()) +
+                       " terrains");
     if (a->turn_exponent >= 1) a->config.cost.turn_exponent = a->turn_exponent;
-    const std::string robot = a->robot.empty() ? maps.robot : a->robot;
+    const std::optional<label::Model> model = a->model.empty() ? std::nullopt : std::optional(label::loadModel(a->model));
     const bool tty = isatty(STDERR_FILENO);
-    const app::ValidateResult r = app::runValidation(robot, terrain, maps, a->config, [&](int done, int total) {
-      if (tty) std::fprintf(stderr, "\rvalidate %s: %d / %d pairs", robot.c_str(), done, total);
-      else if (done == total || done % 10 == 0) std::fprintf(stderr, "validate %s: %d / %d pairs\n", robot.c_str(), done, total);
-    });
-    if (tty) std::fprintf(stderr, "\n");
-    app::writeValidation(a->out, terrain, r, a->config, robot + " on " + a->terrain);
-    const app::ValidateSummary& s = r.summary;
-    std::printf("%s: reached %d of %d planned paths (%.1f %%), mean predicted P %.3f, path ECE %.3f, transition ECE %.3f; "
-                "%d of %d pairs got a path; %.1f s (%.2f pairs/s)\nwrote %s/validate.{json,md,png}, pairs.csv\n",
-                robot.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
-                s.planned, s.pairs, s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0, a->out.c_str());
+    const bool several = a->terrains.size() > 1;
+    app::ValidationSet set;
+    set.names = app::validationNames(a->terrains);
+    for (size_t k = 0; k < a->terrains.size(); ++k) {
+      const std::string& file = a->terrains[k];
+      const terrain::Heightmap terrain = terrain::loadRaster(file, a->load);
+      const label::TraversabilityMaps maps =
+          model ? label::computeMaps(*model, terrain, a->tile_m) : label::loadMapsGeoTiff(a->maps);
+      const std::string robot = a->robot.empty() ? maps.robot : a->robot;
+      const app::ValidateResult r = app::runValidation(robot, terrain, maps, a->config, [&](int done, int total) {
+        if (tty) std::fprintf(stderr, "\rvalidate %s on %s: %d / %d pairs", robot.c_str(), set.names[k].c_str(), done, total);
+        else if (done == total || done % 10 == 0)
+          std::fprintf(stderr, "validate %s on %s: %d / %d pairs\n", robot.c_str(), set.names[k].c_str(), done, total);
+      });
+      if (tty) std::fprintf(stderr, "\n");
+      const std::string dir = several ? (std::filesystem::path(a->out) / set.names[k]).string() : a->out;
+      app::writeValidation(dir, terrain, r, a->config, robot + " on " + file);
+      printSummary(several ? set.names[k] : robot, r.summary);
+      set.results.push_back(r);
+    }
+    if (several) {
+      set.pooled = app::poolValidations(set.results);
+      const std::string& robot = set.pooled.robot;
+      app::writeValidationSet(a->out, set, a->config, robot + " on " + std::to_string(a->terrains.size()) + " terrains");
+      printSummary(robot + ", all terrains", set.pooled);
+    }
+    std::printf("wrote %s/validate.{json,md}%s\n", a->out.c_str(), several ? " and a folder per terrain" : ", validate.png, pairs.csv");
   });
 
   struct CalArgs {

@@ -197,6 +197,10 @@ TEST_F(Hardening, InputFaultsAreExitTwoWithAMessage) {
                  "--width");
   expectBadInput("trial --robot summit_xl --terrain " + q(input("t.tif")) + " --tile 3,3 --dir N --height-offset-m nan",
                  "not a finite number");
+  // Maps belong to the terrain they were made on: validating them on two is a mistake, not a pool.
+  expectBadInput("validate --maps " + q(input("maps.tif")) + " --terrain " + q(input("t.tif")) + " " + q(input("t.tif")) +
+                     " -o " + q(path("v")),
+                 "--maps belong to one terrain");
   // A robot whose MJCF lost its free joint, and one with an include that is not there.
   const std::string models = std::string(TRAVSIM_SOURCE_DIR) + "/models/summit_xl";
   for (const auto& [name, from, to, fragment] :

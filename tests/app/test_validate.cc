@@ -144,6 +144,53 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   EXPECT_NE(slurp((dir / "pairs.csv").string()).find(",entry_turn_deg,trial_outcome,"), std::string::npos);
 }
 
+// Several terrains: each one's result is its own run, the pool counts every pair once.
+TEST(Validate, SeveralTerrainsArePooledPairByPair) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Step;
+  p.size_x_m = p.size_y_m = 5.2;
+  p.resolution_m = 0.05;
+  p.step_height_m = 0.6;
+  p.at_m = 2.6;
+  const terrain::Heightmap wall = terrain::generateTerrain(p), flat = flatTerrain(5.2);
+  ValidateConfig cfg;
+  cfg.pairs = 3;
+  cfg.min_distance_m = 2.0;
+  cfg.seed = 5;
+  cfg.threads = 2;
+  ValidationSet set;
+  set.names = validationNames({"a/held.tif", "b/held.tif", "flat"});
+  EXPECT_EQ(set.names, (std::vector<std::string>{"held", "held_2", "flat"}));
+  set.names.pop_back();
+  set.results.push_back(runValidation("summit_xl", flat, uniformMaps(flat, "summit_xl", 0.99f), cfg));
+  set.results.push_back(runValidation("summit_xl", wall, uniformMaps(wall, "summit_xl", 0.99f), cfg));
+  set.pooled = poolValidations(set.results);
+  const ValidateSummary &a = set.results[0].summary, &b = set.results[1].summary, &all = set.pooled;
+  EXPECT_EQ(all.pairs, 6);
+  EXPECT_EQ(all.planned, a.planned + b.planned);
+  EXPECT_EQ(all.reached, a.reached + b.reached);
+  EXPECT_EQ(all.transitions.count, a.transitions.count + b.transitions.count);
+  EXPECT_NEAR(all.mean_predicted_p * all.planned, a.mean_predicted_p * a.planned + b.mean_predicted_p * b.planned, 1e-9);
+  EXPECT_EQ(all.failures_trial_failed, a.failures_trial_failed + b.failures_trial_failed);
+
+  const auto dir = scratchDir("validate_set");
+  writeValidationSet(dir.string(), set, cfg, "two terrains");
+  const auto j = nlohmann::json::parse(slurp((dir / "validate.json").string()));
+  EXPECT_EQ(j["reached"], all.reached);
+  EXPECT_EQ(j["pairs"], 6);
+  ASSERT_EQ(j["terrains"].size(), 2u);
+  EXPECT_EQ(j["terrains"][1]["name"], "held_2");
+  EXPECT_EQ(j["terrains"][1]["planned"], b.planned);
+  const std::string md = slurp((dir / "validate.md").string());
+  EXPECT_NE(md.find("| [held_2](held_2/validate.md) | 3 | " + std::to_string(b.planned) + " | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| **all** | 6 | " + std::to_string(all.planned) + " | " + std::to_string(all.reached) + " | "),
+            std::string::npos) << md;
+
+  set.results[1].summary.robot = "asguard";
+  EXPECT_THROW(poolValidations(set.results), std::invalid_argument);
+  EXPECT_THROW(poolValidations({}), std::invalid_argument);
+}
+
 TEST(Validate, BadConfigsAndHopelessMapsAreClearErrors) {
   const terrain::Heightmap flat = flatTerrain(5.2);
   const label::TraversabilityMaps maps = uniformMaps(flat, "summit_xl", 0.99f);
