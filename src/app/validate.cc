@@ -126,8 +126,8 @@ void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& m
   p.trial_outcome = sim::outcomeName(sim::runTrial(world, d.get(), grid, spec).outcome);
 }
 
-// Plans the pair on the maps, then drives the path in its own mjData (replayRoute makes one).
-void drivePair(const sim::World& world, const label::TraversabilityMaps& maps, const ValidateConfig& cfg, PairResult& p) {
+// Plans the pair on the maps (a Dijkstra run: milliseconds).
+void planPair(const label::TraversabilityMaps& maps, const ValidateConfig& cfg, PairResult& p) {
   try {
     plan::RouteRequest req;
     req.from = p.start_m;
@@ -146,9 +146,17 @@ void drivePair(const sim::World& world, const label::TraversabilityMaps& maps, c
     p.tiles = route.tiles;
     p.edge_p = route.edge_p;
     p.points = route.points;
+  } catch (const plan::PlanInputError& e) {
+    p.why_not = e.what();
+  }
+}
+
+// Drives a planned pair's path in its own mjData (replayRoute makes one).
+void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, PairResult& p) {
+  try {
     plan::ReplayOptions options;
     options.tile_m = maps.tile_m;
-    const plan::ReplayResult rr = plan::replayRoute(world, route.points, options);
+    const plan::ReplayResult rr = plan::replayRoute(world, p.points, options);
     p.reached = rr.reached;
     p.outcome = sim::outcomeName(rr.outcome);
     p.detail = rr.detail;
@@ -210,10 +218,20 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
 
   ValidateResult result;
   result.pairs = drawPairs(robot, maps, cfg);
-  std::atomic<int> done{0};
+  parallelFor(cfg.pairs, cfg.threads, [&](int, std::int64_t k) { planPair(maps, cfg, result.pairs[static_cast<size_t>(k)]); },
+              cancel);
+  // Longest paths first: the threads then finish together instead of one driving the last long path
+  // alone (each replay is independent, so the order changes no number).
+  std::vector<size_t> order;
+  for (size_t k = 0; k < result.pairs.size(); ++k)
+    if (result.pairs[k].planned) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return result.pairs[a].length_m > result.pairs[b].length_m; });
+  std::atomic<int> done{cfg.pairs - static_cast<int>(order.size())};
   std::mutex mutex;
-  parallelFor(cfg.pairs, cfg.threads, [&](int, std::int64_t k) {
-    drivePair(world, maps, cfg, result.pairs[static_cast<size_t>(k)]);
+  if (progress) progress(done, cfg.pairs);
+  parallelFor(static_cast<std::int64_t>(order.size()), cfg.threads, [&](int, std::int64_t k) {
+    replayPair(world, maps, result.pairs[order[static_cast<size_t>(k)]]);
     const int n = ++done;
     if (progress) {
       std::lock_guard lock(mutex);

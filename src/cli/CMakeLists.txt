@@ -21,3 +21,6 @@ install(TARGETS travsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The command line only parses flags and prints; -O1 builds its 14 heavy translation units (CLI11,
 # JSON) in 2/3 of the time and changes no number (the work runs in the -O3 libraries; no fast-math).
 target_compile_options(travsim PRIVATE -O1)
+# One translation unit per 7 files (two, for two cores): each file paid ~6 s to compile CLI11's header-only
+# code again (129 s of CPU for the 14 files, 38 s so; the demo's build 3 m 30 s -> about 2 m 45 s).
+set_target_properties(travsim PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
