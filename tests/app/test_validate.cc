@@ -54,6 +54,17 @@ terrain::Heightmap flatTerrain(double size_m) {
   return terrain::generateTerrain(p);
 }
 
+// A wall of height_m across the terrain at x = at_m.
+terrain::Heightmap wallTerrain(double size_m, double height_m, double at_m) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Step;
+  p.size_x_m = p.size_y_m = size_m;
+  p.resolution_m = 0.05;
+  p.step_height_m = height_m;
+  p.at_m = at_m;
+  return terrain::generateTerrain(p);
+}
+
 TEST(Validate, PathsPlannedOnFlatGroundAreReachedAndThreadsDoNotChangeTheResult) {
   const terrain::Heightmap flat = flatTerrain(7.8);
   const label::TraversabilityMaps maps = uniformMaps(flat, "summit_xl", 0.99f);
@@ -103,13 +114,7 @@ TEST(Calibrate, RoundsOutsideTheRangeAreAClearError) {
 
 TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   // A 0.6 m wall across the middle, maps that call everything safe: every path must fail at the wall.
-  terrain::GeneratorParams p;
-  p.kind = terrain::TerrainKind::Step;
-  p.size_x_m = p.size_y_m = 7.8;
-  p.resolution_m = 0.05;
-  p.step_height_m = 0.6;
-  p.at_m = 3.9;
-  const terrain::Heightmap wall = terrain::generateTerrain(p);
+  const terrain::Heightmap wall = wallTerrain(7.8, 0.6, 3.9);
   const label::TraversabilityMaps maps = uniformMaps(wall, "summit_xl", 0.99f);
   ValidateConfig cfg;
   cfg.pairs = 6;
@@ -146,13 +151,7 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
 
 // Several terrains: each one's result is its own run, the pool counts every pair once.
 TEST(Validate, SeveralTerrainsArePooledPairByPair) {
-  terrain::GeneratorParams p;
-  p.kind = terrain::TerrainKind::Step;
-  p.size_x_m = p.size_y_m = 5.2;
-  p.resolution_m = 0.05;
-  p.step_height_m = 0.6;
-  p.at_m = 2.6;
-  const terrain::Heightmap wall = terrain::generateTerrain(p), flat = flatTerrain(5.2);
+  const terrain::Heightmap wall = wallTerrain(5.2, 0.6, 2.6), flat = flatTerrain(5.2);
   ValidateConfig cfg;
   cfg.pairs = 3;
   cfg.min_distance_m = 2.0;
