@@ -275,6 +275,26 @@ ValidateSummary poolValidations(const std::vector<ValidateResult>& results) {
   return s;
 }
 
+ValidationSet validateOnTerrains(const label::Model& model, const std::string& robot,
+                                 const std::vector<std::string>& terrain_paths, const terrain::RasterLoadOptions& load,
+                                 double tile_m, const ValidateConfig& config,
+                                 const std::function<void(std::size_t, const terrain::Heightmap&, const ValidateResult&)>& each,
+                                 const std::function<void(std::size_t, int, int)>& progress) {
+  if (terrain_paths.empty()) throw std::invalid_argument("validate: no terrain");
+  ValidationSet set;
+  set.names = validationNames(terrain_paths);
+  for (std::size_t k = 0; k < terrain_paths.size(); ++k) {
+    const terrain::Heightmap terrain = terrain::loadRaster(terrain_paths[k], load);
+    const label::TraversabilityMaps maps = label::computeMaps(model, terrain, tile_m);
+    set.results.push_back(runValidation(robot.empty() ? maps.robot : robot, terrain, maps, config, [&](int done, int total) {
+      if (progress) progress(k, done, total);
+    }));
+    if (each) each(k, terrain, set.results.back());
+  }
+  set.pooled = poolValidations(set.results);
+  return set;
+}
+
 void writeValidationSet(const std::string& dir, const ValidationSet& set, const ValidateConfig& cfg,
                         const std::string& title) {
   if (set.names.size() != set.results.size()) throw std::invalid_argument("writeValidationSet: a name per result");

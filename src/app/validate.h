@@ -13,6 +13,7 @@
 #include "label/maps.h"
 #include "plan/route.h"
 #include "terrain/heightmap.h"
+#include "terrain/raster_io.h"
 
 #include <atomic>
 #include <cstdint>
@@ -105,6 +106,16 @@ std::vector<std::string> validationNames(const std::vector<std::string>& terrain
 /// One summary over every result's pairs (reliability bins pooled, wall time summed). Throws
 /// std::invalid_argument on no results or results of different robots.
 ValidateSummary poolValidations(const std::vector<ValidateResult>& results);
+
+/// Validates `model` on each terrain file in turn, its maps computed there (what `validate --model M
+/// --terrain A B ...` runs); `robot` empty: the model's. `each` gets every terrain's result with the
+/// terrain, to write or print it while the terrain is loaded; `progress` is runValidation's, per terrain.
+/// Throws what loadRaster, computeMaps and runValidation throw.
+ValidationSet validateOnTerrains(const label::Model& model, const std::string& robot,
+                                 const std::vector<std::string>& terrain_paths, const terrain::RasterLoadOptions& load,
+                                 double tile_m, const ValidateConfig& config,
+                                 const std::function<void(std::size_t index, const terrain::Heightmap&, const ValidateResult&)>& each = {},
+                                 const std::function<void(std::size_t index, int done, int total)>& progress = {});
 
 /// DIR/validate.json ("terrains": each name with its summary, and the pooled counts at the top level,
 /// as a one-terrain validate.json has them) and DIR/validate.md (a row per terrain and one for all);

@@ -7,7 +7,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -71,33 +70,31 @@ void registerValidateCommands(CLI::App& app) {
       throw UsageError("validate: --maps belong to one terrain; give --model to validate on " + std::to_string(a->terrains.size()) +
                        " terrains");
     if (a->turn_exponent >= 1) a->config.cost.turn_exponent = a->turn_exponent;
-    const std::optional<label::Model> model = a->model.empty() ? std::nullopt : std::optional(label::loadModel(a->model));
     const bool tty = isatty(STDERR_FILENO);
     const bool several = a->terrains.size() > 1;
-    app::ValidationSet set;
-    set.names = app::validationNames(a->terrains);
-    for (size_t k = 0; k < a->terrains.size(); ++k) {
-      const std::string& file = a->terrains[k];
-      const terrain::Heightmap terrain = terrain::loadRaster(file, a->load);
-      const label::TraversabilityMaps maps =
-          model ? label::computeMaps(*model, terrain, a->tile_m) : label::loadMapsGeoTiff(a->maps);
-      const std::string robot = a->robot.empty() ? maps.robot : a->robot;
-      const app::ValidateResult r = app::runValidation(robot, terrain, maps, a->config, [&](int done, int total) {
-        if (tty) std::fprintf(stderr, "\rvalidate %s on %s: %d / %d pairs", robot.c_str(), set.names[k].c_str(), done, total);
-        else if (done == total || done % 10 == 0)
-          std::fprintf(stderr, "validate %s on %s: %d / %d pairs\n", robot.c_str(), set.names[k].c_str(), done, total);
-      });
-      if (tty) std::fprintf(stderr, "\n");
-      const std::string dir = several ? (std::filesystem::path(a->out) / set.names[k]).string() : a->out;
-      app::writeValidation(dir, terrain, r, a->config, robot + " on " + file);
-      printSummary(several ? set.names[k] : robot, r.summary);
-      set.results.push_back(r);
-    }
-    if (several) {
-      set.pooled = app::poolValidations(set.results);
-      const std::string& robot = set.pooled.robot;
-      app::writeValidationSet(a->out, set, a->config, robot + " on " + std::to_string(a->terrains.size()) + " terrains");
-      printSummary(robot + ", all terrains", set.pooled);
+    const std::vector<std::string> names = app::validationNames(a->terrains);
+    auto progress = [&](std::size_t k, int done, int total) {
+      if (tty) std::fprintf(stderr, "\rvalidate on %s: %d / %d pairs", names[k].c_str(), done, total);
+      else if (done == total || done % 10 == 0) std::fprintf(stderr, "validate on %s: %d / %d pairs\n", names[k].c_str(), done, total);
+      if (tty && done == total) std::fprintf(stderr, "\n");
+    };
+    auto write = [&](std::size_t k, const terrain::Heightmap& terrain, const app::ValidateResult& r) {
+      const std::string dir = several ? (std::filesystem::path(a->out) / names[k]).string() : a->out;
+      app::writeValidation(dir, terrain, r, a->config, r.summary.robot + " on " + a->terrains[k]);
+      printSummary(several ? names[k] : r.summary.robot, r.summary);
+    };
+    if (!a->maps.empty()) {
+      const terrain::Heightmap terrain = terrain::loadRaster(a->terrains.front(), a->load);
+      const label::TraversabilityMaps maps = label::loadMapsGeoTiff(a->maps);
+      write(0, terrain, app::runValidation(a->robot.empty() ? maps.robot : a->robot, terrain, maps, a->config,
+                                           [&](int done, int total) { progress(0, done, total); }));
+    } else {
+      const app::ValidationSet set = app::validateOnTerrains(label::loadModel(a->model), a->robot, a->terrains, a->load,
+                                                             a->tile_m, a->config, write, progress);
+      if (several) {
+        app::writeValidationSet(a->out, set, a->config, set.pooled.robot + " on " + std::to_string(a->terrains.size()) + " terrains");
+        printSummary(set.pooled.robot + ", all terrains", set.pooled);
+      }
     }
     std::printf("wrote %s/validate.{json,md}%s\n", a->out.c_str(), several ? " and a folder per terrain" : ", validate.png, pairs.csv");
   });
