@@ -4,7 +4,7 @@
 # pipeline's own terrains are seeds 1 and 2), 100 pairs each >= 8 m apart, edges >= 0.9, paths >= 0.8
 # (the pipeline's defaults). Prints each robot's line per terrain and pooled ("all terrains");
 # OUT/ROBOT/validate.md has the table, OUT/ROBOT.log the progress and any error.
-# About 1 min per robot and terrain on 2 cores. Usage: bench/held_out.sh PIPELINE_DIR OUT [SEED...]
+# 7 m 30 s for the demo's five robots on the four seeds on 2 cores. Usage: bench/held_out.sh PIPELINE_DIR OUT [SEED...]
 set -euo pipefail
 pipeline=$1 out=$2
 shift 2
