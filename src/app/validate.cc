@@ -246,10 +246,34 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   return result;
 }
 
+namespace {
+json summaryJson(const ValidateSummary& s, const ValidateConfig& cfg) {
+  return json{{"robot", s.robot},
+              {"pairs", s.pairs},
+                     {"planned", s.planned},
+                     {"reached", s.reached},
+                     {"planned_share", s.planned_share},
+                     {"reach_rate", s.reach_rate},
+                     {"mean_predicted_p", s.mean_predicted_p},
+                     {"calibration_gap", s.mean_predicted_p - s.reach_rate},
+                     {"paths", reliabilityJson(s.paths)},
+                     {"transitions", reliabilityJson(s.transitions)},
+                     {"failures_as_trials", {{"failed", s.failures_trial_failed}, {"succeeded", s.failures_trial_succeeded}}},
+                     {"config",
+                      {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
+                       {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
+                       {"min_path_probability", cfg.min_path_probability}, {"turn_exponent", s.turn_exponent},
+                       {"entry_turns", s.entry_turns}}},
+                     {"wall_s", s.wall_s},
+                     {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}};
+}
+}  // namespace
+
 std::vector<std::string> validationNames(const std::vector<std::string>& terrain_paths) {
   std::vector<std::string> names;
   for (const std::string& path : terrain_paths) {
-    const std::string stem = fs::path(path).stem().string().empty() ? "terrain" : fs::path(path).stem().string();
+    std::string stem = fs::path(path).stem().string();
+    if (stem.empty()) stem = "terrain";
     std::string name = stem;
     for (int k = 2; std::find(names.begin(), names.end(), name) != names.end(); ++k) name = stem + "_" + std::to_string(k);
     names.push_back(name);
@@ -300,10 +324,10 @@ void writeValidationSet(const std::string& dir, const ValidationSet& set, const 
   if (set.names.size() != set.results.size()) throw std::invalid_argument("writeValidationSet: a name per result");
   fs::create_directories(dir);
   const ValidateSummary& s = set.pooled;
-  json j = json::parse(validationSummaryJson(ValidateResult{s, {}}, cfg));
+  json j = summaryJson(s, cfg);
   j["terrains"] = json::array();
   for (size_t k = 0; k < set.results.size(); ++k) {
-    json t = json::parse(validationSummaryJson(set.results[k], cfg));
+    json t = summaryJson(set.results[k].summary, cfg);
     t.erase("config");
     t["name"] = set.names[k];
     j["terrains"].push_back(std::move(t));
@@ -343,26 +367,7 @@ std::string reliabilityTableMarkdown(const label::Reliability& r, const std::str
 }
 
 std::string validationSummaryJson(const ValidateResult& result, const ValidateConfig& cfg) {
-  const ValidateSummary& s = result.summary;
-  return json{{"robot", s.robot},
-              {"pairs", s.pairs},
-                     {"planned", s.planned},
-                     {"reached", s.reached},
-                     {"planned_share", s.planned_share},
-                     {"reach_rate", s.reach_rate},
-                     {"mean_predicted_p", s.mean_predicted_p},
-                     {"calibration_gap", s.mean_predicted_p - s.reach_rate},
-                     {"paths", reliabilityJson(s.paths)},
-                     {"transitions", reliabilityJson(s.transitions)},
-                     {"failures_as_trials", {{"failed", s.failures_trial_failed}, {"succeeded", s.failures_trial_succeeded}}},
-                     {"config",
-                      {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
-                       {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
-                       {"min_path_probability", cfg.min_path_probability}, {"turn_exponent", s.turn_exponent},
-                       {"entry_turns", s.entry_turns}}},
-                     {"wall_s", s.wall_s},
-                     {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}}
-      .dump(2) + "\n";
+  return summaryJson(result.summary, cfg).dump(2) + "\n";
 }
 
 void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
