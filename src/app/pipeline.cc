@@ -155,11 +155,12 @@ constexpr int kMinPathsToJudge = 5;
 
 std::pair<std::string, std::string> robotVerdicts(const json& robots, double min_path_probability) {
   std::ostringstream headline, vtable;
-  // The last column splits the failed paths: the failing transition also fails as the trial that
-  // labels it (the map over-rated it) / succeeds as that trial (the path failed in motion).
+  // The failures columns split the failed paths: the failing transition also fails as the trial that
+  // labels it (the map over-rated it) / succeeds as that trial (the path failed in motion); then how
+  // often those transitions hold over jittered repeats (ValidateConfig::trial_repeats), beside their map p.
   vtable << "| robot | pairs | got a path | reached | reach rate | mean predicted P | path ECE | transition ECE | "
-            "failures: trial fails / trial succeeds |\n"
-            "|---|---|---|---|---|---|---|---|---|\n";
+            "failures: trial fails / trial succeeds | failing transitions re-run: succeeded (map p) |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : robots) {
     const std::string name = r["robot"].get<std::string>();
     const json& p = r["path"];
@@ -211,6 +212,14 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, double min
       vtable << v["failures_as_trials"]["failed"].get<int>() << " / " << v["failures_as_trials"]["succeeded"].get<int>();
     else
       vtable << "-";
+    vtable << " | ";
+    const json f = v.value("failures_as_trials", json::object());
+    const int repeats = f.value("repeats", 0), held = f.value("repeats_succeeded", 0);
+    if (repeats > 0)
+      vtable << held << " of " << repeats << " (" << fixed(100.0 * held / repeats, 0) << " %; p "
+             << fixed(f.value("failed_edges_mean_p", 0.0), 2) << ")";
+    else
+      vtable << "-";
     vtable << " |\n";
   }
   return {headline.str(), vtable.str()};
@@ -230,7 +239,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     throw PipelineError(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) throw PipelineError(path + ": the config must be a JSON object");
-  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "map_model", "calibration_pairs",
+  onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "jitter_m", "jitter_deg", "map_model", "calibration_pairs",
                "robot_calibration_pairs", "calibration_fit_turns",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "validation_pairs",
@@ -244,6 +253,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.robot_trials = get<std::map<std::string, long long>>(j, "robot_trials", path, c.robot_trials);
   c.tile_m = get<double>(j, "tile_m", path, c.tile_m);
   c.approach_m = get<double>(j, "approach_m", path, c.approach_m);
+  c.jitter_m = get<double>(j, "jitter_m", path, c.jitter_m);
+  c.jitter_deg = get<double>(j, "jitter_deg", path, c.jitter_deg);
   c.map_model = get<std::string>(j, "map_model", path, c.map_model);
   c.calibration_pairs = get<int>(j, "calibration_pairs", path, c.calibration_pairs);
   c.calibration_rounds = get<int>(j, "calibration_rounds", path, c.calibration_rounds);
@@ -277,6 +288,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   }
   range("tile_m", c.tile_m, 0.05, 100);
   range("approach_m", c.approach_m, 0, c.tile_m);
+  range("jitter_m", c.jitter_m, 0, 0.5 * c.tile_m);
+  range("jitter_deg", c.jitter_deg, 0, 180);
   if (c.map_model != "forest" && c.map_model != "mlp" && c.map_model != "tree")
     throw PipelineError(path + ": field 'map_model' must be \"forest\", \"mlp\" or \"tree\", got \"" + c.map_model + "\"");
   range("calibration_pairs", c.calibration_pairs, 0, 100000);
@@ -303,7 +316,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
 
 std::string pipelineConfigJson(const PipelineConfig& c) {
   return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
-              {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m}, {"map_model", c.map_model},
+              {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m},
+              {"jitter_m", c.jitter_m}, {"jitter_deg", c.jitter_deg}, {"map_model", c.map_model},
               {"calibration_pairs", c.calibration_pairs}, {"robot_calibration_pairs", c.robot_calibration_pairs},
               {"calibration_fit_turns", c.calibration_fit_turns},
               {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
@@ -372,6 +386,7 @@ json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::
   cc.threads = c.threads;
   cc.tile_m = c.tile_m;
   cc.approach_m = c.approach_m;
+  cc.jitter_m = c.jitter_m, cc.jitter_deg = c.jitter_deg;
   cc.command = "travsim pipeline";
   const label::CampaignSummary s = label::runCampaign(cc, (rdir / "campaign").string(), true);  // resumes
   json outcomes;

@@ -52,6 +52,9 @@ struct PipelineConfig {
   /// Approach trials (sim/trial.h): start this far behind the tile's centre, as a replay hands over
   /// to the leg (its 0.3 m waypoint radius). 0: trials from the tile's centre.
   double approach_m = 0.3;
+  /// Seeded start jitter of every campaign trial (sim/trial.h: x and y each within +-jitter_m, heading
+  /// within +-jitter_deg), so trials see the offsets a path follower drives with. 0: none.
+  double jitter_m = 0, jitter_deg = 0;
   double tile_m = 0.65;
   unsigned long long seed = 1;
   int threads = 2;

@@ -53,6 +53,17 @@ std::string fixed(double v, int digits = 3) {
   return buf;
 }
 
+// How often the failing transitions hold when run again: a rate far below their map p says the map
+// over-rated them (a one-sample label can be a lucky one), a rate near it says the path was unlucky.
+std::string repeatsSentence(const ValidateSummary& s) {
+  if (s.repeat_trials == 0) return "";
+  return "Run again " + std::to_string(s.repeat_trials) + " times from starts within +-" + fixed(100 * kRepeatJitterM, 0) +
+         " cm and +-" + fixed(kRepeatJitterDeg, 0) + " deg, the failing transitions succeeded in " +
+         std::to_string(s.repeat_trials_succeeded) + " (" +
+         fixed(100.0 * s.repeat_trials_succeeded / s.repeat_trials, 0) + " %), against a mean map p of " +
+         fixed(s.failed_edges_mean_p) + ".\n";
+}
+
 json reliabilityJson(const label::Reliability& r) {
   json bins = json::array();
   for (const auto& b : r.bins)
@@ -102,7 +113,8 @@ std::vector<PairResult> drawPairs(const std::string& robot, const label::Travers
 }
 
 // Runs the failing transition as the trial that labels it, entered as the path entered it.
-void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& maps, PairResult& p) {
+void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& maps, const ValidateConfig& cfg,
+                     PairResult& p) {
   const int k = p.failed_step;
   if (k < 0 || k + 1 >= static_cast<int>(p.tiles.size())) return;
   const plan::Tile a = p.tiles[k], b = p.tiles[k + 1];
@@ -124,6 +136,14 @@ void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& m
   spec.goal_tolerance_m = sim::legGoalToleranceM(maps.tile_m);
   sim::DataPtr d = sim::makeData(world);
   p.trial_outcome = sim::outcomeName(sim::runTrial(world, d.get(), grid, spec).outcome);
+  spec.jitter_m = kRepeatJitterM, spec.jitter_rad = kRepeatJitterDeg * kPi / 180;
+  const std::uint64_t pair_seed = sim::trialSeed(cfg.seed, static_cast<std::uint64_t>(p.index));
+  for (int j = 0; j < cfg.trial_repeats; ++j) {
+    spec.seed = sim::trialSeed(pair_seed, static_cast<std::uint64_t>(j) + 1);
+    d = sim::makeData(world);
+    p.trial_repeats_succeeded += sim::runTrial(world, d.get(), grid, spec).outcome == sim::Outcome::Success;
+    ++p.trial_repeats;
+  }
 }
 
 // Plans the pair on the maps (a Dijkstra run: milliseconds).
@@ -152,7 +172,7 @@ void planPair(const label::TraversabilityMaps& maps, const ValidateConfig& cfg, 
 }
 
 // Drives a planned pair's path in its own mjData (replayRoute makes one).
-void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, PairResult& p) {
+void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, const ValidateConfig& cfg, PairResult& p) {
   try {
     plan::ReplayOptions options;
     options.tile_m = maps.tile_m;
@@ -163,7 +183,7 @@ void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, 
     p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
     p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
     p.sim_time_s = rr.time_s;
-    if (!rr.reached) diagnoseFailure(world, maps, p);
+    if (!rr.reached) diagnoseFailure(world, maps, cfg, p);
   } catch (const plan::PlanInputError& e) {
     p.why_not = e.what();
   }
@@ -177,6 +197,8 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
   s.pairs = static_cast<int>(pairs.size());
   std::vector<double> path_p, edge_p;
   std::vector<int> path_y, edge_y;
+  double failed_p_sum = 0;
+  int failed_with_repeats = 0;
   for (const PairResult& p : pairs) {
     if (!p.planned) continue;
     ++s.planned;
@@ -188,11 +210,18 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
       if (p.trial_outcome == "success") ++s.failures_trial_succeeded;
       else ++s.failures_trial_failed;
     }
+    if (!p.reached && p.trial_repeats > 0) {
+      s.repeat_trials += p.trial_repeats;
+      s.repeat_trials_succeeded += p.trial_repeats_succeeded;
+      failed_p_sum += p.edge_p[static_cast<size_t>(p.failed_step)];
+      ++failed_with_repeats;
+    }
     for (size_t e = 0; e < driven && e < p.edge_p.size(); ++e) {
       edge_p.push_back(p.edge_p[e]);
       edge_y.push_back(p.reached || static_cast<int>(e) != p.failed_step);
     }
   }
+  s.failed_edges_mean_p = failed_with_repeats ? failed_p_sum / failed_with_repeats : 0;
   s.planned_share = static_cast<double>(s.planned) / s.pairs;
   s.reach_rate = s.planned ? static_cast<double>(s.reached) / s.planned : 0;
   s.paths = label::reliability(path_p, path_y, 5);
@@ -207,6 +236,7 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
                              const label::TraversabilityMaps& maps, const ValidateConfig& cfg,
                              const std::function<void(int, int)>& progress, const std::atomic<bool>* cancel) {
   if (cfg.pairs < 1 || cfg.pairs > 100000) throw std::invalid_argument("--pairs must be in [1, 100000]");
+  if (cfg.trial_repeats < 0 || cfg.trial_repeats > 100) throw std::invalid_argument("--trial-repeats must be in [0, 100]");
   if (!(cfg.min_distance_m >= 0)) throw std::invalid_argument("--min-distance-m must be >= 0");
   if (cfg.threads < 1 || cfg.threads > 256) throw std::invalid_argument("--threads must be in [1, 256]");
   if (!(cfg.min_path_probability >= 0 && cfg.min_path_probability <= 1))
@@ -231,7 +261,7 @@ ValidateResult runValidation(const std::string& robot, const terrain::Heightmap&
   std::mutex mutex;
   if (progress) progress(done, cfg.pairs);
   parallelFor(static_cast<std::int64_t>(order.size()), cfg.threads, [&](int, std::int64_t k) {
-    replayPair(world, maps, result.pairs[order[static_cast<size_t>(k)]]);
+    replayPair(world, maps, cfg, result.pairs[order[static_cast<size_t>(k)]]);
     const int n = ++done;
     if (progress) {
       std::lock_guard lock(mutex);
@@ -258,11 +288,17 @@ json summaryJson(const ValidateSummary& s, const ValidateConfig& cfg) {
                      {"calibration_gap", s.mean_predicted_p - s.reach_rate},
                      {"paths", reliabilityJson(s.paths)},
                      {"transitions", reliabilityJson(s.transitions)},
-                     {"failures_as_trials", {{"failed", s.failures_trial_failed}, {"succeeded", s.failures_trial_succeeded}}},
+                     {"failures_as_trials",
+                      {{"failed", s.failures_trial_failed},
+                       {"succeeded", s.failures_trial_succeeded},
+                       {"repeats", s.repeat_trials},
+                       {"repeats_succeeded", s.repeat_trials_succeeded},
+                       {"failed_edges_mean_p", s.failed_edges_mean_p}}},
                      {"config",
                       {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
                        {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
-                       {"min_path_probability", cfg.min_path_probability}, {"turn_exponent", s.turn_exponent},
+                       {"min_path_probability", cfg.min_path_probability}, {"trial_repeats", cfg.trial_repeats},
+                       {"turn_exponent", s.turn_exponent},
                        {"entry_turns", s.entry_turns}}},
                      {"wall_s", s.wall_s},
                      {"pairs_per_s", s.wall_s > 0 ? s.pairs / s.wall_s : 0}};
@@ -351,6 +387,7 @@ void writeValidationSet(const std::string& dir, const ValidationSet& set, const 
   };
   for (size_t k = 0; k < set.results.size(); ++k) row("[" + set.names[k] + "](" + set.names[k] + "/validate.md)", set.results[k].summary);
   row("**all**", s);
+  md << "\n" << repeatsSentence(s);
   md << "\n## Paths, all terrains\n\n" << reliabilityTableMarkdown(s.paths, "path P") << "\n## Transitions driven, all terrains ("
      << s.transitions.count << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p");
   writeFileAtomically((fs::path(dir) / "validate.md").string(), md.str());
@@ -378,7 +415,7 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
   std::ostringstream csv;
   csv << "pair,start_row,start_col,goal_row,goal_col,start_x_m,start_y_m,goal_x_m,goal_y_m,planned,tiles,length_m,"
          "predicted_p,best_p,reached,outcome,failed_step,failed_from_row,failed_from_col,failed_dir,failed_edge_p,"
-         "fail_x_m,fail_y_m,sim_time_s,entry_turn_deg,trial_outcome,detail\n";
+         "fail_x_m,fail_y_m,sim_time_s,entry_turn_deg,trial_outcome,trial_repeats,trial_repeats_succeeded,detail\n";
   for (const PairResult& p : result.pairs) {
     std::string fdir = "", frow = "", fcol = "", fp = "";
     if (p.failed_step >= 0 && p.failed_step + 1 < static_cast<int>(p.tiles.size())) {
@@ -395,7 +432,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         << fixed(p.best_p, 6) << "," << p.reached << "," << p.outcome << "," << p.failed_step << "," << frow << "," << fcol
         << "," << fdir << "," << fp << "," << fixed(p.fail_x_m, 4) << "," << fixed(p.fail_y_m, 4)
         << "," << fixed(p.sim_time_s, 3) << "," << (p.trial_outcome == "-" ? "" : fixed(p.entry_turn_rad * 180 / kPi, 1))
-        << "," << p.trial_outcome << "," << detail << "\n";
+        << "," << p.trial_outcome << "," << (p.trial_repeats ? std::to_string(p.trial_repeats) : "") << ","
+        << (p.trial_repeats ? std::to_string(p.trial_repeats_succeeded) : "") << "," << detail << "\n";
   }
   writeFileAtomically((root / "pairs.csv").string(), csv.str());
   writeFileAtomically((root / "validate.json").string(), validationSummaryJson(result, cfg));
@@ -432,6 +470,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         md << "; as a trial " << (p.failed_step == 0 ? std::string("from the centre at rest")
                                                         : "entered at " + fixed(p.entry_turn_rad * 180 / kPi, 0) + " deg")
            << ": " << p.trial_outcome;
+      if (p.trial_repeats > 0)
+        md << ", and " << p.trial_repeats_succeeded << " of " << p.trial_repeats << " jittered repeats succeeded";
       md << "\n";
     }
   if (failures == 0) md << "none\n";
@@ -439,7 +479,8 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
     md << "\nOf " << failures << " failures, " << s.failures_trial_failed
        << " also fail as the trial that labels the transition, entered as the path entered it (the map over-rated "
           "them), and "
-       << s.failures_trial_succeeded << " succeed as that trial (the path failed in motion, where trials do not look).\n";
+       << s.failures_trial_succeeded << " succeed as that trial (the path failed in motion, where trials do not look).\n"
+       << repeatsSentence(s);
   writeFileAtomically((root / "validate.md").string(), md.str());
 
   std::vector<label::FigurePath> figure;

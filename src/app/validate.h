@@ -30,7 +30,16 @@ struct ValidateConfig {
   int threads = 1;
   plan::CostModel cost;
   double min_path_probability = 0;  ///< plan::RouteRequest::min_path_probability
+  /// A failed path's failing transition is run as its labelling trial and then this many times more
+  /// from starts jittered by +-kRepeatJitterM and +-kRepeatJitterDeg: a one-sample label says little
+  /// where 1 mm flips the outcome (2-6 % of a campaign's trials), the repeats' rate says how often
+  /// the transition holds. 0: the labelling trial only.
+  int trial_repeats = 5;
 };
+
+/// Jitter of the repeated diagnosis trials: far below what the maps resolve (0.05 m cells, 45 deg
+/// entries), above the millimetre at which outcomes already flip.
+constexpr double kRepeatJitterM = 0.02, kRepeatJitterDeg = 2.0;
 
 /// One start/goal pair, planned and (if a path was found) replayed.
 struct PairResult {
@@ -53,6 +62,7 @@ struct PairResult {
   /// map over-rated a transition that trials fail. "-" when the path did not fail.
   std::string trial_outcome = "-";
   double entry_turn_rad = 0;
+  int trial_repeats = 0, trial_repeats_succeeded = 0;  ///< the jittered repeats of that trial
 };
 
 struct ValidateSummary {
@@ -65,6 +75,10 @@ struct ValidateSummary {
   label::Reliability transitions;  ///< every transition driven: success up to the failure, the failure
   int failures_trial_failed = 0;     ///< failed paths whose failing transition fails as a trial too
   int failures_trial_succeeded = 0;  ///< ... and those where that trial succeeds (failed in motion)
+  /// Over every failure: the jittered repeats of its failing transition, those that succeeded, and
+  /// the mean map p of those transitions (what the repeats' success rate is to be read against).
+  int repeat_trials = 0, repeat_trials_succeeded = 0;
+  double failed_edges_mean_p = 0;
   double turn_exponent = 1;  ///< what the planner weighed entry turns with (plan::CostModel)
   bool entry_turns = false;  ///< the maps hold a value per entry turn (label::TraversabilityMaps::entry_p)
   double wall_s = 0;

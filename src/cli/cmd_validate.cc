@@ -57,6 +57,10 @@ void registerValidateCommands(CLI::App& app) {
                 "An edge entered turning k x 45 deg counts as p^(1 + (E - 1) k) (default: the model's or maps' own; 1: p as it is)")
       ->check(CLI::Range(1.0, 1000.0));
   v->add_option("--min-path-p", a->config.min_path_probability, "Refuse paths with predicted P below this")->capture_default_str();
+  v->add_option("--trial-repeats", a->config.trial_repeats,
+                "A failed path's failing transition: this many jittered trials besides its labelling one (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
   v->add_option("-o,--output", a->out, "Output directory")->required();
   addRasterLoadOptions(*v, a->load);
   v->callback([a] {

@@ -201,6 +201,9 @@ TEST_F(Hardening, InputFaultsAreExitTwoWithAMessage) {
   expectBadInput("validate --maps " + q(input("maps.tif")) + " --terrain " + q(input("t.tif")) + " " + q(input("t.tif")) +
                      " -o " + q(path("v")),
                  "--maps belong to one terrain");
+  expectBadInput("validate --maps " + q(input("maps.tif")) + " --terrain " + q(input("t.tif")) + " --trial-repeats -1 -o " +
+                     q(path("v")),
+                 "--trial-repeats");
   // A robot whose MJCF lost its free joint, and one with an include that is not there.
   const std::string models = std::string(TRAVSIM_SOURCE_DIR) + "/models/summit_xl";
   for (const auto& [name, from, to, fragment] :

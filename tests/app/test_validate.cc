@@ -133,20 +133,31 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
       // The wall fails the transition as a trial too: the maps, not the driving, are wrong here.
       EXPECT_NE(q.trial_outcome, "-") << "pair " << q.index;
       EXPECT_NE(q.trial_outcome, "success") << "pair " << q.index;
+      // ... and from every jittered start: no lucky label could have made the wall passable.
+      EXPECT_EQ(q.trial_repeats, cfg.trial_repeats) << "pair " << q.index;
+      EXPECT_EQ(q.trial_repeats_succeeded, 0) << "pair " << q.index;
     }
     if (q.reached) {
       EXPECT_EQ(q.trial_outcome, "-");
+      EXPECT_EQ(q.trial_repeats, 0);
     }
   }
   EXPECT_GT(crossing, 0);
   EXPECT_LT(r.summary.reach_rate, r.summary.mean_predicted_p);
   EXPECT_EQ(r.summary.failures_trial_failed + r.summary.failures_trial_succeeded, r.summary.planned - r.summary.reached);
   EXPECT_GT(r.summary.failures_trial_failed, 0);
+  EXPECT_EQ(r.summary.repeat_trials, cfg.trial_repeats * (r.summary.planned - r.summary.reached));
+  EXPECT_NEAR(r.summary.failed_edges_mean_p, 0.99, 1e-6);
   const auto dir = scratchDir("validate_wall");
   writeValidation(dir.string(), wall, r, cfg, "wall");
   const std::string md = slurp((dir / "validate.md").string());
   EXPECT_NE(md.find("also fail as the trial that labels the transition"), std::string::npos) << md;
-  EXPECT_NE(slurp((dir / "pairs.csv").string()).find(",entry_turn_deg,trial_outcome,"), std::string::npos);
+  EXPECT_NE(md.find("jittered repeats succeeded"), std::string::npos) << md;
+  EXPECT_NE(slurp((dir / "pairs.csv").string()).find(",entry_turn_deg,trial_outcome,trial_repeats,trial_repeats_succeeded,detail"),
+            std::string::npos);
+  const auto j = nlohmann::json::parse(slurp((dir / "validate.json").string()));
+  EXPECT_EQ(j["failures_as_trials"]["repeats"], r.summary.repeat_trials);
+  EXPECT_EQ(j["failures_as_trials"]["repeats_succeeded"], 0);
 }
 
 // Several terrains: each one's result is its own run, the pool counts every pair once.
@@ -171,6 +182,8 @@ TEST(Validate, SeveralTerrainsArePooledPairByPair) {
   EXPECT_EQ(all.transitions.count, a.transitions.count + b.transitions.count);
   EXPECT_NEAR(all.mean_predicted_p * all.planned, a.mean_predicted_p * a.planned + b.mean_predicted_p * b.planned, 1e-9);
   EXPECT_EQ(all.failures_trial_failed, a.failures_trial_failed + b.failures_trial_failed);
+  EXPECT_EQ(all.repeat_trials, a.repeat_trials + b.repeat_trials);
+  EXPECT_EQ(all.repeat_trials_succeeded, a.repeat_trials_succeeded + b.repeat_trials_succeeded);
 
   const auto dir = scratchDir("validate_set");
   writeValidationSet(dir.string(), set, cfg, "two terrains");
