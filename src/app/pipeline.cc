@@ -136,7 +136,7 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
     v = json::parse(in);
   } else {
     ValidateConfig vc = pairsConfig(c, c.validation_pairs, c.seed);
-    vc.min_path_probability = c.min_path_probability;
+    vc.min_path_probability = c.minPathProbabilityFor(robot);
     try {
       const ValidateResult vr = runValidation(robot, target, maps, vc);
       writeValidation(dir.string(), target, vr, vc, robot + " on the target terrain");
@@ -153,7 +153,7 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
 // The report's opening: one line per robot (does it reach its goal?) and the validation table.
 constexpr int kMinPathsToJudge = 5;
 
-std::pair<std::string, std::string> robotVerdicts(const json& robots, double min_path_probability) {
+std::pair<std::string, std::string> robotVerdicts(const json& robots, const PipelineConfig& c) {
   std::ostringstream headline, vtable;
   // The failures columns split the failed paths: the failing transition also fails as the trial that
   // labels it (the map over-rated it) / succeeds as that trial (the path failed in motion); then how
@@ -163,6 +163,7 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, double min
             "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : robots) {
     const std::string name = r["robot"].get<std::string>();
+    const double min_path_probability = c.minPathProbabilityFor(name);
     const json& p = r["path"];
     std::string demo = "no path between the demo's start and goal";
     if (p.contains("why_not")) demo += ": " + p["why_not"].get<std::string>();
@@ -242,7 +243,7 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   onlyKeys(j, {"robots", "training_terrain", "target_terrain", "trials", "robot_trials", "approach_m", "jitter_m", "jitter_deg", "map_model", "calibration_pairs",
                "robot_calibration_pairs", "calibration_fit_turns",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
-               "lambda", "min_probability", "min_path_probability", "validation_pairs",
+               "lambda", "min_probability", "min_path_probability", "robot_min_path_probability", "validation_pairs",
                "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
            path);
   PipelineConfig c;
@@ -267,6 +268,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.lambda = get<double>(j, "lambda", path, c.lambda);
   c.min_probability = get<double>(j, "min_probability", path, c.min_probability);
   c.min_path_probability = get<double>(j, "min_path_probability", path, c.min_path_probability);
+  c.robot_min_path_probability =
+      get<std::map<std::string, double>>(j, "robot_min_path_probability", path, c.robot_min_path_probability);
   c.validation_pairs = get<int>(j, "validation_pairs", path, c.validation_pairs);
   c.validation_min_distance_m = get<double>(j, "validation_min_distance_m", path, c.validation_min_distance_m);
   c.repeats = get<int>(j, "repeats", path, c.repeats);
@@ -303,6 +306,11 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   range("lambda", c.lambda, 0, 1000);
   range("min_probability", c.min_probability, 0, 0.999);
   range("min_path_probability", c.min_path_probability, 0, 1);
+  for (const auto& [robot, p] : c.robot_min_path_probability) {
+    range(("robot_min_path_probability." + robot).c_str(), p, 0, 1);
+    if (j.contains("robot_min_path_probability") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
+      throw PipelineError(path + ": robot_min_path_probability: unknown robot '" + robot + "' (not one of the config's robots)");
+  }
   range("validation_pairs", c.validation_pairs, 0, 100000);
   range("validation_min_distance_m", c.validation_min_distance_m, 0, 1e6);
   range("repeats", c.repeats, 1, 100000);
@@ -323,6 +331,7 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
               {"calibration_rounds", c.calibration_rounds}, {"tile_m", c.tile_m}, {"seed", c.seed}, {"threads", c.threads},
               {"start_m", c.start_m}, {"goal_m", c.goal_m}, {"lambda", c.lambda},
               {"min_probability", c.min_probability}, {"min_path_probability", c.min_path_probability},
+              {"robot_min_path_probability", c.robot_min_path_probability},
               {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
               {"repeats", c.repeats}, {"hidden", c.hidden},
               {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height},
@@ -476,7 +485,7 @@ Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, 
   req.to = {c.goal_m[0], c.goal_m[1]};
   req.cost.lambda = c.lambda;
   req.cost.min_probability = c.min_probability;
-  req.min_path_probability = c.min_path_probability;
+  req.min_path_probability = c.minPathProbabilityFor(maps.robot);
   Route route;
   try {
     route = planRoute(maps, req);
@@ -624,6 +633,15 @@ std::string trialOverrides(const PipelineConfig& c) {
   return out.empty() ? out : out + ")";
 }
 
+// " (tradr 0.90, ...)" for the robots of the run whose path bar is their own.
+std::string pathBarOverrides(const PipelineConfig& c) {
+  std::string out;
+  for (const std::string& robot : c.robots)
+    if (c.robot_min_path_probability.count(robot))
+      out += (out.empty() ? " (" : ", ") + robot + " " + fixed(c.robot_min_path_probability.at(robot), 2);
+  return out.empty() ? out : out + ")";
+}
+
 // "; bspl5 20, ..." for the robots of the run whose calibration pairs are their own.
 std::string calibrationOverrides(const PipelineConfig& c) {
   std::string out;
@@ -635,14 +653,15 @@ std::string calibrationOverrides(const PipelineConfig& c) {
 
 std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison, const json& dataset,
                            const std::vector<std::pair<std::string, double>>& timings) {
-  const auto [headline, vtable] = robotVerdicts(robots, c.min_path_probability);
+  const auto [headline, vtable] = robotVerdicts(robots, c);
   std::ostringstream md;
   md << "# travsim pipeline report\n\n" << headline << "\n" << c.robots.size() << " robots; training terrain "
      << terrainSummary(c.training) << "; target terrain (held out) " << terrainSummary(c.target) << "; " << c.trials
      << " trials per robot" << trialOverrides(c) << ", seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
      << " m x -ln p, edges with p < " << c.min_probability << " impassable"
-     << (c.min_path_probability > 0 ? ", paths with P < " + fixed(c.min_path_probability, 2) + " refused" : std::string())
+     << (c.min_path_probability > 0 ? ", paths with P < " + fixed(c.min_path_probability, 2) + pathBarOverrides(c) + " refused"
+                                    : std::string())
      << ". Trials "
      << (c.approach_m > 0 ? "start " + fixed(c.approach_m, 2) + " m behind the tile's centre, heading in at -45, 0 or +45 deg "
                             "(where a replay hands over to the leg) and follow the line between the centres"

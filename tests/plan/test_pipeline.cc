@@ -18,6 +18,7 @@ const char* kSmall = R"({ "robots": ["summit_xl"], "trials": 40, "repeats": 2,
   "target_terrain": {"generator": {"kind": "mixed", "size_m": [7, 7], "seed": 4}},
   "start_m": [2.3, 2.3], "goal_m": [5.0, 5.0], "min_probability": 0.3, "threads": 2,
   "calibration_pairs": 6, "calibration_rounds": 2, "validation_pairs": 4, "validation_min_distance_m": 3,
+  "robot_min_path_probability": {"summit_xl": 0.5},
   "render_width": 96, "render_height": 72 })";
 
 nlohmann::json robotsOf(const std::filesystem::path& dir) {
@@ -50,6 +51,10 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
   EXPECT_NE(report.find("| summit_xl | mlp |"), std::string::npos);
   EXPECT_NE(report.find("| summit_xl | forest |"), std::string::npos);
   EXPECT_NE(report.find("## Calibration (closed loop, training terrain)"), std::string::npos);
+  // The robot's own path bar, not the global one, is what its validation planned with and the report says.
+  EXPECT_NE(report.find("paths with P < 0.80 (summit_xl 0.50) refused"), std::string::npos) << report;
+  std::ifstream vj(dir / "a" / "summit_xl" / "validation" / "validate.json");
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(vj)["config"]["min_path_probability"].get<double>(), 0.5);
   // The calibration either fitted (and the maps come from the calibrated forest) or says why not.
   ASSERT_TRUE(a[0].contains("calibration"));
   if (!a[0]["calibration"].contains("error")) {
@@ -86,6 +91,8 @@ TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
   expect2("{ \"robot_trials\": {\"hovercraft\": 10} }", "robot_trials: unknown robot 'hovercraft'");
   expect2("{ \"robot_calibration_pairs\": {\"bspl5\": -1} }", "field 'robot_calibration_pairs.bspl5'");
   expect2("{ \"robot_calibration_pairs\": {\"hovercraft\": 10} }", "robot_calibration_pairs: unknown robot 'hovercraft'");
+  expect2("{ \"robot_min_path_probability\": {\"tradr\": 1.5} }", "field 'robot_min_path_probability.tradr'");
+  expect2("{ \"robot_min_path_probability\": {\"hovercraft\": 0.9} }", "robot_min_path_probability: unknown robot 'hovercraft'");
   expect2("{ \"calibration_fit_turns\": \"yes\" }", "field 'calibration_fit_turns' has the wrong type");
   expect2("{ \"training_terrain\": {\"generator\": {\"kind\": \"mixed\", \"size\": 3}} }", "unknown field 'size'");
   expect2("{ not json", "not valid JSON");
