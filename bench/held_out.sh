@@ -4,7 +4,8 @@
 # pipeline's own terrains are seeds 1 and 2), 100 pairs each >= 8 m apart, edges >= 0.9, paths >= the
 # robot's bar as its pipeline validation used it (0.8, tradr and bspl5 0.9; BAR=P overrides). Prints
 # each robot's line per terrain and pooled ("all terrains"); OUT/ROBOT/validate.md has the table,
-# OUT/ROBOT.log the progress and any error. Usage: bench/held_out.sh PIPELINE_DIR OUT [SEED...]
+# OUT/ROBOT.log the progress and any error (3 m 53 s for the demo's five robots, six seeds, 2 cores, a
+# fast day). Usage: bench/held_out.sh PIPELINE_DIR OUT [SEED...]
 set -euo pipefail
 pipeline=$1 out=$2
 shift 2
