@@ -158,6 +158,11 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   const auto j = nlohmann::json::parse(slurp((dir / "validate.json").string()));
   EXPECT_EQ(j["failures_as_trials"]["repeats"], r.summary.repeat_trials);
   EXPECT_EQ(j["failures_as_trials"]["repeats_succeeded"], 0);
+  // The repeats are seeded by the pair: one thread writes the same pairs.csv.
+  cfg.threads = 1;
+  const auto one = scratchDir("validate_wall_1");
+  writeValidation(one.string(), wall, runValidation("summit_xl", wall, maps, cfg), cfg, "wall");
+  EXPECT_EQ(slurp((one / "pairs.csv").string()), slurp((dir / "pairs.csv").string()));
 }
 
 // Several terrains: each one's result is its own run, the pool counts every pair once.
