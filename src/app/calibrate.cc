@@ -42,7 +42,7 @@ CalibrateResult calibrateClosedLoop(const label::Model& model, const terrain::He
     const label::TraversabilityMaps maps = fitted ? label::computeMaps(out.model, terrain, config.tile_m) : raw;
     ValidateConfig vc = config.paths;
     vc.seed = config.paths.seed + static_cast<std::uint64_t>(round - 1);
-    vc.trial_repeats = 0;  // the fit reads the replays only
+    vc.diagnose_failures = false;  // the fit reads the replays only
     // Raw P is on another scale: neither threshold means there what it means calibrated.
     if (!fitted) vc.cost.min_probability = config.first_round_min_p, vc.min_path_probability = 0;
     const ValidateResult v = runValidation(model.robot, terrain, maps, vc);

@@ -34,6 +34,7 @@ nlohmann::json runTrialReport(const sim::World& world, const terrain::TileGrid& 
           {"max_abs_pitch_rad", r.drive.max_abs_pitch_rad},
           {"mean_power_w", r.drive.mean_power_w},
           {"start", {r.start_x_m, r.start_y_m, r.start_yaw_rad}},
+          {"start_wheel_phase_deg", radToDeg(r.start_wheel_phase_rad)},
           {"goal", {r.goal_x_m, r.goal_y_m}},
           {"end", {r.drive.end.x, r.drive.end.y, r.drive.end.z, r.drive.end.yaw}},
           {"features", feats},

@@ -183,7 +183,7 @@ void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, 
     p.failed_step = rr.reached ? -1 : rr.failed_leg - 1;
     p.fail_x_m = rr.fail_x_m, p.fail_y_m = rr.fail_y_m;
     p.sim_time_s = rr.time_s;
-    if (!rr.reached) diagnoseFailure(world, maps, cfg, p);
+    if (!rr.reached && cfg.diagnose_failures) diagnoseFailure(world, maps, cfg, p);
   } catch (const plan::PlanInputError& e) {
     p.why_not = e.what();
   }

@@ -35,6 +35,8 @@ struct ValidateConfig {
   /// where 1 mm flips the outcome (2-6 % of a campaign's trials), the repeats' rate says how often
   /// the transition holds. 0: the labelling trial only.
   int trial_repeats = 5;
+  /// false: failed paths are not re-run as trials at all (trial_outcome stays "-").
+  bool diagnose_failures = true;
 };
 
 /// Jitter of the repeated diagnosis trials: far below what the maps resolve (0.05 m cells, 45 deg

@@ -32,7 +32,7 @@ constexpr double kTrialTooSlowFactor = 3.0;
 struct TrialSpec {
   int row = 0, col = 0;  ///< tile A
   terrain::Direction dir = terrain::Direction::N;
-  std::uint64_t seed = 0;      ///< drives the jitter; recorded with the result
+  std::uint64_t seed = 0;      ///< drives the jitter, the approach turn and the star wheels' phase; recorded
   double jitter_m = 0.0;       ///< uniform position jitter (each axis, ±) at spawn
   double jitter_rad = 0.0;     ///< uniform heading jitter (±) at spawn
   /// Start the way a path follower enters A: approach_m behind A's centre along the approach heading
@@ -52,6 +52,7 @@ struct TrialResult {
   std::string detail;
   double settle_s = 0;
   double start_x_m = 0, start_y_m = 0, start_yaw_rad = 0, goal_x_m = 0, goal_y_m = 0;
+  double start_wheel_phase_rad = 0;  ///< star wheels: turned this far from the model's pose (turnStarWheels)
   DriveResult drive;  ///< time, distance, max |roll| / |pitch|, mean power, end pose, steps
 };
 

@@ -306,6 +306,15 @@ void placeRobotOnGround(const World& w, mjData* d, double x, double y, double ya
   liftOutOfTheGround(w, d, clearance_m);
 }
 
+void turnStarWheels(const World& w, mjData* d, double phase_rad, double clearance_m) {
+  if (w.robot.locomotion != Locomotion::StarWheels) return;
+  const mjModel* m = w.model();
+  for (const auto* side : {&w.left_actuators, &w.right_actuators})
+    for (int act : *side) d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * act]]] += phase_rad;
+  mj_forward(m, d);
+  liftOutOfTheGround(w, d, clearance_m);
+}
+
 // No travsim robot drives or falls this fast on a terrain; a base that does was launched by a solver
 // blow-up, and everything after it is noise.
 constexpr double kMaxBaseSpeedMps = 20.0;

@@ -111,6 +111,13 @@ std::optional<GroundPlane> groundPlaneUnder(const World& world, double x_m, doub
 /// robot falls 0.4 m and it tumbles, which says nothing about the slope.
 void placeRobotOnGround(const World& world, mjData* d, double x_m, double y_m, double yaw_rad, double clearance_m = 0.01);
 
+/// Star wheels: turns every drive wheel on from where it is by phase_rad (one spoke period is 72 deg),
+/// keeping the wheels' pattern, and lifts the robot out of the ground if a spoke went into it. Other
+/// robots: nothing. A placed robot otherwise always stands on the same spokes, and which ones decides
+/// which way it turns more easily (asguard_coop on flat ground: +45 deg entries stuck, -45 deg ones
+/// through; with the spokes mirrored, the other way round).
+void turnStarWheels(const World& world, mjData* d, double phase_rad, double clearance_m = 0.01);
+
 /// mj_step plus instability detection: false (and d is not to be trusted) when MuJoCo reported bad
 /// qpos/qvel/qacc, a number became NaN/Inf, or the base moved faster than 20 m/s.
 bool stepChecked(const World& world, mjData* d);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 
 namespace travsim::sim {
 namespace {
@@ -126,6 +127,58 @@ TEST(World, PlacedWithItsRearOverARiserNothingStartsInsideTheGround) {
       EXPECT_LT(std::abs(end.roll), 0.5) << robot << " at x " << x;
     }
   }
+}
+
+// Star wheels start a trial at a seeded spoke phase: every wheel turned by the same angle, nothing in
+// the ground; other robots are left as placed.
+TEST(World, StarWheelsTurnedToAPhaseKeepTheirPatternAndStayOutOfTheGround) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 6, p.resolution_m = 0.05;
+  const terrain::Heightmap flat = terrain::generateTerrain(p);
+  for (const std::string robot : {"asguard", "asguard_coop", "summit_xl"}) {
+    const World w = buildWorld(flat, loadRobot(robot));
+    DataPtr d = makeData(w);
+    placeRobotOnGround(w, d.get(), 3.0, 3.0, 0.3);
+    const std::vector<mjtNum> before(d->qpos, d->qpos + w.model()->nq);
+    turnStarWheels(w, d.get(), 0.5);
+    const bool star = w.robot.locomotion == Locomotion::StarWheels;
+    for (const auto* side : {&w.left_actuators, &w.right_actuators})
+      for (int act : *side) {
+        const int q = w.model()->jnt_qposadr[w.model()->actuator_trnid[2 * act]];
+        EXPECT_NEAR(d->qpos[q] - before[static_cast<size_t>(q)], star ? 0.5 : 0.0, 1e-12) << robot;
+      }
+    EXPECT_LT(deepestPenetrationM(w, d.get()), 0.002) << robot;
+  }
+}
+
+// With the phase drawn per trial, a coupled pair turns onto a leg either way about as often; placed
+// on the same spokes every time it was stuck on every +45 deg entry and through every -45 deg one.
+TEST(Trial, AStarWheeledRobotTurnsOntoALegEitherWayAboutAsOften) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 8, p.resolution_m = 0.05;
+  const terrain::Heightmap flat = terrain::generateTerrain(p);
+  const World w = buildWorld(flat, loadRobot("asguard_coop"));
+  const terrain::TileGrid grid = terrain::makeTileGrid(flat.geometry, 0.65);
+  int through[2] = {0, 0};
+  std::set<double> phases;
+  for (int side = 0; side < 2; ++side)
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+      TrialSpec spec;
+      spec.row = 6, spec.col = 6, spec.dir = terrain::Direction::N, spec.seed = seed;
+      spec.approach_m = 0.3;
+      spec.approach_turn_rad = (side == 0 ? 1 : -1) * M_PI / 4;
+      DataPtr d = makeData(w);
+      const TrialResult r = runTrial(w, d.get(), grid, spec);
+      through[side] += r.outcome == Outcome::Success;
+      EXPECT_GE(r.start_wheel_phase_rad, 0.0);
+      EXPECT_LT(r.start_wheel_phase_rad, 2 * M_PI / 5);
+      phases.insert(r.start_wheel_phase_rad);
+    }
+  EXPECT_EQ(phases.size(), 8u) << "the phase comes from the seed";
+  EXPECT_LE(std::abs(through[0] - through[1]), 3) << "+45: " << through[0] << " of 8, -45: " << through[1] << " of 8";
+  EXPECT_GT(through[0] + through[1], 0);
 }
 
 // A path slows into its corners (DriveSpec::arrive_speed_mps): on flat ground the summit_xl crosses
