@@ -79,9 +79,10 @@ TrialResult runTrial(const World& w, mjData* d, const terrain::TileGrid& grid, c
   auto controller = makeController(w);
   placeRobotOnGround(w, d, r.start_x_m, r.start_y_m, r.start_yaw_rad, spec.clearance_m);
   // A path reaches a tile with its wheels at any phase: the trial draws one from the seed.
-  r.start_wheel_phase_rad = 0.5 * (unitFromSeed(spec.seed, 4) + 1.0) * 2 * kPi / 5;
-  if (w.robot.locomotion == Locomotion::StarWheels) turnStarWheels(w, d, r.start_wheel_phase_rad, spec.clearance_m);
-  else r.start_wheel_phase_rad = 0;
+  if (w.robot.locomotion == Locomotion::StarWheels) {
+    r.start_wheel_phase_rad = 0.5 * (unitFromSeed(spec.seed, 4) + 1.0) * 2 * kPi / 5;
+    turnStarWheels(w, d, r.start_wheel_phase_rad, spec.clearance_m);
+  }
   if (!settle(w, d, *controller, spec.settle_max_s, &r.settle_s, spec.observer)) {
     r.outcome = Outcome::SimError;
     r.detail = "MuJoCo instability while settling";
