@@ -625,30 +625,28 @@ std::string datasetSection(const json& d) {
   return md.str();
 }
 
-// " (bspl5 750, ...)" for the robots of the run whose trial count is their own.
-std::string trialOverrides(const PipelineConfig& c) {
+// "bspl5 750, tradr 900" for the robots of the run with their own value in `own`; empty if none.
+template <class V, class Show>
+std::string robotOverrides(const PipelineConfig& c, const std::map<std::string, V>& own, Show show) {
   std::string out;
   for (const std::string& robot : c.robots)
-    if (c.robot_trials.count(robot)) out += (out.empty() ? " (" : ", ") + robot + " " + std::to_string(c.robot_trials.at(robot));
-  return out.empty() ? out : out + ")";
-}
-
-// " (tradr 0.90, ...)" for the robots of the run whose path bar is their own.
-std::string pathBarOverrides(const PipelineConfig& c) {
-  std::string out;
-  for (const std::string& robot : c.robots)
-    if (c.robot_min_path_probability.count(robot))
-      out += (out.empty() ? " (" : ", ") + robot + " " + fixed(c.robot_min_path_probability.at(robot), 2);
-  return out.empty() ? out : out + ")";
-}
-
-// "; bspl5 20, ..." for the robots of the run whose calibration pairs are their own.
-std::string calibrationOverrides(const PipelineConfig& c) {
-  std::string out;
-  for (const std::string& robot : c.robots)
-    if (c.robot_calibration_pairs.count(robot))
-      out += (out.empty() ? "; " : ", ") + robot + " " + std::to_string(c.robot_calibration_pairs.at(robot));
+    if (const auto it = own.find(robot); it != own.end()) out += (out.empty() ? "" : ", ") + robot + " " + show(it->second);
   return out;
+}
+
+std::string trialOverrides(const PipelineConfig& c) {  // " (bspl5 750, ...)"
+  const std::string o = robotOverrides(c, c.robot_trials, [](long long n) { return std::to_string(n); });
+  return o.empty() ? o : " (" + o + ")";
+}
+
+std::string pathBarOverrides(const PipelineConfig& c) {  // " (tradr 0.90, ...)"
+  const std::string o = robotOverrides(c, c.robot_min_path_probability, [](double p) { return fixed(p, 2); });
+  return o.empty() ? o : " (" + o + ")";
+}
+
+std::string calibrationOverrides(const PipelineConfig& c) {  // "; bspl5 20, ..."
+  const std::string o = robotOverrides(c, c.robot_calibration_pairs, [](int n) { return std::to_string(n); });
+  return o.empty() ? o : "; " + o;
 }
 
 std::string reportMarkdown(const PipelineConfig& c, const json& robots, const std::string& comparison, const json& dataset,

@@ -138,9 +138,8 @@ void diagnoseFailure(const sim::World& world, const label::TraversabilityMaps& m
   p.trial_outcome = sim::outcomeName(sim::runTrial(world, d.get(), grid, spec).outcome);
   spec.jitter_m = kRepeatJitterM, spec.jitter_rad = kRepeatJitterDeg * kPi / 180;
   const std::uint64_t pair_seed = sim::trialSeed(cfg.seed, static_cast<std::uint64_t>(p.index));
-  for (int j = 0; j < cfg.trial_repeats; ++j) {
+  for (int j = 0; j < cfg.trial_repeats; ++j) {  // runTrial resets d
     spec.seed = sim::trialSeed(pair_seed, static_cast<std::uint64_t>(j) + 1);
-    d = sim::makeData(world);
     p.trial_repeats_succeeded += sim::runTrial(world, d.get(), grid, spec).outcome == sim::Outcome::Success;
     ++p.trial_repeats;
   }
