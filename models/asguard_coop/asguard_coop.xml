@@ -1,5 +1,7 @@
 <!-- Cooperative Asguard: a front and a rear Asguard latched together; the latch lets them pitch
-     (+-0.7 rad) and yaw/roll a little (+-0.2 rad) against each other.
+     (+-0.7 rad), roll a little (+-0.2 rad) and yaw +-0.6 rad against each other: the rear half steers
+     itself toward the front one through that yaw (robot.json "articulation"; models/README).
+     Wheel servos kv 10 (the single asguard's 4 left a turning half's wheels at half their speed).
      Generated once from the star-wheel layout below and then kept by hand; sizes from ROBOTS.md.
      Star wheel: five capsule spokes 72 deg apart, tip radius 0.20 m; the diagonal wheel pairs start
      half a spoke (36 deg) apart and the controller keeps them so (phase coordination).
@@ -56,7 +58,7 @@
       <!-- the latch: harpoon of the rear robot locked in the front robot's slot, 0.475 m behind each centre -->
       <body name="rear" pos="-0.95 0 0">
         <joint name="latch_pitch" type="hinge" axis="0 1 0" pos="0.475 0 0.02" range="-0.7 0.7" limited="true" damping="0.5"/>
-        <joint name="latch_yaw" type="hinge" axis="0 0 1" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
+        <joint name="latch_yaw" type="hinge" axis="0 0 1" pos="0.475 0 0.02" range="-0.6 0.6" limited="true" damping="0.5" stiffness="0.5"/>
         <joint name="latch_roll" type="hinge" axis="1 0 0" pos="0.475 0 0.02" range="-0.2 0.2" limited="true" damping="0.5" stiffness="5"/>
         <geom name="latch" type="capsule" fromto="0.25 0 0.02 0.70 0 0.02" size="0.02" mass="0.2" rgba="0.9 0.15 0.1 1"/>
         <geom name="rear_chassis" type="box" size="0.25 0.125 0.05" pos="0 0 0.02" mass="7.6" rgba="0.15 0.35 0.8 1"/>
@@ -88,13 +90,13 @@
     </body>
   </worldbody>
   <actuator>
-    <velocity name="front_wheel_fl" joint="front_wheel_fl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="front_wheel_fr" joint="front_wheel_fr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="front_wheel_rl" joint="front_wheel_rl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="front_wheel_rr" joint="front_wheel_rr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="rear_wheel_fl" joint="rear_wheel_fl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="rear_wheel_fr" joint="rear_wheel_fr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="rear_wheel_rl" joint="rear_wheel_rl" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
-    <velocity name="rear_wheel_rr" joint="rear_wheel_rr" kv="4" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="front_wheel_fl" joint="front_wheel_fl" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="front_wheel_fr" joint="front_wheel_fr" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="front_wheel_rl" joint="front_wheel_rl" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="front_wheel_rr" joint="front_wheel_rr" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="rear_wheel_fl" joint="rear_wheel_fl" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="rear_wheel_fr" joint="rear_wheel_fr" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="rear_wheel_rl" joint="rear_wheel_rl" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
+    <velocity name="rear_wheel_rr" joint="rear_wheel_rr" kv="10" ctrlrange="-8 8" forcelimited="true" forcerange="-15 15"/>
   </actuator>
 </mujoco>

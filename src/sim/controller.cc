@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace travsim::sim {
 namespace {
@@ -114,6 +115,9 @@ class SkidSteerController final : public CommandedController {
           phase_offset_[act] = it == spec_.phase_offsets_rad.end() ? 0.0 : it->second;
         }
     }
+    const std::set<int> rear(w.rear_actuators.begin(), w.rear_actuators.end());
+    for (int a : w.left_actuators) (rear.count(a) ? rear_left_ : front_left_).push_back(a);
+    for (int a : w.right_actuators) (rear.count(a) ? rear_right_ : front_right_).push_back(a);
   }
 
   void onStop() override { brake_.clear(); }
@@ -125,14 +129,25 @@ class SkidSteerController final : public CommandedController {
     }
     const Twist t = mode_ == Mode::Goal ? twistToward(spec_, baseState(w_, d), goal_x_, goal_y_, goal_speed_mps_)
                                         : twist_;
-    const double r = spec_.wheel_radius_m;
-    const auto [left, right] = sideSpeeds(spec_, t, spec_.max_wheel_speed_radps * r);
-    setSide(m, d, w_.left_actuators, left / r);
-    setSide(m, d, w_.right_actuators, right / r);
+    const double r = spec_.wheel_radius_m, limit = spec_.max_wheel_speed_radps * r;
+    const auto [left, right] = sideSpeeds(spec_, t, limit);
+    setSide(m, d, front_left_, left / r);
+    setSide(m, d, front_right_, right / r);
+    if (w_.rear_actuators.empty()) return;
+    // The trailing half steers itself toward the leading one, as a powered trailer follows: a path's
+    // corner is then driven as an articulated turn instead of skidding 1.85 m of star wheels round
+    // one point. On the spot (sides opposite and equal) it also takes the leading half's turn, or the
+    // pair would fold at the joint instead of turning.
+    const double spin_share = std::clamp(-left * right / std::max({left * left, right * right, 1e-12}), 0.0, 1.0);
+    const Twist rear{t.v, spin_share * t.yaw_rate - spec_.articulation_follow_gain * d->qpos[w_.articulation_qpos]};
+    const auto [rear_left, rear_right] = sideSpeeds(spec_, rear, limit);
+    setSide(m, d, rear_left_, rear_left / r);
+    setSide(m, d, rear_right_, rear_right / r);
   }
 
  private:
-
+  // Each (half, side) group keeps its own spoke phases: the halves of an articulated robot turn at
+  // different rates.
   void setSide(const mjModel* m, mjData* d, const std::vector<int>& acts, double speed) {
     if (spec_.locomotion != Locomotion::StarWheels) {
       for (int a : acts) d->ctrl[a] = speed;
@@ -151,6 +166,7 @@ class SkidSteerController final : public CommandedController {
   }
 
   std::map<int, double> phase_offset_;
+  std::vector<int> front_left_, front_right_, rear_left_, rear_right_;  ///< rear: articulated robots only
   std::map<int, double> brake_;  ///< actuator -> joint angle held while stopped
 };
 

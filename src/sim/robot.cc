@@ -251,6 +251,17 @@ void readController(const Sidecar& s, const std::string& file, RobotSpec& r) {
   }
   if (r.locomotion == Locomotion::StarWheels && r.phase_offsets_rad.empty())
     throw RobotError(file + ": star_wheels needs 'controller.phase_offsets_deg'");
+  if (!s.node("articulation", false).is_null()) {
+    if (r.locomotion != Locomotion::StarWheels && r.locomotion != Locomotion::SkidSteer)
+      throw RobotError(file + ": field 'articulation' needs skid_steer or star_wheels locomotion");
+    r.articulation_joint = s.string("articulation.joint");
+    r.rear_actuators = s.strings("articulation.rear_actuators");
+    r.articulation_follow_gain = s.numberOr("articulation.follow_gain_per_s", r.articulation_follow_gain, 0, 100);
+    for (const std::string& a : r.rear_actuators)
+      if (std::find(r.left_actuators.begin(), r.left_actuators.end(), a) == r.left_actuators.end() &&
+          std::find(r.right_actuators.begin(), r.right_actuators.end(), a) == r.right_actuators.end())
+        throw RobotError(file + ": field 'articulation.rear_actuators' names '" + a + "', which is not a drive actuator");
+  }
 }
 
 }  // namespace

@@ -60,6 +60,12 @@ struct RobotSpec {
   double slowdown_radius_m = 0.3; ///< speed ramps down linearly inside this distance to the goal
   double phase_kp = 0.0;          ///< star wheels: rad/s of correction per rad of phase error
   std::map<std::string, double> phase_offsets_rad;  ///< star wheels: target phase per actuator
+  /// Articulated skid-steer (sidecar "articulation"): the drive actuators of a trailing half, steered
+  /// on their own toward the leading half through the yaw joint between them (models/README:
+  /// asguard_coop). Empty: one rigid skid-steer base.
+  std::vector<std::string> rear_actuators;
+  std::string articulation_joint;          ///< hinge about z: the trailing half's yaw against the leading one
+  double articulation_follow_gain = 2.0;   ///< trailing half's yaw-rate command per rad of that joint (1/s)
   // tracks: belts (see sim/tracks.h) and flippers; postures are {front, rear} angles, + = tip down
   double belt_max_force_n = 1e9;      ///< per side: the track motors' force limit at the belt
   double belt_inertia_kg = 30;        ///< belt + motor inertia reflected to the belt surface

@@ -171,6 +171,14 @@ World buildWorld(const terrain::Heightmap& terrain, const RobotSpec& robot, cons
   };
   w.left_actuators = actuators(robot.left_actuators);
   w.right_actuators = actuators(robot.right_actuators);
+  w.rear_actuators = actuators(robot.rear_actuators);
+  if (!robot.articulation_joint.empty()) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, robot.articulation_joint.c_str());
+    if (j < 0 || m->jnt_type[j] != mjJNT_HINGE)
+      throw RobotError(robot.model_dir + "/robot.json: articulation joint '" + robot.articulation_joint +
+                       "' is not a hinge in " + robot.mjcf_path);
+    w.articulation_qpos = m->jnt_qposadr[j];
+  }
   actuators(robot.front_flippers);
   actuators(robot.rear_flippers);
   for (const LegSpec& leg : robot.legs) actuators({leg.actuator_a, leg.actuator_b});

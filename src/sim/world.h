@@ -56,6 +56,8 @@ struct World {
   const mjModel* model() const { return model_.get(); }
   int root_joint = -1, root_qpos = 0, root_dof = 0, base_body = -1;
   std::vector<int> left_actuators, right_actuators;  ///< actuator ids
+  std::vector<int> rear_actuators;  ///< articulated robots: the trailing half's drive actuators
+  int articulation_qpos = -1;       ///< articulated robots: qpos address of the yaw joint between halves
   int terrain_geom = -1;
 
   /// Ground height (m) at local (x, y), bilinear between cell centres; NaN outside or on unknown cells.

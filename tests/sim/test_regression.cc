@@ -13,14 +13,14 @@ namespace {
 
 struct Expectation {
   const char* robot;
-  // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics).
+  // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop 2026-12-18).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
 };
 
 const Expectation kRobots[] = {
     {"summit_xl", 45, 0.22, 0.25},
     {"asguard", 35, 0.22, 0.25},
-    {"asguard_coop", 40, 0.38, 0.40},
+    {"asguard_coop", 35, 0.38, 0.60},
     {"tradr", 40, 0.32, 0.30},
     {"bspl5", 20, 0.16, 0.10},
     {"trx4", 45, 0.08, 0.10},

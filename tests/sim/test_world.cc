@@ -181,6 +181,45 @@ TEST(Trial, AStarWheeledRobotTurnsOntoALegEitherWayAboutAsOften) {
   EXPECT_GT(through[0] + through[1], 0);
 }
 
+// asguard_coop's rear half steers itself toward the front one through the latch's yaw: a 90 deg corner
+// on flat ground is driven as an articulated turn (the latch bends, then straightens on the next
+// leg), and an on-the-spot turn keeps the latch near straight instead of folding it to its stop.
+TEST(Drive, TheCoupledPairArticulatesThroughACornerAndTurnsOnTheSpotUnfolded) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 10, p.resolution_m = 0.05;
+  const World w = buildWorld(terrain::generateTerrain(p), loadRobot("asguard_coop"));
+  ASSERT_EQ(w.rear_actuators.size(), 4u);
+  ASSERT_GE(w.articulation_qpos, 0);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobotOnGround(w, d.get(), 3.0, 3.0, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  double max_bend = 0, last_bend = 0;
+  DriveSpec leg;
+  leg.follow_line = true;
+  leg.goal_tolerance_m = 0.3;
+  leg.observer = [&](const mjData* data) {
+    last_bend = data->qpos[w.articulation_qpos];
+    max_bend = std::max(max_bend, std::abs(last_bend));
+  };
+  leg.line_from_x_m = 3.0, leg.line_from_y_m = 3.0, leg.goal_x_m = 5.0, leg.goal_y_m = 3.0, leg.time_limit_s = 15;
+  ASSERT_EQ(driveToGoal(w, d.get(), *controller, leg).outcome, Outcome::Success);
+  EXPECT_LT(max_bend, 0.1) << "straight on, the halves stay in line";
+  leg.line_from_x_m = 5.0, leg.line_from_y_m = 3.0, leg.goal_x_m = 5.0, leg.goal_y_m = 6.0;
+  const DriveResult corner = driveToGoal(w, d.get(), *controller, leg);
+  ASSERT_EQ(corner.outcome, Outcome::Success) << corner.detail;
+  EXPECT_GT(max_bend, 0.25) << "the corner bends the latch";
+  EXPECT_LT(std::abs(last_bend), 0.15) << "and the next leg straightens it";
+
+  placeRobotOnGround(w, d.get(), 5.0, 5.0, 0.0);
+  ASSERT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  const TwistResult spin = runTwist(w, d.get(), *controller, 0.0, w.robot.max_yaw_rate_radps, 4.0);
+  ASSERT_TRUE(spin.ok);
+  EXPECT_GT(spin.yaw_rate_radps, 0.08);
+  EXPECT_LT(std::abs(d->qpos[w.articulation_qpos]), 0.3) << "folded at the latch";
+}
+
 // A path slows into its corners (DriveSpec::arrive_speed_mps): on flat ground the summit_xl crosses
 // into the goal's tolerance circle at 1.17 m/s (1.5 nominal), and at no more than the asked 0.6 m/s
 // when asked; both arrive.
@@ -340,6 +379,37 @@ TEST(Robots, BadRobotsGetClearErrors) {
   bad_act.replace(bad_act.find("\"wheel_fl\""), 10, "\"wheel_xx\"");
   writeRobot(dir / "bad_act", bad_act, mjcf);
   EXPECT_NE(errorOf((dir / "bad_act").string()).find("'wheel_xx'"), std::string::npos);
+}
+
+TEST(Robots, BadArticulationsGetClearErrors) {
+  const auto dir = testing::scratchDir("bad_articulation");
+  auto read = [](const std::string& path) {
+    return std::string(std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(path)), {});
+  };
+  std::string good = read(modelsDir() + "/asguard_coop/robot.json");
+  const std::string mjcf = read(modelsDir() + "/asguard_coop/asguard_coop.xml");
+  good.replace(good.find("asguard_coop.xml"), 16, "r.xml");
+  writeRobot(dir / "ok", good, mjcf);
+  EXPECT_EQ(errorOf((dir / "ok").string()), "");
+
+  std::string not_drive = good;
+  not_drive.replace(not_drive.find("[\"rear_wheel_fl\", \"rear_wheel_rl\""), 16, "[\"latch_motor\"");
+  writeRobot(dir / "not_drive", not_drive, mjcf);
+  EXPECT_NE(errorOf((dir / "not_drive").string()).find("'articulation.rear_actuators' names 'latch_motor', which is not a drive actuator"),
+            std::string::npos)
+      << errorOf((dir / "not_drive").string());
+
+  std::string no_joint = good;
+  no_joint.replace(no_joint.find("\"joint\": \"latch_yaw\""), 20, "\"joint\": \"latch_twist\"");
+  writeRobot(dir / "no_joint", no_joint, mjcf);
+  EXPECT_NE(errorOf((dir / "no_joint").string()).find("articulation joint 'latch_twist' is not a hinge"), std::string::npos)
+      << errorOf((dir / "no_joint").string());
+
+  std::string no_list = good;
+  no_list.replace(no_list.find("\"rear_actuators\""), 16, "\"rear_wheels\"");
+  writeRobot(dir / "no_list", no_list, mjcf);
+  EXPECT_NE(errorOf((dir / "no_list").string()).find("articulation.rear_actuators"), std::string::npos)
+      << errorOf((dir / "no_list").string());
 }
 
 TEST(Robots, BadTrackedRobotsGetClearErrors) {
