@@ -34,9 +34,18 @@ Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, doub
   return t;
 }
 
+// The skid factor of a turn: spin_skid_factor on the spot, skid_factor once the turn's skid speed
+// no longer exceeds the forward speed, linear between.
+double skidFactorOf(const RobotSpec& spec, const Twist& t) {
+  if (spec.spin_skid_factor == spec.skid_factor || t.yaw_rate == 0) return spec.skid_factor;
+  const double skid_speed = std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor;
+  const double on_the_spot = std::clamp(1.0 - std::abs(t.v) / skid_speed, 0.0, 1.0);
+  return spec.skid_factor + on_the_spot * (spec.spin_skid_factor - spec.skid_factor);
+}
+
 // Left/right surface speeds of a skid-steer turn, scaled down together to the speed limit.
 std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limit) {
-  const double half_track = 0.5 * spec.track_width_m * spec.skid_factor;
+  const double half_track = 0.5 * spec.track_width_m * skidFactorOf(spec, t);
   double left = t.v - t.yaw_rate * half_track, right = t.v + t.yaw_rate * half_track;
   const double peak = std::max(std::abs(left), std::abs(right));
   if (peak > limit) left *= limit / peak, right *= limit / peak;  // keep the curvature, lose speed

@@ -169,6 +169,11 @@ TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v
       return r;
     }
     const BaseState s = baseState(w, d);
+    // A robot on its side or back still "turns" as it rolls about: that is no turn rate.
+    if (std::abs(s.roll) > w.robot.tip_roll_rad || std::abs(s.pitch) > w.robot.tip_pitch_rad) {
+      r.ok = false, r.tipped = true;
+      return r;
+    }
     if (!measuring && d->time - t0 >= 0.5 * duration_s) {
       measuring = true;
       prev_yaw = s.yaw, x0 = s.x, y0 = s.y, t_start = d->time;

@@ -80,7 +80,8 @@ DriveResult driveToGoal(const World& world, mjData* d, Controller& controller, c
 /// Runs a twist (open loop) for duration_s; returns the mean yaw rate and planar speed over its last
 /// half, or an outcome SimError in `ok` = false.
 struct TwistResult {
-  bool ok = true;
+  bool ok = true;       ///< false: a simulation error or the robot tipped (roll/pitch past its limits)
+  bool tipped = false;
   double yaw_rate_radps = 0, speed_mps = 0;
 };
 TwistResult runTwist(const World& world, mjData* d, Controller& controller, double speed_mps,

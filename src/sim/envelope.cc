@@ -103,7 +103,7 @@ void measureFlat(const RobotSpec& robot, double* speed_mps, double* turn_rate_ra
   const TwistResult fwd = runTwist(world, data.get(), *controller, robot.max_speed_mps, 0.0, 4.0);
   placeRobot(world, data.get(), 4.0, course.start_y_m, 0.0);
   settle(world, data.get(), *controller, kSettleMaxS, nullptr);
-  const TwistResult turn = runTwist(world, data.get(), *controller, 0.0, robot.max_yaw_rate_radps, 4.0);
+  const TwistResult turn = runTwist(world, data.get(), *controller, 0.0, robot.max_yaw_rate_radps, 12.0);
   *speed_mps = fwd.ok ? fwd.speed_mps : std::nan("");
   *turn_rate_radps = turn.ok ? turn.yaw_rate_radps : std::nan("");
 }

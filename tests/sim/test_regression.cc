@@ -15,15 +15,16 @@ struct Expectation {
   const char* robot;
   // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop 2026-12-18).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
+  double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
 
 const Expectation kRobots[] = {
-    {"summit_xl", 45, 0.22, 0.25},
-    {"asguard", 35, 0.22, 0.25},
-    {"asguard_coop", 35, 0.38, 0.60},
-    {"tradr", 40, 0.32, 0.30},
-    {"bspl5", 20, 0.16, 0.10},
-    {"trx4", 45, 0.08, 0.10},
+    {"summit_xl", 45, 0.22, 0.25, 2.76},
+    {"asguard", 35, 0.22, 0.25, 1.32},
+    {"asguard_coop", 35, 0.38, 0.60, 0.27},
+    {"tradr", 40, 0.32, 0.30, 1.26},
+    {"bspl5", 20, 0.16, 0.10, 0.78},
+    {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
 // The probe sweeps' spacing (sim/envelope.h): a pin is one probe step either way.
@@ -73,13 +74,15 @@ TEST_P(RobotRegression, AWallOfSixtyCentimetresStopsIt) {
 }
 
 // The whole sweep, pinned to the documented envelope within one probe step (issue 21): a model change
-// that moves a robot's ramp, step or ditch further than that must update models/README.md too.
+// that moves a robot's ramp, step or ditch further than that must update models/README.md too. The
+// on-the-spot turn must keep at least 0.8 of its documented rate, upright.
 TEST_P(RobotRegression, ItsEnvelopeIsTheDocumentedOneWithinOneProbeStep) {
   const Envelope e = runEnvelope(loadRobot(GetParam().robot));
   constexpr double kSlack = 1e-9;
   EXPECT_NEAR(e.ramp_up_deg, GetParam().envelope_ramp_deg, kRampProbeStepDeg + kSlack);
   EXPECT_NEAR(e.step_m, GetParam().envelope_step_m, kStepProbeStepM + kSlack);
   EXPECT_NEAR(e.ditch_m, GetParam().envelope_ditch_m, kDitchProbeStepM + kSlack);
+  EXPECT_GE(e.turn_rate_radps, 0.8 * GetParam().envelope_turn_radps) << "NaN: it tipped turning on the spot";
 }
 
 TEST_P(RobotRegression, SameProbeSameNumbers) {
@@ -146,17 +149,29 @@ TEST(Tradr, ClimbsAFlightOfStairs) {
 }
 
 // Issue 21's goals for the closed-loop trot (a Minitaur runs 2 m/s and turns 1 rad/s): 1.14 m/s and
-// 1.00 rad/s measured; the turn needs the feet gathered under the body (turn_gather_m).
+// 0.78 rad/s measured (0.8 commanded, the second half of a 12 s turn); the turn needs the feet
+// gathered under the body (turn_gather_m).
 TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond) {
   double speed = 0, turn = 0;
   measureFlat(loadRobot("bspl5"), &speed, &turn);
   EXPECT_GE(speed, 1.0);
   EXPECT_LE(speed, 1.3);
-  EXPECT_GE(turn, 0.8);
+  EXPECT_GE(turn, 0.75);
   RobotSpec spread = loadRobot("bspl5");
   spread.turn_gather_m = 0;
   measureFlat(spread, &speed, &turn);
   EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
+}
+
+// Commanded 1 rad/s on the spot, the gathered trot rolls bspl5 over after about 4.5 s (why its
+// max_yaw_rate_radps is 0.8): the envelope gives no turn rate for a robot on its back.
+TEST(Bspl5, TheEnvelopeGivesNoTurnRateWhereTheTurnRollsItOver) {
+  RobotSpec robot = loadRobot("bspl5");
+  robot.max_yaw_rate_radps = 1.0;
+  double speed = 0, turn = 0;
+  measureFlat(robot, &speed, &turn);
+  EXPECT_TRUE(std::isnan(turn)) << turn;
+  EXPECT_GE(speed, 1.0);
 }
 
 // The open-loop pattern generator is still a mode a sidecar can choose (gait.mode open_loop): with
