@@ -66,10 +66,11 @@ struct PipelineConfig {
   /// 75 of 75 (summit_xl), 78 of 82 (asguard) and 38 of 47 (tradr) times, against 80 of 85, 90 of 110 and
   /// 59 of 77 at 0.7 (README, Closed-loop validation); most pairs are refused, and the report says so.
   double min_path_probability = 0.8;
-  /// Per-robot bars that replace it: tradr and bspl5 0.9. At 0.8 their calibrated maps promised what
-  /// they reached, 87-88 % on four held-out terrains, below the 90 % a path should be driven; at 0.9 they
-  /// reached 96 % and 90 %, serving a third and a quarter as many pairs (README, Closed-loop validation).
-  std::map<std::string, double> robot_min_path_probability{{"tradr", 0.9}, {"bspl5", 0.9}};
+  /// Per-robot bars that replace it: tradr, bspl5 and asguard_coop 0.9. At 0.8 their calibrated maps
+  /// promised what they reached, 87-88 % on four held-out terrains (the coop 87 % on six), below the
+  /// 90 % a path should be driven; at 0.9 they reached 96 %, 90 % and 90 %, serving a third to a half as
+  /// many pairs (README, Closed-loop validation).
+  std::map<std::string, double> robot_min_path_probability{{"tradr", 0.9}, {"bspl5", 0.9}, {"asguard_coop", 0.9}};
   double minPathProbabilityFor(const std::string& robot) const {
     const auto it = robot_min_path_probability.find(robot);
     return it == robot_min_path_probability.end() ? min_path_probability : it->second;

@@ -34,12 +34,14 @@ Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, doub
   return t;
 }
 
-// The skid factor of a turn: spin_skid_factor on the spot, skid_factor once the turn's skid speed
-// no longer exceeds the forward speed, linear between.
+// The skid factor of a turn: spin_skid_factor on the spot, skid_factor once the forward speed reaches
+// a fifth of the turn's skid speed, linear between. Only the heading loop's turns in place (beyond
+// 60 deg of error, twistToward) get the spin's: a path's 45 deg corners are driven, not spun.
 double skidFactorOf(const RobotSpec& spec, const Twist& t) {
-  if (spec.spin_skid_factor == spec.skid_factor || t.yaw_rate == 0) return spec.skid_factor;
+  if (spec.spin_skid_factor <= 0 || t.yaw_rate == 0) return spec.skid_factor;
+  constexpr double kSpinBlendShare = 0.2;
   const double skid_speed = std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor;
-  const double on_the_spot = std::clamp(1.0 - std::abs(t.v) / skid_speed, 0.0, 1.0);
+  const double on_the_spot = std::clamp(1.0 - std::abs(t.v) / (kSpinBlendShare * skid_speed), 0.0, 1.0);
   return spec.skid_factor + on_the_spot * (spec.spin_skid_factor - spec.skid_factor);
 }
 

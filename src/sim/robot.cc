@@ -239,7 +239,7 @@ void readLegs(const Sidecar& s, const std::string& file, RobotSpec& r) {
 void readController(const Sidecar& s, const std::string& file, RobotSpec& r) {
   r.heading_kp = s.numberOr("controller.heading_kp", r.heading_kp, 0, 100);
   r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
-  r.spin_skid_factor = s.numberOr("controller.spin_skid_factor", r.skid_factor, 0.1, 100);
+  r.spin_skid_factor = s.numberOr("controller.spin_skid_factor", 0.0, 0.1, 100);
   r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);
   r.phase_kp = s.numberOr("controller.phase_kp", r.phase_kp, 0, 1000);
   const json& phases = s.node("controller.phase_offsets_deg", false);

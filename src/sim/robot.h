@@ -57,9 +57,9 @@ struct RobotSpec {
   // controller gains
   double heading_kp = 3.0;        ///< yaw-rate command per rad of heading error (1/s)
   double skid_factor = 1.5;       ///< effective track / geometric track of a skid-steer turn
-  /// The same for a turn on the spot (sidecar "controller.spin_skid_factor", default skid_factor):
-  /// a long base scrubs far more turning about its middle than turning while it drives.
-  double spin_skid_factor = 1.5;
+  /// The same for a turn on the spot (sidecar "controller.spin_skid_factor"; 0: skid_factor): a long
+  /// base scrubs far more turning about its middle than turning while it drives.
+  double spin_skid_factor = 0;
   double slowdown_radius_m = 0.3; ///< speed ramps down linearly inside this distance to the goal
   double phase_kp = 0.0;          ///< star wheels: rad/s of correction per rad of phase error
   std::map<std::string, double> phase_offsets_rad;  ///< star wheels: target phase per actuator
