@@ -383,33 +383,23 @@ TEST(Robots, BadRobotsGetClearErrors) {
 
 TEST(Robots, BadArticulationsGetClearErrors) {
   const auto dir = testing::scratchDir("bad_articulation");
-  auto read = [](const std::string& path) {
-    return std::string(std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(path)), {});
-  };
-  std::string good = read(modelsDir() + "/asguard_coop/robot.json");
-  const std::string mjcf = read(modelsDir() + "/asguard_coop/asguard_coop.xml");
+  std::string good = testing::slurp(modelsDir() + "/asguard_coop/robot.json");
+  const std::string mjcf = testing::slurp(modelsDir() + "/asguard_coop/asguard_coop.xml");
   good.replace(good.find("asguard_coop.xml"), 16, "r.xml");
   writeRobot(dir / "ok", good, mjcf);
   EXPECT_EQ(errorOf((dir / "ok").string()), "");
-
-  std::string not_drive = good;
-  not_drive.replace(not_drive.find("[\"rear_wheel_fl\", \"rear_wheel_rl\""), 16, "[\"latch_motor\"");
-  writeRobot(dir / "not_drive", not_drive, mjcf);
-  EXPECT_NE(errorOf((dir / "not_drive").string()).find("'articulation.rear_actuators' names 'latch_motor', which is not a drive actuator"),
-            std::string::npos)
-      << errorOf((dir / "not_drive").string());
-
-  std::string no_joint = good;
-  no_joint.replace(no_joint.find("\"joint\": \"latch_yaw\""), 20, "\"joint\": \"latch_twist\"");
-  writeRobot(dir / "no_joint", no_joint, mjcf);
-  EXPECT_NE(errorOf((dir / "no_joint").string()).find("articulation joint 'latch_twist' is not a hinge"), std::string::npos)
-      << errorOf((dir / "no_joint").string());
-
-  std::string no_list = good;
-  no_list.replace(no_list.find("\"rear_actuators\""), 16, "\"rear_wheels\"");
-  writeRobot(dir / "no_list", no_list, mjcf);
-  EXPECT_NE(errorOf((dir / "no_list").string()).find("articulation.rear_actuators"), std::string::npos)
-      << errorOf((dir / "no_list").string());
+  // The sidecar with `from` replaced by `to` must fail naming `needle`.
+  auto expectError = [&](const std::string& name, const std::string& from, const std::string& to, const std::string& needle) {
+    std::string bad = good;
+    bad.replace(bad.find(from), from.size(), to);
+    writeRobot(dir / name, bad, mjcf);
+    const std::string error = errorOf((dir / name).string());
+    EXPECT_NE(error.find(needle), std::string::npos) << error;
+  };
+  expectError("not_drive", "[\"rear_wheel_fl\", ", "[\"latch_motor\", ",
+              "'articulation.rear_actuators' names 'latch_motor', which is not a drive actuator");
+  expectError("no_joint", "\"joint\": \"latch_yaw\"", "\"joint\": \"latch_twist\"", "articulation joint 'latch_twist' is not a hinge");
+  expectError("no_list", "\"rear_actuators\"", "\"rear_wheels\"", "articulation.rear_actuators");
 }
 
 TEST(Robots, BadTrackedRobotsGetClearErrors) {
