@@ -171,7 +171,7 @@ TwistResult runTwist(const World& w, mjData* d, Controller& controller, double v
     const BaseState s = baseState(w, d);
     // A robot on its side or back still "turns" as it rolls about: that is no turn rate.
     if (std::abs(s.roll) > w.robot.tip_roll_rad || std::abs(s.pitch) > w.robot.tip_pitch_rad) {
-      r.ok = false, r.tipped = true;
+      r.ok = false;
       return r;
     }
     if (!measuring && d->time - t0 >= 0.5 * duration_s) {

@@ -78,10 +78,9 @@ bool settle(const World& world, mjData* d, Controller& controller, double max_ti
 DriveResult driveToGoal(const World& world, mjData* d, Controller& controller, const DriveSpec& spec);
 
 /// Runs a twist (open loop) for duration_s; returns the mean yaw rate and planar speed over its last
-/// half, or an outcome SimError in `ok` = false.
+/// half; `ok` false where the simulation failed or the robot tipped (it stops there).
 struct TwistResult {
-  bool ok = true;       ///< false: a simulation error or the robot tipped (roll/pitch past its limits)
-  bool tipped = false;
+  bool ok = true;  ///< false: a simulation error or the robot tipped (roll/pitch past its limits)
   double yaw_rate_radps = 0, speed_mps = 0;
 };
 TwistResult runTwist(const World& world, mjData* d, Controller& controller, double speed_mps,
