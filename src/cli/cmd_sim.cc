@@ -6,10 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace travsim::cli {
 namespace {
@@ -123,9 +125,12 @@ void runEnvelopeCmd(const EnvelopeArgs& a) {
     std::cout << doc.dump(2) << "\n";
     return;
   }
+  std::ostringstream turn;
+  if (std::isnan(env.turn_rate_radps)) turn << "none (it tipped or the simulation failed turning on the spot)";
+  else turn << std::fixed << std::setprecision(2) << env.turn_rate_radps << " rad/s";
   std::cout << std::fixed << std::setprecision(2) << robot.name << ": ramp up " << env.ramp_up_deg
             << " deg, step " << env.step_m << " m, ditch " << env.ditch_m << " m, flat speed "
-            << env.flat_speed_mps << " m/s, turn " << env.turn_rate_radps << " rad/s  (" << env.sim_s
+            << env.flat_speed_mps << " m/s, turn " << turn.str() << "  (" << env.sim_s
             << " s simulated in " << env.wall_s << " s)\n";
 }
 

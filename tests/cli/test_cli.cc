@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -173,6 +174,30 @@ TEST(CliSim, TradrFlippersHeldFlatFailTheStepTheyClimbInAuto) {
   r = testing::runTravsim("envelope --robot summit_xl --flippers flat");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("has no flippers"), std::string::npos) << r.output;
+}
+
+// bspl5 with its former 1 rad/s yaw limit rolls over turning on the spot: the envelope says so in
+// words and JSON null, not "nan".
+TEST(CliSim, AnEnvelopeWhoseTurnTipsTheRobotSaysSo) {
+  const auto dir = testing::scratchDir("cli_tipping_turn");
+  const auto robots = testing::runTravsim("robots --json");
+  ASSERT_EQ(robots.exit_code, 0) << robots.output;
+  std::string bspl5;
+  for (const auto& robot : nlohmann::json::parse(robots.output))
+    if (robot["name"] == "bspl5") bspl5 = robot["model_dir"].get<std::string>();
+  ASSERT_FALSE(bspl5.empty());
+  std::filesystem::copy(bspl5, dir / "bspl5", std::filesystem::copy_options::recursive |
+                                                                        std::filesystem::copy_options::overwrite_existing);
+  std::string sidecar = testing::slurp(dir / "bspl5" / "robot.json");
+  const std::string limit = "\"max_yaw_rate_radps\": 0.8";
+  ASSERT_NE(sidecar.find(limit), std::string::npos);
+  sidecar.replace(sidecar.find(limit), limit.size(), "\"max_yaw_rate_radps\": 1.0");
+  std::ofstream(dir / "bspl5" / "robot.json") << sidecar;
+  const auto r = testing::runTravsim("envelope --robot " + (dir / "bspl5").string() + " -o " + (dir / "env.json").string() +
+                                     " 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("turn none (it tipped or the simulation failed turning on the spot)"), std::string::npos) << r.output;
+  EXPECT_TRUE(nlohmann::json::parse(testing::slurp(dir / "env.json"))["turn_rate_radps"].is_null());
 }
 
 TEST(CliSim, BadRobotInputIsExitTwo) {
