@@ -34,14 +34,23 @@ Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, doub
   return t;
 }
 
+// The sides' surface speed that a turn's yaw rate alone asks for (m/s), at the robot's skid factor.
+double skidSpeed(const RobotSpec& spec, const Twist& t) {
+  return std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor;
+}
+
+// How much of a pair of side speeds is a spin: sides opposite and equal 1, one side still 0.
+double spinShare(double left, double right) {
+  return std::clamp(-left * right / std::max({left * left, right * right, 1e-12}), 0.0, 1.0);
+}
+
 // The skid factor of a turn: spin_skid_factor on the spot, skid_factor once the forward speed reaches
 // a fifth of the turn's skid speed, linear between. Only the heading loop's turns in place (beyond
 // 60 deg of error, twistToward) get the spin's: a path's 45 deg corners are driven, not spun.
 double skidFactorOf(const RobotSpec& spec, const Twist& t) {
   if (spec.spin_skid_factor <= 0 || t.yaw_rate == 0) return spec.skid_factor;
   constexpr double kSpinBlendShare = 0.2;
-  const double skid_speed = std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor;
-  const double on_the_spot = std::clamp(1.0 - std::abs(t.v) / (kSpinBlendShare * skid_speed), 0.0, 1.0);
+  const double on_the_spot = std::clamp(1.0 - std::abs(t.v) / (kSpinBlendShare * skidSpeed(spec, t)), 0.0, 1.0);
   return spec.skid_factor + on_the_spot * (spec.spin_skid_factor - spec.skid_factor);
 }
 
@@ -56,7 +65,7 @@ std::pair<double, double> sideSpeeds(const RobotSpec& spec, Twist t, double limi
 
 // The belts' skid speed of the turn exceeds the forward speed: a pivot more than a drive.
 bool mostlyTurning(const RobotSpec& spec, const Twist& t) {
-  return std::abs(t.yaw_rate) * 0.5 * spec.track_width_m * spec.skid_factor > std::abs(t.v);
+  return skidSpeed(spec, t) > std::abs(t.v);
 }
 
 // An open-loop command clamped to the robot's limits.
@@ -149,8 +158,7 @@ class SkidSteerController final : public CommandedController {
     // corner is then driven as an articulated turn instead of skidding 1.85 m of star wheels round
     // one point. On the spot (sides opposite and equal) it also takes the leading half's turn, or the
     // pair would fold at the joint instead of turning.
-    const double spin_share = std::clamp(-left * right / std::max({left * left, right * right, 1e-12}), 0.0, 1.0);
-    const Twist rear{t.v, spin_share * t.yaw_rate - spec_.articulation_follow_gain * d->qpos[w_.articulation_qpos]};
+    const Twist rear{t.v, spinShare(left, right) * t.yaw_rate - spec_.articulation_follow_gain * d->qpos[w_.articulation_qpos]};
     const auto [rear_left, rear_right] = sideSpeeds(spec_, rear, limit);
     setSide(m, d, rear_left_, rear_left / r);
     setSide(m, d, rear_right_, rear_right / r);
@@ -474,7 +482,7 @@ class LeggedController final : public CommandedController {
     // push for the turn (the front/rear spread of a skid-steer base, 0.42 m here, made shorter).
     // Only a spin gathers them (sides opposite and equal: 1; one side still: 0): a robot turning while
     // it walks needs its full fore-aft support.
-    const double turn_share = std::clamp(-left * right / std::max({left * left, right * right, 1e-12}), 0.0, 1.0);
+    const double turn_share = spinShare(left, right);
     for (Leg& leg : legs_) {
       const double v_cmd = gait_ramp_ * (leg.side > 0 ? left : right);
       const double x_neutral = x_vertical - (leg.hip_x > 0 ? 1 : -1) * spec_.turn_gather_m * turn_share;
