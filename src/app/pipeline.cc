@@ -282,13 +282,17 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     if (!(v >= lo && v <= hi))
       throw PipelineError(path + ": field '" + field + "' = " + fixed(v, 6) + " is outside [" + fixed(lo, 3) + ", " + fixed(hi, 3) + "]");
   };
+  // A per-robot override list: each value in range, and (when the file gives the list) only the run's robots.
+  auto rangePerRobot = [&](const std::string& field, const auto& own, double lo, double hi) {
+    for (const auto& [robot, v] : own) {
+      range((field + "." + robot).c_str(), static_cast<double>(v), lo, hi);
+      if (j.contains(field) && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
+        throw PipelineError(path + ": " + field + ": unknown robot '" + robot + "' (not one of the config's robots)");
+    }
+  };
   if (c.robots.empty()) throw PipelineError(path + ": field 'robots' is empty");
   range("trials", static_cast<double>(c.trials), 1, 1e7);
-  for (const auto& [robot, n] : c.robot_trials) {
-    range(("robot_trials." + robot).c_str(), static_cast<double>(n), 1, 1e7);
-    if (j.contains("robot_trials") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
-      throw PipelineError(path + ": robot_trials: unknown robot '" + robot + "' (not one of the config's robots)");
-  }
+  rangePerRobot("robot_trials", c.robot_trials, 1, 1e7);
   range("tile_m", c.tile_m, 0.05, 100);
   range("approach_m", c.approach_m, 0, c.tile_m);
   range("jitter_m", c.jitter_m, 0, 0.5 * c.tile_m);
@@ -297,20 +301,12 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
     throw PipelineError(path + ": field 'map_model' must be \"forest\", \"mlp\" or \"tree\", got \"" + c.map_model + "\"");
   range("calibration_pairs", c.calibration_pairs, 0, 100000);
   range("calibration_rounds", c.calibration_rounds, 1, 20);
-  for (const auto& [robot, n] : c.robot_calibration_pairs) {
-    range(("robot_calibration_pairs." + robot).c_str(), n, 0, 100000);
-    if (j.contains("robot_calibration_pairs") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
-      throw PipelineError(path + ": robot_calibration_pairs: unknown robot '" + robot + "' (not one of the config's robots)");
-  }
+  rangePerRobot("robot_calibration_pairs", c.robot_calibration_pairs, 0, 100000);
   range("threads", c.threads, 1, 256);
   range("lambda", c.lambda, 0, 1000);
   range("min_probability", c.min_probability, 0, 0.999);
   range("min_path_probability", c.min_path_probability, 0, 1);
-  for (const auto& [robot, p] : c.robot_min_path_probability) {
-    range(("robot_min_path_probability." + robot).c_str(), p, 0, 1);
-    if (j.contains("robot_min_path_probability") && std::find(c.robots.begin(), c.robots.end(), robot) == c.robots.end())
-      throw PipelineError(path + ": robot_min_path_probability: unknown robot '" + robot + "' (not one of the config's robots)");
-  }
+  rangePerRobot("robot_min_path_probability", c.robot_min_path_probability, 0, 1);
   range("validation_pairs", c.validation_pairs, 0, 100000);
   range("validation_min_distance_m", c.validation_min_distance_m, 0, 1e6);
   range("repeats", c.repeats, 1, 100000);
