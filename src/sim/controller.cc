@@ -471,6 +471,7 @@ class LeggedController final : public CommandedController {
     const double half_stride = 0.5 * spec_.max_stride_m;
     // A foot placed behind its neutral point (a lagging body) still sweeps a whole stride.
     constexpr double kStanceMarginM = 0.06;
+    constexpr double kSupportMarginM = 0.03;
     // The swing's commanded foot is over its touchdown point at this share of the swing and on the
     // ground at the next: the saturated servos lag the command by about a tenth of a swing.
     constexpr double kSwingReachShare = 0.7, kSwingDownShare = 0.9;
@@ -518,6 +519,12 @@ class LeggedController final : public CommandedController {
         // sqrt: the foot rises early and stays high until late in the swing.
         z = -extension + gait_ramp_ * (apex + extension) * std::sqrt(std::sin(kPi * std::min(1.0, sigma / kSwingDownShare)));
       }
+      // A foot never crosses under the body's centre (along gravity): the gathered stance of a spin
+      // left the strides room to pull front feet behind it and rear feet ahead (traced: every motor
+      // saturated, the four feet under the centre, and the body rolled over).
+      const double front = leg.hip_x > 0 ? 1 : -1;
+      const double innermost = x_vertical + front * (kSupportMarginM - std::abs(leg.hip_x));
+      x = front > 0 ? std::max(x, innermost) : std::min(x, innermost);
       leg.x_now = x;
       const double r = std::clamp(std::hypot(x, z), spec_.distal_m - spec_.proximal_m + 0.005,
                                   spec_.distal_m + spec_.proximal_m - 0.005);

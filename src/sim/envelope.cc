@@ -14,6 +14,7 @@ constexpr double kResolutionM = 0.05;
 constexpr double kWidthM = 4.0;
 constexpr double kStartXM = 1.5;
 constexpr double kSettleMaxS = 2.0;
+constexpr double kTurnSquareM = 12.0;
 
 double wallSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -101,11 +102,31 @@ void measureFlat(const RobotSpec& robot, double* speed_mps, double* turn_rate_ra
   placeRobot(world, data.get(), 4.0, course.start_y_m, 0.0);
   settle(world, data.get(), *controller, kSettleMaxS, nullptr);
   const TwistResult fwd = runTwist(world, data.get(), *controller, robot.max_speed_mps, 0.0, 4.0);
-  placeRobot(world, data.get(), 4.0, course.start_y_m, 0.0);
-  settle(world, data.get(), *controller, kSettleMaxS, nullptr);
-  const TwistResult turn = runTwist(world, data.get(), *controller, 0.0, robot.max_yaw_rate_radps, 12.0);
   *speed_mps = fwd.ok ? fwd.speed_mps : std::nan("");
-  *turn_rate_radps = turn.ok ? turn.yaw_rate_radps : std::nan("");
+  // A square of its own: a spin "on the spot" wanders (asguard_coop drifted 2 m in 12 s and left the
+  // 4 m wide probe course).
+  terrain::GeneratorParams square;
+  square.kind = terrain::TerrainKind::Flat;
+  square.size_x_m = square.size_y_m = kTurnSquareM;
+  square.resolution_m = kResolutionM;
+  const World turn_world = buildWorld(terrain::generateTerrain(square), robot);
+  DataPtr turn_data = makeData(turn_world);
+  auto turn_controller = makeController(turn_world);
+  // Both ways from two headings a quarter turn apart: one spin of a star-wheeled or legged robot
+  // depends on where its spokes or feet happen to meet the ground (asguard_coop: 0.29 to 0.49 rad/s).
+  double sum = 0;
+  for (double heading_rad : {0.0, 0.5 * kPi})
+    for (double sign : {1.0, -1.0}) {
+      placeRobot(turn_world, turn_data.get(), 0.5 * kTurnSquareM, 0.5 * kTurnSquareM, heading_rad);
+      settle(turn_world, turn_data.get(), *turn_controller, kSettleMaxS, nullptr);
+      const TwistResult turn = runTwist(turn_world, turn_data.get(), *turn_controller, 0.0, sign * robot.max_yaw_rate_radps, 12.0);
+      if (!turn.ok) {
+        *turn_rate_radps = std::nan("");
+        return;
+      }
+      sum += sign * turn.yaw_rate_radps;
+    }
+  *turn_rate_radps = sum / 4;
 }
 
 Envelope runEnvelope(const RobotSpec& robot, const std::function<void(const ProbeResult&)>& progress) {

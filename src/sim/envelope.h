@@ -9,9 +9,11 @@
 // Families are swept upward (ramps 5-45 deg by 5, steps 0.02-0.40 m by 0.02, ditches 0.05-0.60 m by
 // 0.05) and a family stops after two consecutive failures; the envelope value is the largest pass.
 // Flat speed: mean planar speed over the second half of 4 s at the nominal command. Turn rate: mean
-// yaw rate over the second half of 12 s of an on-the-spot turn at the maximum yaw-rate command (star
-// wheels turn in irregular hops: 2 s windows of asguard_coop's spin read 0 to 0.47 rad/s). NaN where
-// the robot tipped or the simulation failed (bspl5 at a 1 rad/s command rolled over after 4.5 s).
+// yaw rate over the second half of 12 s of an on-the-spot turn at the maximum yaw-rate command, the
+// mean of four such spins (left and right, from headings 0 and 90 deg; star wheels turn in irregular
+// hops: 2 s windows of asguard_coop's spin read 0 to 0.47 rad/s, whole spins 0.29 to 0.49). NaN where
+// the robot tipped or the simulation failed in any of them (bspl5 at a 1 rad/s command rolled over
+// after 4.5 s).
 #pragma once
 
 #include "sim/drive.h"

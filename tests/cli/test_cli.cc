@@ -176,7 +176,7 @@ TEST(CliSim, TradrFlippersHeldFlatFailTheStepTheyClimbInAuto) {
   EXPECT_NE(r.output.find("has no flippers"), std::string::npos) << r.output;
 }
 
-// bspl5 with its former 1 rad/s yaw limit rolls over turning on the spot: the envelope says so in
+// bspl5 at a 1.5 rad/s yaw limit rolls over turning on the spot: the envelope says so in
 // words and JSON null, not "nan".
 TEST(CliSim, AnEnvelopeWhoseTurnTipsTheRobotSaysSo) {
   const auto dir = testing::scratchDir("cli_tipping_turn");
@@ -191,7 +191,7 @@ TEST(CliSim, AnEnvelopeWhoseTurnTipsTheRobotSaysSo) {
   std::string sidecar = testing::slurp(dir / "bspl5" / "robot.json");
   const std::string limit = "\"max_yaw_rate_radps\": 0.8";
   ASSERT_NE(sidecar.find(limit), std::string::npos);
-  sidecar.replace(sidecar.find(limit), limit.size(), "\"max_yaw_rate_radps\": 1.0");
+  sidecar.replace(sidecar.find(limit), limit.size(), "\"max_yaw_rate_radps\": 1.5");
   std::ofstream(dir / "bspl5" / "robot.json") << sidecar;
   const auto r = testing::runTravsim("envelope --robot " + (dir / "bspl5").string() + " -o " + (dir / "env.json").string() +
                                      " 2>/dev/null");

@@ -13,17 +13,18 @@ namespace {
 
 struct Expectation {
   const char* robot;
-  // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop 2026-12-18).
+  // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop and
+  // bspl5 2026-12-18, turns the mean of four spins since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
 
 const Expectation kRobots[] = {
-    {"summit_xl", 45, 0.22, 0.25, 2.76},
-    {"asguard", 35, 0.22, 0.25, 1.32},
-    {"asguard_coop", 35, 0.38, 0.60, 0.27},
-    {"tradr", 40, 0.32, 0.30, 1.26},
-    {"bspl5", 20, 0.16, 0.10, 0.78},
+    {"summit_xl", 45, 0.22, 0.25, 2.73},
+    {"asguard", 35, 0.22, 0.25, 1.28},
+    {"asguard_coop", 35, 0.38, 0.60, 0.39},
+    {"tradr", 40, 0.32, 0.30, 1.27},
+    {"bspl5", 25, 0.14, 0.10, 0.80},
     {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
@@ -149,8 +150,8 @@ TEST(Tradr, ClimbsAFlightOfStairs) {
 }
 
 // Issue 21's goals for the closed-loop trot (a Minitaur runs 2 m/s and turns 1 rad/s): 1.14 m/s and
-// 0.78 rad/s measured (0.8 commanded, the second half of a 12 s turn); the turn needs the feet
-// gathered under the body (turn_gather_m).
+// 0.80 rad/s measured (0.8 commanded, four 12 s spins); the turn needs the feet gathered under the
+// body (turn_gather_m).
 TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond) {
   double speed = 0, turn = 0;
   measureFlat(loadRobot("bspl5"), &speed, &turn);
@@ -163,11 +164,11 @@ TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond)
   EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
 }
 
-// Commanded 1 rad/s on the spot, the gathered trot rolls bspl5 over after about 4.5 s (why its
-// max_yaw_rate_radps is 0.8): the envelope gives no turn rate for a robot on its back.
+// Commanded 1.5 rad/s on the spot, the gathered trot rolls bspl5 over (5 of 8 spins; 1 rad/s: 2 of
+// 8, why its max_yaw_rate_radps is 0.8): the envelope gives no turn rate for a robot on its back.
 TEST(Bspl5, TheEnvelopeGivesNoTurnRateWhereTheTurnRollsItOver) {
   RobotSpec robot = loadRobot("bspl5");
-  robot.max_yaw_rate_radps = 1.0;
+  robot.max_yaw_rate_radps = 1.5;
   double speed = 0, turn = 0;
   measureFlat(robot, &speed, &turn);
   EXPECT_TRUE(std::isnan(turn)) << turn;
