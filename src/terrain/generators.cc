@@ -1,5 +1,6 @@
 #include "terrain/generators.h"
 
+#include "common/hash.h"
 #include "common/units.h"
 
 #include <algorithm>
@@ -10,15 +11,7 @@
 namespace travsim::terrain {
 namespace {
 
-
-// splitmix64: tiny, portable and well mixed; all randomness in terrains comes from it.
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
+// All randomness in terrains comes from splitmix64 (common/hash.h): tiny, portable and well mixed.
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : state_(mix64(seed ^ 0x7472617673696dULL)) {}
