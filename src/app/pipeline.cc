@@ -635,9 +635,12 @@ std::string trialOverrides(const PipelineConfig& c) {  // " (bspl5 750, ...)"
   return o.empty() ? o : " (" + o + ")";
 }
 
-std::string pathBarOverrides(const PipelineConfig& c) {  // " (tradr 0.90, ...)"
+// ", paths with P < 0.80 (tradr 0.90) refused"; a per-robot bar shows even where the global one is 0.
+std::string pathBarSummary(const PipelineConfig& c) {
   const std::string o = robotOverrides(c, c.robot_min_path_probability, [](double p) { return fixed(p, 2); });
-  return o.empty() ? o : " (" + o + ")";
+  if (c.min_path_probability > 0)
+    return ", paths with P < " + fixed(c.min_path_probability, 2) + (o.empty() ? o : " (" + o + ")") + " refused";
+  return o.empty() ? o : ", paths refused below their robot's bar (" + o + "; the others: none)";
 }
 
 std::string calibrationOverrides(const PipelineConfig& c) {  // "; bspl5 20, ..."
@@ -654,8 +657,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
      << " trials per robot" << trialOverrides(c) << ", seed " << c.seed << ", tiles " << c.tile_m << " m. Path from (" << c.start_m[0] << ", "
      << c.start_m[1] << ") to (" << c.goal_m[0] << ", " << c.goal_m[1] << ") m, cost = distance + " << c.lambda
      << " m x -ln p, edges with p < " << c.min_probability << " impassable"
-     << (c.min_path_probability > 0 ? ", paths with P < " + fixed(c.min_path_probability, 2) + pathBarOverrides(c) + " refused"
-                                    : std::string())
+     << pathBarSummary(c)
      << ". Trials "
      << (c.approach_m > 0 ? "start " + fixed(c.approach_m, 2) + " m behind the tile's centre, heading in at -45, 0 or +45 deg "
                             "(where a replay hands over to the leg) and follow the line between the centres"
