@@ -2,7 +2,7 @@
 # Issue 19's closed-loop check of a pipeline's maps on terrains no training used: for every robot of
 # PIPELINE_DIR, `travsim validate` on mixed terrains of the given seeds (default 3 4 6 7 8 9; the
 # pipeline's own terrains are seeds 1 and 2), 100 pairs each >= 8 m apart, edges >= 0.9, paths >= the
-# robot's bar as its pipeline validation used it (0.8; tradr, bspl5 and asguard_coop 0.9; BAR=P overrides). Prints
+# robot's bar as its pipeline validation used it (0.8; tradr, bspl5 and asguard_coop 0.9, asguard 0.95; BAR=P overrides). Prints
 # each robot's line per terrain and pooled ("all terrains"); OUT/ROBOT/validate.md has the table,
 # OUT/ROBOT.log the progress and any error (3 m 53 s for the demo's five robots, six seeds, 2 cores, a
 # fast day). Usage: bench/held_out.sh PIPELINE_DIR OUT [SEED...]

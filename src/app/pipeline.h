@@ -69,8 +69,11 @@ struct PipelineConfig {
   /// Per-robot bars that replace it: tradr, bspl5 and asguard_coop 0.9. At 0.8 their calibrated maps
   /// promised what they reached, 87-88 % on four held-out terrains (the coop 87 % on six), below the
   /// 90 % a path should be driven; at 0.9 they reached 96 %, 90 % and 90 %, serving a third to a half as
-  /// many pairs (README, Closed-loop validation).
-  std::map<std::string, double> robot_min_path_probability{{"tradr", 0.9}, {"bspl5", 0.9}, {"asguard_coop", 0.9}};
+  /// many pairs. asguard 0.95: on twelve held-out terrains it reached 90.5 % at 0.8 (four terrains
+  /// below 90 %), 93 % at 0.9 and 97 % at 0.95 (every terrain >= 90.9 %, 42 % of pairs served
+  /// against 53 %); four more terrains confirmed it (README, Closed-loop validation).
+  std::map<std::string, double> robot_min_path_probability{
+      {"tradr", 0.9}, {"bspl5", 0.9}, {"asguard_coop", 0.9}, {"asguard", 0.95}};
   double minPathProbabilityFor(const std::string& robot) const {
     const auto it = robot_min_path_probability.find(robot);
     return it == robot_min_path_probability.end() ? min_path_probability : it->second;
