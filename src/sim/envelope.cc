@@ -113,7 +113,7 @@ void measureFlat(const RobotSpec& robot, double* speed_mps, double* turn_rate_ra
   DataPtr turn_data = makeData(turn_world);
   auto turn_controller = makeController(turn_world);
   // Both ways from two headings a quarter turn apart: one spin of a star-wheeled or legged robot
-  // depends on where its spokes or feet happen to meet the ground (asguard_coop: 0.29 to 0.49 rad/s).
+  // depends on where its spokes or feet happen to meet the ground (asguard_coop: 0.27 to 0.53 rad/s).
   double sum = 0;
   for (double heading_rad : {0.0, 0.5 * kPi})
     for (double sign : {1.0, -1.0}) {

@@ -11,7 +11,7 @@
 // Flat speed: mean planar speed over the second half of 4 s at the nominal command. Turn rate: mean
 // yaw rate over the second half of 12 s of an on-the-spot turn at the maximum yaw-rate command, the
 // mean of four such spins (left and right, from headings 0 and 90 deg; star wheels turn in irregular
-// hops: 2 s windows of asguard_coop's spin read 0 to 0.47 rad/s, whole spins 0.29 to 0.49). NaN where
+// hops: 2 s windows of asguard_coop's spin read 0 to 0.47 rad/s, whole spins 0.27 to 0.53). NaN where
 // the robot tipped or the simulation failed in any of them (bspl5 at a 1 rad/s command rolled over
 // after 4.5 s).
 #pragma once
