@@ -61,7 +61,7 @@ json identity(const CampaignConfig& c, const sim::RobotSpec& robot, const std::s
   json j{{"robot", robot.name},
          {"robot_hash", robot.sidecar_hash},
          {"terrain_hash", terrain_hash},
-         {"footprint_m", robot.footprint_m},
+         {"footprint_m", robot.feature_footprint_m},  // the features' (TrialStore::footprint)
          {"tile_m", c.tile_m},
          {"seed", c.seed},
          {"jitter_m", c.jitter_m},

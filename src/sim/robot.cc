@@ -84,6 +84,9 @@ class Sidecar {
       throw RobotError(file_ + ": field '" + path + "' must be an array of two numbers");
     return {n[0].get<double>(), n[1].get<double>()};
   }
+  std::array<double, 2> pairOr(const std::string& path, const std::array<double, 2>& fallback) const {
+    return node(path, false).is_null() ? fallback : pair(path);
+  }
 
  private:
   std::string file_;
@@ -298,14 +301,17 @@ RobotSpec loadRobot(const std::string& name_or_dir) {
   r.nominal_speed_mps = s.number("nominal_speed_mps", 0.001, 50);
   r.max_speed_mps = s.numberOr("max_speed_mps", r.nominal_speed_mps, r.nominal_speed_mps, 50);
   r.max_yaw_rate_radps = s.number("max_yaw_rate_radps", 0.01, 50);
+  // Placement rests on footprint_m, the terrain features on feature_footprint_m (default: the same).
   r.footprint_m = s.pair("footprint_m");
-  for (double side : r.footprint_m)  // placement and the footprint features rest on it
-    if (!(side >= 0.01 && side <= 20)) {
-      std::ostringstream msg;
-      msg << sidecar_path.string() << ": field 'footprint_m' = [" << r.footprint_m[0] << ", " << r.footprint_m[1]
-          << "]: both sides must be in [0.01, 20] m";
-      throw RobotError(msg.str());
-    }
+  r.feature_footprint_m = s.pairOr("feature_footprint_m", r.footprint_m);
+  for (const auto& [field, fp] : {std::pair{"footprint_m", r.footprint_m}, std::pair{"feature_footprint_m", r.feature_footprint_m}})
+    for (double side : fp)
+      if (!(side >= 0.01 && side <= 20)) {
+        std::ostringstream msg;
+        msg << sidecar_path.string() << ": field '" << field << "' = [" << fp[0] << ", " << fp[1]
+            << "]: both sides must be in [0.01, 20] m";
+        throw RobotError(msg.str());
+      }
   r.spawn_height_m = s.number("spawn_height_m", 0, 5);
   r.tip_roll_rad = s.number("limits.tip_roll_rad", 0.05, 3.2);
   r.tip_pitch_rad = s.number("limits.tip_pitch_rad", 0.05, 3.2);

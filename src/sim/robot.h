@@ -46,7 +46,10 @@ struct RobotSpec {
   /// speed commands it. Driving to a goal stays at the nominal speed, as trials and replays must.
   double max_speed_mps = 0;
   double max_yaw_rate_radps = 0;  ///< largest yaw rate the controller commands
-  std::array<double, 2> footprint_m{0, 0};  ///< length (x), width (y)
+  std::array<double, 2> footprint_m{0, 0};  ///< length (x), width (y): placement, spawn, map edges
+  /// The rectangle the terrain features look under (default footprint_m): tradr's flippers reach
+  /// beyond its folded length in its flat posture, and rocks there stop it.
+  std::array<double, 2> feature_footprint_m{0, 0};
   double spawn_height_m = 0;      ///< base origin above the ground when resting on flat ground
   double tip_roll_rad = 0, tip_pitch_rad = 0;  ///< |roll| or |pitch| beyond these: tipped
   // drive
@@ -129,9 +132,9 @@ RobotSpec loadRobot(const std::string& name_or_dir);
 
 const char* locomotionName(Locomotion l);
 
-/// The robot's footprint_m as the terrain features take it.
+/// The footprint the terrain features take (feature_footprint_m).
 inline terrain::Footprint footprintOf(const RobotSpec& robot) {
-  return {robot.footprint_m[0], robot.footprint_m[1]};
+  return {robot.feature_footprint_m[0], robot.feature_footprint_m[1]};
 }
 
 }  // namespace travsim::sim

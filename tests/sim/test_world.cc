@@ -324,6 +324,33 @@ TEST(Robots, BuiltInsLoadWithTheirSidecars) {
   EXPECT_NEAR(mj_getTotalmass(buildWorld(ramp(0), loadRobot("trx4")).model()), 2.8, 0.05);
 }
 
+// tradr's flippers reach 0.26 m beyond its folded 0.68 m in the flat posture: its features look under
+// 1.2 m (feature_footprint_m) while placement keeps 0.68 m; the others use footprint_m for both.
+TEST(Robots, TradrsFeaturesSeeWhatItsFlippersReach) {
+  const RobotSpec tradr = loadRobot("tradr"), summit = loadRobot("summit_xl");
+  EXPECT_EQ(summit.feature_footprint_m, summit.footprint_m);
+  EXPECT_DOUBLE_EQ(tradr.footprint_m[0], 0.68);
+  EXPECT_DOUBLE_EQ(footprintOf(tradr).length_m, 1.20);
+  terrain::Heightmap t = ramp(0, 6, 6);
+  const terrain::TileGrid grid = terrain::makeTileGrid(t.geometry, 0.65);
+  // A 0.15 m ridge 0.45-0.55 m east of tile (4, 4)'s centre: beyond the folded tracks, under the flippers.
+  for (int r = 0; r < t.rows(); ++r)
+    for (int c = 0; c < t.cols(); ++c) {
+      const double dx = t.geometry.cellCenterX(c) - grid.centerX(4);
+      if (dx > 0.45 && dx < 0.55) t.elevation_m(r, c) += 0.15f;
+    }
+  const auto stats = terrain::computeTileStats(t, grid);
+  const auto seen = terrain::transitionFeatures(t, grid, stats, 4, 4, terrain::Direction::E, footprintOf(tradr));
+  const auto folded = terrain::transitionFeatures(t, grid, stats, 4, 4, terrain::Direction::E, {0.68, 0.59});
+  EXPECT_GT(seen.footprint_start_rise_m, 0.1);
+  EXPECT_LT(folded.footprint_start_rise_m, 0.02);
+  // Placement still rests on the folded footprint: the ground plane under it ignores the box.
+  const World w = buildWorld(t, tradr);
+  const auto plane = groundPlaneUnder(w, grid.centerX(4), grid.centerY(4), 0.0);
+  ASSERT_TRUE(plane);
+  EXPECT_LT(plane->max_rise_m, 0.02);
+}
+
 void writeRobot(const std::filesystem::path& dir, const std::string& sidecar, const std::string& mjcf) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "robot.json") << sidecar;
@@ -371,6 +398,16 @@ TEST(Robots, BadRobotsGetClearErrors) {
   writeRobot(dir / "flat", flat, mjcf);
   EXPECT_NE(errorOf((dir / "flat").string()).find("'footprint_m' = [0.73, 0]"), std::string::npos)
       << errorOf((dir / "flat").string());
+
+  std::string feature = sidecar;
+  feature.replace(feature.find("\"footprint_m\": [0.73, 0.61]"), 27, "\"footprint_m\": [0.73, 0.61], \"feature_footprint_m\": [-1, 0.6]");
+  writeRobot(dir / "feature", feature, mjcf);
+  EXPECT_NE(errorOf((dir / "feature").string()).find("'feature_footprint_m' = [-1, 0.6]"), std::string::npos)
+      << errorOf((dir / "feature").string());
+  feature.replace(feature.find("[-1, 0.6]"), 9, "\"wide\"");
+  writeRobot(dir / "feature", feature, mjcf);
+  EXPECT_NE(errorOf((dir / "feature").string()).find("'feature_footprint_m' must be an array of two numbers"), std::string::npos)
+      << errorOf((dir / "feature").string());
 
   writeRobot(dir / "bad_mjcf", sidecar, "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
   EXPECT_NE(errorOf((dir / "bad_mjcf").string()).find("r.xml"), std::string::npos);
