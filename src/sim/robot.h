@@ -137,4 +137,9 @@ inline terrain::Footprint footprintOf(const RobotSpec& robot) {
   return {robot.feature_footprint_m[0], robot.feature_footprint_m[1]};
 }
 
+/// The footprint placement rests on (footprint_m): known ground under it, the spawn plane.
+inline terrain::Footprint placementFootprintOf(const RobotSpec& robot) {
+  return {robot.footprint_m[0], robot.footprint_m[1]};
+}
+
 }  // namespace travsim::sim

@@ -17,7 +17,7 @@ double unitFromSeed(std::uint64_t seed, int k) {  // in [-1, 1)
 }
 
 bool footprintOk(const World& w, double x, double y, double yaw) {
-  return terrain::footprintOverKnownGround(w.terrain, x, y, yaw, {w.robot.footprint_m[0], w.robot.footprint_m[1]});
+  return terrain::footprintOverKnownGround(w.terrain, x, y, yaw, placementFootprintOf(w.robot));
 }
 
 }  // namespace

@@ -274,7 +274,7 @@ Eigen::Quaterniond orientationZYX(double yaw, double pitch, double roll) {
 }
 
 std::optional<GroundPlane> groundPlaneUnder(const World& w, double x, double y, double yaw) {
-  const auto p = terrain::footprintPlane(w.terrain, x, y, yaw, {w.robot.footprint_m[0], w.robot.footprint_m[1]});
+  const auto p = terrain::footprintPlane(w.terrain, x, y, yaw, placementFootprintOf(w.robot));
   if (!p) return std::nullopt;
   return GroundPlane{p->height_m, p->across_rad, -p->along_rad, p->max_rise_m};  // nose up is negative pitch
 }
