@@ -20,15 +20,16 @@ struct Twist {
   double v = 0, yaw_rate = 0;
 };
 
-// Heading control toward a goal: turn in place beyond 60 deg of error, slow down in the last
-// slowdown radius.
+// Heading control toward a goal: turn in place beyond the robot's turn_in_place_rad of error (60 deg
+// by default), slow down in the last slowdown radius.
 Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, double goal_y, double max_speed_mps) {
   const double dx = goal_x - s.x, dy = goal_y - s.y;
   const double dist = std::hypot(dx, dy);
   const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
   Twist t;
   t.yaw_rate = std::clamp(spec.heading_kp * err, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps);
-  const double align = std::max(0.0, (std::cos(err) - 0.5) / 0.5);
+  const double on_the_spot = std::cos(spec.turn_in_place_rad);
+  const double align = std::max(0.0, (std::cos(err) - on_the_spot) / (1.0 - on_the_spot));
   const double near = spec.slowdown_radius_m > 0 ? std::min(1.0, dist / spec.slowdown_radius_m) : 1.0;
   t.v = std::min(spec.nominal_speed_mps, max_speed_mps) * align * std::max(near, 0.15);
   return t;
@@ -46,7 +47,7 @@ double spinShare(double left, double right) {
 
 // The skid factor of a turn: spin_skid_factor on the spot, skid_factor once the forward speed reaches
 // a fifth of the turn's skid speed, linear between. Only the heading loop's turns in place (beyond
-// 60 deg of error, twistToward) get the spin's: a path's 45 deg corners are driven, not spun.
+// turn_in_place_rad of error, twistToward) get the spin's: a path's 45 deg corners are driven, not spun.
 double skidFactorOf(const RobotSpec& spec, const Twist& t) {
   if (spec.spin_skid_factor <= 0 || t.yaw_rate == 0) return spec.skid_factor;
   constexpr double kSpinBlendShare = 0.2;

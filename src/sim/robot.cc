@@ -244,6 +244,7 @@ void readController(const Sidecar& s, const std::string& file, RobotSpec& r) {
   r.skid_factor = s.numberOr("controller.skid_factor", r.skid_factor, 0.1, 10);
   r.spin_skid_factor = s.numberOr("controller.spin_skid_factor", 0.0, 0.1, 100);
   r.slowdown_radius_m = s.numberOr("controller.slowdown_radius_m", r.slowdown_radius_m, 0, 100);
+  r.turn_in_place_rad = s.numberOr("controller.turn_in_place_deg", 60.0, 5, 180) * kPi / 180.0;
   r.phase_kp = s.numberOr("controller.phase_kp", r.phase_kp, 0, 1000);
   const json& phases = s.node("controller.phase_offsets_deg", false);
   if (!phases.is_null()) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "common/errors.h"
+#include "common/units.h"
 
 #include "terrain/features.h"
 
@@ -64,6 +65,9 @@ struct RobotSpec {
   /// base scrubs far more turning about its middle than turning while it drives.
   double spin_skid_factor = 0;
   double slowdown_radius_m = 0.3; ///< speed ramps down linearly inside this distance to the goal
+  /// Heading error beyond which the robot turns on the spot (sidecar "controller.turn_in_place_deg");
+  /// forward speed falls with the error's cosine up to it.
+  double turn_in_place_rad = 60.0 * kPi / 180.0;
   double phase_kp = 0.0;          ///< star wheels: rad/s of correction per rad of phase error
   std::map<std::string, double> phase_offsets_rad;  ///< star wheels: target phase per actuator
   /// Articulated skid-steer (sidecar "articulation"): the drive actuators of a trailing half, steered

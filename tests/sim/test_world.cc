@@ -270,6 +270,42 @@ TEST(Drive, ATrackedRobotWhosePivotWedgesOnARockBacksOffAndGetsThere) {
   EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
 }
 
+// tradr turns on the spot beyond its turn_in_place_deg of heading error, flippers raised as for any
+// pivot, instead of sweeping its 1.2 m of flippers sideways through a corner on the ground.
+TEST(Drive, ATrackedRobotTurnsOnTheSpotBeyondItsTurnInPlaceAngle) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Flat;
+  p.size_x_m = p.size_y_m = 6, p.resolution_m = 0.05;
+  const terrain::Heightmap flat = terrain::generateTerrain(p);
+  // The base's largest distance from the straight line to a goal 46 deg to its left.
+  auto widestSwing = [&](const RobotSpec& robot) {
+    const World w = buildWorld(flat, robot);
+    DataPtr d = makeData(w);
+    auto controller = makeController(w);
+    placeRobotOnGround(w, d.get(), 2.0, 2.0, 0.0);
+    EXPECT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+    DriveSpec spec;
+    const double bearing = 0.8;
+    spec.goal_x_m = 2.0 + 2.5 * std::cos(bearing), spec.goal_y_m = 2.0 + 2.5 * std::sin(bearing);
+    spec.goal_tolerance_m = 0.16, spec.time_limit_s = 15;
+    double widest = 0;
+    spec.observer = [&](const mjData* dd) {
+      const BaseState s = baseState(w, dd);
+      widest = std::max(widest, std::abs(-(s.x - 2.0) * std::sin(bearing) + (s.y - 2.0) * std::cos(bearing)));
+    };
+    const DriveResult r = driveToGoal(w, d.get(), *controller, spec);
+    EXPECT_EQ(r.outcome, Outcome::Success) << r.detail;
+    return widest;
+  };
+  RobotSpec tradr = loadRobot("tradr");
+  ASSERT_LT(tradr.turn_in_place_rad, 0.6);
+  const double pivoting = widestSwing(tradr);
+  tradr.turn_in_place_rad = 60 * M_PI / 180;  // every other robot's: it drives on while it turns
+  const double driving = widestSwing(tradr);
+  EXPECT_LT(pivoting, 0.10);  // measured 0.080 m (25 deg), against 0.136 m (60 deg)
+  EXPECT_GT(driving, pivoting + 0.03) << pivoting;
+}
+
 // Braked belts and stiff legs hum at a few cm/s without going anywhere; settling must still end.
 TEST(Settle, TrackedAndLeggedRobotsComeToRestBeforeTheLimit) {
   for (const std::string robot : {"tradr", "bspl5"}) {
@@ -408,6 +444,12 @@ TEST(Robots, BadRobotsGetClearErrors) {
   writeRobot(dir / "feature", feature, mjcf);
   EXPECT_NE(errorOf((dir / "feature").string()).find("'feature_footprint_m' must be an array of two numbers"), std::string::npos)
       << errorOf((dir / "feature").string());
+
+  std::string pivot = sidecar;
+  pivot.replace(pivot.find("\"heading_kp\""), 12, "\"turn_in_place_deg\": 2, \"heading_kp\"");
+  writeRobot(dir / "pivot", pivot, mjcf);
+  EXPECT_NE(errorOf((dir / "pivot").string()).find("'controller.turn_in_place_deg'"), std::string::npos)
+      << errorOf((dir / "pivot").string());
 
   writeRobot(dir / "bad_mjcf", sidecar, "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
   EXPECT_NE(errorOf((dir / "bad_mjcf").string()).find("r.xml"), std::string::npos);
