@@ -20,6 +20,13 @@ struct Twist {
   double v = 0, yaw_rate = 0;
 };
 
+// cos of the robot's turn-in-place angle. The default 60 deg gives exactly the 0.5 of the fixed rule
+// before the parameter: cos(pi / 3) rounds to 0.5000000000000001, and trials and replays are chaotic
+// enough for that to move every robot's demo figures.
+double turnInPlaceCosine(const RobotSpec& spec) {
+  return spec.turn_in_place_rad == 60.0 * kPi / 180.0 ? 0.5 : std::cos(spec.turn_in_place_rad);
+}
+
 // Heading control toward a goal: turn in place beyond the robot's turn_in_place_rad of error (60 deg
 // by default), slow down in the last slowdown radius.
 Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, double goal_y, double max_speed_mps) {
@@ -28,7 +35,7 @@ Twist twistToward(const RobotSpec& spec, const BaseState& s, double goal_x, doub
   const double err = wrapAngle(std::atan2(dy, dx) - s.yaw);
   Twist t;
   t.yaw_rate = std::clamp(spec.heading_kp * err, -spec.max_yaw_rate_radps, spec.max_yaw_rate_radps);
-  const double on_the_spot = std::cos(spec.turn_in_place_rad);
+  const double on_the_spot = turnInPlaceCosine(spec);
   const double align = std::max(0.0, (std::cos(err) - on_the_spot) / (1.0 - on_the_spot));
   const double near = spec.slowdown_radius_m > 0 ? std::min(1.0, dist / spec.slowdown_radius_m) : 1.0;
   t.v = std::min(spec.nominal_speed_mps, max_speed_mps) * align * std::max(near, 0.15);
