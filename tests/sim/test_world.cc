@@ -416,48 +416,42 @@ TEST(Robots, BadRobotsGetClearErrors) {
   writeRobot(dir / "ok", sidecar, mjcf);
   EXPECT_EQ(errorOf((dir / "ok").string()), "");
 
-  writeRobot(dir / "broken_json", "{ \"name\": ", mjcf);
-  EXPECT_NE(errorOf((dir / "broken_json").string()).find("malformed JSON"), std::string::npos);
+  // Writes the robot, loads it once and expects `needle` in the error it gets.
+  auto expectError = [&](const std::string& name, const std::string& text, const std::string& needle,
+                         const std::string& model = "") {
+    writeRobot(dir / name, text, model.empty() ? mjcf : model);
+    const std::string error = errorOf((dir / name).string());
+    EXPECT_NE(error.find(needle), std::string::npos) << name << ": " << error;
+  };
+  expectError("broken_json", "{ \"name\": ", "malformed JSON");
 
   std::string no_speed = sidecar;
   no_speed.replace(no_speed.find("\"nominal_speed_mps\""), 19, "\"speed\"");
-  writeRobot(dir / "missing", no_speed, mjcf);
-  EXPECT_NE(errorOf((dir / "missing").string()).find("missing field 'nominal_speed_mps'"), std::string::npos);
+  expectError("missing", no_speed, "missing field 'nominal_speed_mps'");
 
   std::string typed = sidecar;
   typed.replace(typed.find("\"mass_kg\": 51.0"), 15, "\"mass_kg\": \"heavy\"");
-  writeRobot(dir / "typed", typed, mjcf);
-  EXPECT_NE(errorOf((dir / "typed").string()).find("'mass_kg' must be a number"), std::string::npos);
+  expectError("typed", typed, "'mass_kg' must be a number");
 
   std::string flat = sidecar;
   flat.replace(flat.find("\"footprint_m\": [0.73, 0.61]"), 27, "\"footprint_m\": [0.73, 0]");
-  writeRobot(dir / "flat", flat, mjcf);
-  EXPECT_NE(errorOf((dir / "flat").string()).find("'footprint_m' = [0.73, 0]"), std::string::npos)
-      << errorOf((dir / "flat").string());
+  expectError("flat", flat, "'footprint_m' = [0.73, 0]");
 
   std::string feature = sidecar;
   feature.replace(feature.find("\"footprint_m\": [0.73, 0.61]"), 27, "\"footprint_m\": [0.73, 0.61], \"feature_footprint_m\": [-1, 0.6]");
-  writeRobot(dir / "feature", feature, mjcf);
-  EXPECT_NE(errorOf((dir / "feature").string()).find("'feature_footprint_m' = [-1, 0.6]"), std::string::npos)
-      << errorOf((dir / "feature").string());
+  expectError("feature", feature, "'feature_footprint_m' = [-1, 0.6]");
   feature.replace(feature.find("[-1, 0.6]"), 9, "\"wide\"");
-  writeRobot(dir / "feature", feature, mjcf);
-  EXPECT_NE(errorOf((dir / "feature").string()).find("'feature_footprint_m' must be an array of two numbers"), std::string::npos)
-      << errorOf((dir / "feature").string());
+  expectError("feature", feature, "'feature_footprint_m' must be an array of two numbers");
 
   std::string pivot = sidecar;
   pivot.replace(pivot.find("\"heading_kp\""), 12, "\"turn_in_place_deg\": 2, \"heading_kp\"");
-  writeRobot(dir / "pivot", pivot, mjcf);
-  EXPECT_NE(errorOf((dir / "pivot").string()).find("'controller.turn_in_place_deg'"), std::string::npos)
-      << errorOf((dir / "pivot").string());
+  expectError("pivot", pivot, "'controller.turn_in_place_deg'");
 
-  writeRobot(dir / "bad_mjcf", sidecar, "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
-  EXPECT_NE(errorOf((dir / "bad_mjcf").string()).find("r.xml"), std::string::npos);
+  expectError("bad_mjcf", sidecar, "r.xml", "<mujoco><worldbody><body><geom type=\"sphere\"/></body></worldbody>");
 
   std::string bad_act = sidecar;
   bad_act.replace(bad_act.find("\"wheel_fl\""), 10, "\"wheel_xx\"");
-  writeRobot(dir / "bad_act", bad_act, mjcf);
-  EXPECT_NE(errorOf((dir / "bad_act").string()).find("'wheel_xx'"), std::string::npos);
+  expectError("bad_act", bad_act, "'wheel_xx'");
 }
 
 TEST(Robots, BadArticulationsGetClearErrors) {
