@@ -188,6 +188,46 @@ void replayPair(const sim::World& world, const label::TraversabilityMaps& maps, 
   }
 }
 
+}  // namespace
+
+std::vector<FailingTransition> failingTransitions(const std::vector<PairResult>& pairs) {
+  std::vector<FailingTransition> out;
+  for (const PairResult& p : pairs) {
+    if (!p.planned || p.reached || p.failed_step < 0 || p.failed_step + 1 >= static_cast<int>(p.tiles.size())) continue;
+    const plan::Tile a = p.tiles[static_cast<size_t>(p.failed_step)];
+    const auto d = plan::stepDirection(a, p.tiles[static_cast<size_t>(p.failed_step) + 1]);
+    const std::string dir = d ? terrain::directionName(*d) : "?";
+    const bool first_leg = p.failed_step == 0;
+    const double edge_p = p.edge_p[static_cast<size_t>(p.failed_step)];
+    auto same = [&](const FailingTransition& t) {
+      return t.from.row == a.row && t.from.col == a.col && t.dir == dir && t.first_leg == first_leg &&
+             (first_leg || std::abs(t.entry_turn_rad - p.entry_turn_rad) < 1e-6);
+    };
+    auto it = std::find_if(out.begin(), out.end(), same);
+    if (it == out.end()) {
+      FailingTransition t;
+      t.from = a, t.dir = dir, t.first_leg = first_leg, t.entry_turn_rad = first_leg ? 0 : p.entry_turn_rad;
+      t.edge_p = edge_p, t.trial_outcome = p.trial_outcome;
+      out.push_back(std::move(t));
+      it = std::prev(out.end());
+    }
+    it->pairs.push_back(p.index);
+    it->edge_p = std::min(it->edge_p, edge_p);
+    it->trial_repeats += p.trial_repeats;
+    it->trial_repeats_succeeded += p.trial_repeats_succeeded;
+  }
+  for (FailingTransition& t : out) std::sort(t.pairs.begin(), t.pairs.end());
+  std::stable_sort(out.begin(), out.end(), [](const FailingTransition& x, const FailingTransition& y) {
+    if (x.pairs.size() != y.pairs.size()) return x.pairs.size() > y.pairs.size();
+    if (x.from.row != y.from.row) return x.from.row < y.from.row;
+    if (x.from.col != y.from.col) return x.from.col < y.from.col;
+    return x.dir < y.dir;
+  });
+  return out;
+}
+
+namespace {
+
 // Reach rate and reliability of paths and of the transitions each driven path crossed (a failed path's
 // transitions up to the failing one: those before it succeeded, that one failed).
 ValidateSummary summarise(const std::string& robot, const std::vector<PairResult>& pairs) {
@@ -221,6 +261,9 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
     }
   }
   s.failed_edges_mean_p = failed_with_repeats ? failed_p_sum / failed_with_repeats : 0;
+  const std::vector<FailingTransition> failing = failingTransitions(pairs);
+  s.failing_transitions = static_cast<int>(failing.size());
+  s.most_failures_on_one_transition = failing.empty() ? 0 : static_cast<int>(failing.front().pairs.size());
   s.planned_share = static_cast<double>(s.planned) / s.pairs;
   s.reach_rate = s.planned ? static_cast<double>(s.reached) / s.planned : 0;
   s.paths = label::reliability(path_p, path_y, 5);
@@ -292,7 +335,9 @@ json summaryJson(const ValidateSummary& s, const ValidateConfig& cfg) {
                        {"succeeded", s.failures_trial_succeeded},
                        {"repeats", s.repeat_trials},
                        {"repeats_succeeded", s.repeat_trials_succeeded},
-                       {"failed_edges_mean_p", s.failed_edges_mean_p}}},
+                       {"failed_edges_mean_p", s.failed_edges_mean_p},
+                       {"distinct_transitions", s.failing_transitions},
+                       {"most_failures_on_one_transition", s.most_failures_on_one_transition}}},
                      {"config",
                       {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
                        {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
@@ -328,6 +373,12 @@ ValidateSummary poolValidations(const std::vector<ValidateResult>& results) {
     wall_s += r.summary.wall_s;
   }
   ValidateSummary s = summarise(results.front().summary.robot, pairs);
+  // The same tile on two terrains is two transitions: counted per terrain, not from the pooled pairs.
+  s.failing_transitions = s.most_failures_on_one_transition = 0;
+  for (const ValidateResult& r : results) {
+    s.failing_transitions += r.summary.failing_transitions;
+    s.most_failures_on_one_transition = std::max(s.most_failures_on_one_transition, r.summary.most_failures_on_one_transition);
+  }
   s.turn_exponent = results.front().summary.turn_exponent;
   s.entry_turns = results.front().summary.entry_turns;
   s.wall_s = wall_s;
@@ -377,12 +428,13 @@ void writeValidationSet(const std::string& dir, const ValidationSet& set, const 
      << fixed(100 * s.planned_share, 1) << " %) got a path.\n\n"
      << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") on each terrain, planned and driven as in each terrain's "
      << "own `validate.md` (NAME/); gap = mean predicted P - reach rate.\n\n"
-     << "| terrain | pairs | planned | reached | reach rate | mean predicted P | gap | ECE (paths) | failures: trial fails / trial succeeds |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+     << "| terrain | pairs | planned | reached | reach rate | mean predicted P | gap | ECE (paths) | failures: trial fails / trial succeeds | failing transitions (most failures on one) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   auto row = [&](const std::string& name, const ValidateSummary& r) {
     md << "| " << name << " | " << r.pairs << " | " << r.planned << " | " << r.reached << " | " << fixed(r.reach_rate)
        << " | " << fixed(r.mean_predicted_p) << " | " << fixed(r.mean_predicted_p - r.reach_rate) << " | "
-       << fixed(r.paths.ece) << " | " << r.failures_trial_failed << " / " << r.failures_trial_succeeded << " |\n";
+       << fixed(r.paths.ece) << " | " << r.failures_trial_failed << " / " << r.failures_trial_succeeded << " | "
+       << r.failing_transitions << " (" << r.most_failures_on_one_transition << ") |\n";
   };
   for (size_t k = 0; k < set.results.size(); ++k) row("[" + set.names[k] + "](" + set.names[k] + "/validate.md)", set.results[k].summary);
   row("**all**", s);
@@ -391,6 +443,33 @@ void writeValidationSet(const std::string& dir, const ValidationSet& set, const 
      << s.transitions.count << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p");
   writeFileAtomically((fs::path(dir) / "validate.md").string(), md.str());
 }
+
+namespace {
+
+// Where to look first: the transitions that failed the most paths (a corridor's one bad edge).
+std::string failingTransitionsMarkdown(const std::vector<FailingTransition>& failing) {
+  if (failing.empty()) return "";
+  std::ostringstream md;
+  int failures = 0;
+  for (const FailingTransition& t : failing) failures += static_cast<int>(t.pairs.size());
+  md << "\n## Failing transitions\n\n" << failures << " failed paths on " << failing.size()
+     << " distinct transitions, most first.\n\n"
+     << "| tile (row, col) | direction | entered | failed paths | map p | as a trial | jittered repeats succeeded |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const FailingTransition& t : failing) {
+    md << "| " << t.from.row << ", " << t.from.col << " | " << t.dir << " | "
+       << (t.first_leg ? std::string("from the centre at rest") : fixed(t.entry_turn_rad * 180 / kPi, 0) + " deg") << " | "
+       << t.pairs.size() << " (pair";
+    if (t.pairs.size() > 1) md << "s";
+    for (size_t k = 0; k < t.pairs.size(); ++k) md << (k ? ", " : " ") << t.pairs[k];
+    md << ") | " << fixed(t.edge_p) << " | " << t.trial_outcome << " | "
+       << (t.trial_repeats ? std::to_string(t.trial_repeats_succeeded) + " of " + std::to_string(t.trial_repeats) : "-")
+       << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace
 
 std::string reliabilityTableMarkdown(const label::Reliability& r, const std::string& what) {
   std::ostringstream md;
@@ -403,7 +482,15 @@ std::string reliabilityTableMarkdown(const label::Reliability& r, const std::str
 }
 
 std::string validationSummaryJson(const ValidateResult& result, const ValidateConfig& cfg) {
-  return summaryJson(result.summary, cfg).dump(2) + "\n";
+  json j = summaryJson(result.summary, cfg);
+  j["failing_transitions"] = json::array();
+  for (const FailingTransition& t : failingTransitions(result.pairs))
+    j["failing_transitions"].push_back({{"row", t.from.row}, {"col", t.from.col}, {"dir", t.dir},
+                                        {"first_leg", t.first_leg}, {"entry_turn_deg", t.entry_turn_rad * 180 / kPi},
+                                        {"edge_p", t.edge_p}, {"pairs", t.pairs}, {"trial_outcome", t.trial_outcome},
+                                        {"trial_repeats", t.trial_repeats},
+                                        {"trial_repeats_succeeded", t.trial_repeats_succeeded}});
+  return j.dump(2) + "\n";
 }
 
 void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, const ValidateResult& result,
@@ -479,7 +566,7 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
        << " also fail as the trial that labels the transition, entered as the path entered it (the map over-rated "
           "them), and "
        << s.failures_trial_succeeded << " succeed as that trial (the path failed in motion, where trials do not look).\n"
-       << repeatsSentence(s);
+       << repeatsSentence(s) << failingTransitionsMarkdown(failingTransitions(result.pairs));
   writeFileAtomically((root / "validate.md").string(), md.str());
 
   std::vector<label::FigurePath> figure;

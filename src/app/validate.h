@@ -67,6 +67,23 @@ struct PairResult {
   int trial_repeats = 0, trial_repeats_succeeded = 0;  ///< the jittered repeats of that trial
 };
 
+/// A transition where paths failed, with every pair that failed on it: pairs share corridors, so one
+/// over-rated transition fails many of them (traced: 5 of a held-out terrain's 6 failed paths were
+/// one tile's NE edge entered 45 deg off, a transition its trial fails 5 times of 5).
+struct FailingTransition {
+  plan::Tile from;
+  std::string dir;             ///< N, NE, ... toward the next tile
+  bool first_leg = false;      ///< a path's first transition (from the centre at rest, no entry turn)
+  double entry_turn_rad = 0;   ///< the path's turn into it otherwise (multiples of 45 deg)
+  double edge_p = 0;           ///< the map's p the planner weighed it with (the lowest over its pairs)
+  std::vector<int> pairs;      ///< indices of the pairs that failed on it, ascending
+  std::string trial_outcome = "-";  ///< its labelling trial's outcome (the same for every pair)
+  int trial_repeats = 0, trial_repeats_succeeded = 0;  ///< the jittered repeats, summed over its pairs
+};
+
+/// The failed paths' failing transitions, each once: most pairs first, then by tile and direction.
+std::vector<FailingTransition> failingTransitions(const std::vector<PairResult>& pairs);
+
 struct ValidateSummary {
   std::string robot;
   int pairs = 0, planned = 0, reached = 0;
@@ -81,6 +98,9 @@ struct ValidateSummary {
   /// the mean map p of those transitions (what the repeats' success rate is to be read against).
   int repeat_trials = 0, repeat_trials_succeeded = 0;
   double failed_edges_mean_p = 0;
+  /// Distinct failing transitions (failingTransitions; pooled: summed over terrains) and the most
+  /// failed paths any one of them accounts for.
+  int failing_transitions = 0, most_failures_on_one_transition = 0;
   double turn_exponent = 1;  ///< what the planner weighed entry turns with (plan::CostModel)
   bool entry_turns = false;  ///< the maps hold a value per entry turn (label::TraversabilityMaps::entry_p)
   double wall_s = 0;

@@ -155,7 +155,23 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   EXPECT_NE(md.find("jittered repeats succeeded"), std::string::npos) << md;
   EXPECT_NE(slurp((dir / "pairs.csv").string()).find(",entry_turn_deg,trial_outcome,trial_repeats,trial_repeats_succeeded,detail"),
             std::string::npos);
+  // Each failed path is counted once under its failing transition; the list says how many it failed.
+  const std::vector<FailingTransition> failing = failingTransitions(r.pairs);
+  size_t failed_paths = 0;
+  for (size_t k = 0; k < failing.size(); ++k) {
+    failed_paths += failing[k].pairs.size();
+    if (k > 0) {
+      EXPECT_GE(failing[k - 1].pairs.size(), failing[k].pairs.size());
+    }
+    EXPECT_EQ(failing[k].trial_repeats_succeeded, 0);
+  }
+  EXPECT_EQ(static_cast<int>(failed_paths), r.summary.planned - r.summary.reached);
+  EXPECT_EQ(r.summary.failing_transitions, static_cast<int>(failing.size()));
+  EXPECT_EQ(r.summary.most_failures_on_one_transition, static_cast<int>(failing.front().pairs.size()));
+  EXPECT_NE(md.find("## Failing transitions"), std::string::npos) << md;
   const auto j = nlohmann::json::parse(slurp((dir / "validate.json").string()));
+  EXPECT_EQ(j["failing_transitions"].size(), failing.size());
+  EXPECT_EQ(j["failures_as_trials"]["distinct_transitions"], r.summary.failing_transitions);
   EXPECT_EQ(j["failures_as_trials"]["repeats"], r.summary.repeat_trials);
   EXPECT_EQ(j["failures_as_trials"]["repeats_succeeded"], 0);
   // The repeats are seeded by the pair: one thread writes the same pairs.csv.
@@ -163,6 +179,39 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   const auto one = scratchDir("validate_wall_1");
   writeValidation(one.string(), wall, runValidation("summit_xl", wall, maps, cfg), cfg, "wall");
   EXPECT_EQ(slurp((one / "pairs.csv").string()), slurp((dir / "pairs.csv").string()));
+}
+
+// Failed paths are grouped by the transition they failed on, entered the same way: two paths that
+// failed on tile 2,3's N edge entered at +45 deg are one transition, a third entered straight is another.
+TEST(Validate, FailedPathsAreGroupedByTheTransitionTheyFailedOn) {
+  auto failed = [](int index, double entry_turn_deg, int step) {
+    PairResult p;
+    p.index = index, p.planned = true, p.reached = false;
+    p.tiles = {{3, 2}, {2, 3}, {1, 3}, {0, 3}};
+    p.edge_p = {0.99, 0.97 - 0.01 * index, 0.99};
+    p.failed_step = step;
+    p.entry_turn_rad = entry_turn_deg * M_PI / 180;
+    p.trial_outcome = "stuck", p.trial_repeats = 5, p.trial_repeats_succeeded = index;
+    return p;
+  };
+  PairResult reached = failed(1, 0, -1);
+  reached.reached = true;
+  const std::vector<PairResult> pairs = {failed(4, 45, 1), reached, failed(2, 0, 1), failed(0, 45, 1), failed(3, 0, 0)};
+  const std::vector<FailingTransition> t = failingTransitions(pairs);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0].pairs, (std::vector<int>{0, 4}));  // most failures first, pairs ascending
+  EXPECT_EQ(t[0].from.row, 2);
+  EXPECT_EQ(t[0].from.col, 3);
+  EXPECT_EQ(t[0].dir, "N");
+  EXPECT_NEAR(t[0].entry_turn_rad * 180 / M_PI, 45, 1e-9);
+  EXPECT_NEAR(t[0].edge_p, 0.93, 1e-12);  // the lowest p any of its pairs was planned with
+  EXPECT_EQ(t[0].trial_repeats, 10);
+  EXPECT_EQ(t[0].trial_repeats_succeeded, 4);
+  EXPECT_EQ(t[1].pairs, (std::vector<int>{2}));  // one failure each: by tile, row 2 before row 3
+  EXPECT_FALSE(t[1].first_leg);
+  EXPECT_EQ(t[2].pairs, (std::vector<int>{3}));  // tile 3,2 NE, the path's first leg
+  EXPECT_TRUE(t[2].first_leg);
+  EXPECT_EQ(t[2].dir, "NE");
 }
 
 // Several terrains: each one's result is its own run, the pool counts every pair once.
