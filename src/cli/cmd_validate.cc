@@ -17,9 +17,13 @@ namespace {
 
 void printSummary(const std::string& what, const app::ValidateSummary& s) {
   std::printf("%s: reached %d of %d planned paths (%.1f %%), mean predicted P %.3f, path ECE %.3f, transition ECE %.3f; "
-              "%d of %d pairs got a path; %.1f s (%.2f pairs/s)\n",
+              "%d of %d pairs got a path",
               what.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
-              s.planned, s.pairs, s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0);
+              s.planned, s.pairs);
+  if (s.failing_transitions > 0)
+    std::printf("; %d failures on %d transitions (%d on one)", s.planned - s.reached, s.failing_transitions,
+                s.most_failures_on_one_transition);
+  std::printf("; %.1f s (%.2f pairs/s)\n", s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0);
 }
 
 }  // namespace

@@ -174,6 +174,18 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   EXPECT_EQ(j["failures_as_trials"]["distinct_transitions"], r.summary.failing_transitions);
   EXPECT_EQ(j["failures_as_trials"]["repeats"], r.summary.repeat_trials);
   EXPECT_EQ(j["failures_as_trials"]["repeats_succeeded"], 0);
+  // The CLI's summary line counts them too: where to look first when a terrain's rate is low.
+  terrain::writeHeightmap((dir / "wall.tif").string(), wall);
+  label::writeMapsGeoTiff((dir / "maps.tif").string(), maps);
+  const auto cli = testing::runTravsim("validate --maps " + (dir / "maps.tif").string() + " --terrain " +
+                                       (dir / "wall.tif").string() + " --pairs 6 --min-distance-m 4.5 --seed 3 --threads 2 -o " +
+                                       (dir / "cli").string());
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_NE(cli.output.find("; " + std::to_string(r.summary.planned - r.summary.reached) + " failures on " +
+                            std::to_string(r.summary.failing_transitions) + " transitions (" +
+                            std::to_string(r.summary.most_failures_on_one_transition) + " on one)"),
+            std::string::npos)
+      << cli.output;
   // The repeats are seeded by the pair: one thread writes the same pairs.csv.
   cfg.threads = 1;
   const auto one = scratchDir("validate_wall_1");
