@@ -199,14 +199,15 @@ std::vector<FailingTransition> failingTransitions(const std::vector<PairResult>&
     const std::string dir = d ? terrain::directionName(*d) : "?";
     const bool first_leg = p.failed_step == 0;
     const double edge_p = p.edge_p[static_cast<size_t>(p.failed_step)];
+    // A first leg's entry turn is 0 (diagnoseFailure runs it from the centre at rest).
     auto same = [&](const FailingTransition& t) {
       return t.from.row == a.row && t.from.col == a.col && t.dir == dir && t.first_leg == first_leg &&
-             (first_leg || std::abs(t.entry_turn_rad - p.entry_turn_rad) < 1e-6);
+             std::abs(t.entry_turn_rad - p.entry_turn_rad) < 1e-6;
     };
     auto it = std::find_if(out.begin(), out.end(), same);
     if (it == out.end()) {
       FailingTransition t;
-      t.from = a, t.dir = dir, t.first_leg = first_leg, t.entry_turn_rad = first_leg ? 0 : p.entry_turn_rad;
+      t.from = a, t.dir = dir, t.first_leg = first_leg, t.entry_turn_rad = p.entry_turn_rad;
       t.edge_p = edge_p, t.trial_outcome = p.trial_outcome;
       out.push_back(std::move(t));
       it = std::prev(out.end());
@@ -458,7 +459,7 @@ std::string failingTransitionsMarkdown(const std::vector<FailingTransition>& fai
         "|---|---|---|---|---|---|---|\n";
   for (const FailingTransition& t : failing) {
     md << "| " << t.from.row << ", " << t.from.col << " | " << t.dir << " | "
-       << (t.first_leg ? std::string("from the centre at rest") : fixed(t.entry_turn_rad * 180 / kPi, 0) + " deg") << " | "
+       << (t.first_leg ? std::string("from the centre at rest") : fixed(radToDeg(t.entry_turn_rad), 0) + " deg") << " | "
        << t.pairs.size() << " (pair";
     if (t.pairs.size() > 1) md << "s";
     for (size_t k = 0; k < t.pairs.size(); ++k) md << (k ? ", " : " ") << t.pairs[k];
@@ -486,7 +487,7 @@ std::string validationSummaryJson(const ValidateResult& result, const ValidateCo
   j["failing_transitions"] = json::array();
   for (const FailingTransition& t : failingTransitions(result.pairs))
     j["failing_transitions"].push_back({{"row", t.from.row}, {"col", t.from.col}, {"dir", t.dir},
-                                        {"first_leg", t.first_leg}, {"entry_turn_deg", t.entry_turn_rad * 180 / kPi},
+                                        {"first_leg", t.first_leg}, {"entry_turn_deg", radToDeg(t.entry_turn_rad)},
                                         {"edge_p", t.edge_p}, {"pairs", t.pairs}, {"trial_outcome", t.trial_outcome},
                                         {"trial_repeats", t.trial_repeats},
                                         {"trial_repeats_succeeded", t.trial_repeats_succeeded}});

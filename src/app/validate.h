@@ -74,7 +74,7 @@ struct FailingTransition {
   plan::Tile from;
   std::string dir;             ///< N, NE, ... toward the next tile
   bool first_leg = false;      ///< a path's first transition (from the centre at rest, no entry turn)
-  double entry_turn_rad = 0;   ///< the path's turn into it otherwise (multiples of 45 deg)
+  double entry_turn_rad = 0;   ///< the path's turn into it (multiples of 45 deg; 0 on a first leg)
   double edge_p = 0;           ///< the map's p the planner weighed it with (the lowest over its pairs)
   std::vector<int> pairs;      ///< indices of the pairs that failed on it, ascending
   std::string trial_outcome = "-";  ///< its labelling trial's outcome (the same for every pair)
