@@ -358,6 +358,7 @@ class LeggedController final : public CommandedController {
                        hip[0], hip[1]});
     }
     theta0_ = meanAngleFor(spec_.stance_extension_m);
+    theta_min_ = meanAngleFor(shortestReachM()), theta_max_ = meanAngleFor(longestReachM());
     const double h = 1e-4;
     extension_per_rad_ = (extensionAt(theta0_ + h) - extensionAt(theta0_ - h)) / (2 * h);
   }
@@ -381,7 +382,9 @@ class LeggedController final : public CommandedController {
     auto level = [&](const Leg& leg) { return (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_; };
     if (mode_ == Mode::Stop) {
       gait_ramp_ = 0;
-      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, theta0_ + level(leg));
+      // Clamped to the chain's reach: dropped tilted onto a slope's edge, the reflex asked for angles
+      // past the straight leg, and the five-bar folded through its singularity and flipped the robot.
+      for (const Leg& leg : legs_) setLeg(d, leg, 0.0, std::clamp(theta0_ + level(leg), theta_min_, theta_max_));
       return;
     }
     Twist t;
@@ -420,7 +423,7 @@ class LeggedController final : public CommandedController {
       const double u = phase_ + leg.phase;
       // sqrt: the foot stays high until late in the swing, so it comes down onto a step, not into it.
       const double lift = gait_ramp_ * std::sqrt(std::max(0.0, std::cos(u))) * spec_.lift_amplitude_rad;
-      setLeg(d, leg, amp * std::sin(u), theta0_ - lift + level(leg));
+      setLeg(d, leg, amp * std::sin(u), std::clamp(theta0_ - lift + level(leg), theta_min_, theta_max_));
     }
   }
 
@@ -534,8 +537,7 @@ class LeggedController final : public CommandedController {
       const double innermost = x_vertical + front * (kSupportMarginM - std::abs(leg.hip_x));
       x = front > 0 ? std::max(x, innermost) : std::min(x, innermost);
       leg.x_now = x;
-      const double r = std::clamp(std::hypot(x, z), spec_.distal_m - spec_.proximal_m + 0.005,
-                                  spec_.distal_m + spec_.proximal_m - 0.005);
+      const double r = std::clamp(std::hypot(x, z), shortestReachM(), longestReachM());
       setLeg(d, leg, std::atan2(x, -z), meanAngleFor(r));
     }
   }
@@ -600,7 +602,7 @@ class LeggedController final : public CommandedController {
       constexpr double kFootRadiusM = 0.02;
       apex = std::max(apex, (ground_max + kFootRadiusM - hip_z) / cos_tilt + spec_.step_clearance_m);
     }
-    return std::min(apex, -(spec_.distal_m - spec_.proximal_m + 0.005));
+    return std::min(apex, -shortestReachM());
   }
 
   // The ground's roll and pitch under the hips (same signs as the body's), each side's height the mean
@@ -631,6 +633,10 @@ class LeggedController final : public CommandedController {
             std::clamp(std::atan2(rear / nr - front / nf, x_span), -kMaxTilt, kMaxTilt)};
   }
 
+  // The toe's distance from the hip short of the chain's singular (folded, straight) configurations.
+  double shortestReachM() const { return spec_.distal_m - spec_.proximal_m + 0.005; }
+  double longestReachM() const { return spec_.distal_m + spec_.proximal_m - 0.005; }
+
   double extensionAt(double theta) const {
     const double l1 = spec_.proximal_m, l2 = spec_.distal_m, s = l1 * std::sin(theta);
     return std::sqrt(l2 * l2 - s * s) - l1 * std::cos(theta);
@@ -646,7 +652,7 @@ class LeggedController final : public CommandedController {
   }
 
   std::vector<Leg> legs_;
-  double theta0_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0, v_filtered_ = 0,
+  double theta0_ = 0, theta_min_ = 0, theta_max_ = 0, extension_per_rad_ = 0, phase_ = 0, heading_ref_ = 0, gait_ramp_ = 0, v_filtered_ = 0,
          careful_until_s_ = -1;
   bool heading_ref_valid_ = false;
   const bool raibert_ = spec_.gait_mode == "raibert";  ///< the sidecar's gait.mode, read once
