@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -227,6 +228,18 @@ std::vector<FailingTransition> failingTransitions(const std::vector<PairResult>&
   return out;
 }
 
+std::vector<double> reachedCountDistribution(const std::vector<PairResult>& pairs) {
+  std::vector<double> pmf{1.0};
+  for (const PairResult& p : pairs) {
+    if (!p.planned) continue;
+    const double q = std::clamp(p.predicted_p, 0.0, 1.0);
+    pmf.push_back(0.0);
+    for (size_t k = pmf.size() - 1; k > 0; --k) pmf[k] = pmf[k] * (1 - q) + pmf[k - 1] * q;
+    pmf[0] *= 1 - q;
+  }
+  return pmf;
+}
+
 namespace {
 
 // Reach rate and reliability of paths and of the transitions each driven path crossed (a failed path's
@@ -270,6 +283,11 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
   s.paths = label::reliability(path_p, path_y, 5);
   s.transitions = label::reliability(edge_p, edge_y, 10);
   s.mean_predicted_p = s.paths.mean_predicted;
+  const std::vector<double> pmf = reachedCountDistribution(pairs);
+  s.chance_of_at_most_reached = std::min(1.0, std::accumulate(pmf.begin(), pmf.begin() + s.reached + 1, 0.0));
+  // Fewer than the bar: k < kReachBar x planned (a terrain with no path has nothing to fall short of).
+  s.chance_below_reach_bar = 0;
+  for (int k = 0; k < s.planned && k < kReachBar * s.planned - 1e-9; ++k) s.chance_below_reach_bar += pmf[k];
   return s;
 }
 
@@ -339,6 +357,9 @@ json summaryJson(const ValidateSummary& s, const ValidateConfig& cfg) {
                        {"failed_edges_mean_p", s.failed_edges_mean_p},
                        {"distinct_transitions", s.failing_transitions},
                        {"most_failures_on_one_transition", s.most_failures_on_one_transition}}},
+                     {"chance_of_at_most_reached", s.chance_of_at_most_reached},
+                     {"chance_below_reach_bar", s.chance_below_reach_bar},
+                     {"reach_bar", kReachBar},
                      {"config",
                       {{"pairs", cfg.pairs}, {"min_distance_m", cfg.min_distance_m}, {"seed", cfg.seed},
                        {"lambda", cfg.cost.lambda}, {"min_probability", cfg.cost.min_probability},
@@ -406,6 +427,40 @@ ValidationSet validateOnTerrains(const label::Model& model, const std::string& r
   return set;
 }
 
+namespace {
+
+std::string chanceText(double chance) { return chance < 0.001 ? std::string("< 0.001") : fixed(chance, 3); }
+
+// Whether the terrains below the bar are what the maps' own P lead one to expect: how many fall
+// below it by chance, and which fall short beyond chance (the ones to open first).
+std::string chanceSentence(const ValidationSet& set) {
+  int below = 0, with_paths = 0;
+  double expected_below = 0;
+  std::vector<std::string> unlikely;
+  for (size_t k = 0; k < set.results.size(); ++k) {
+    const ValidateSummary& r = set.results[k].summary;
+    if (r.planned == 0) continue;
+    ++with_paths;
+    expected_below += r.chance_below_reach_bar;
+    if (r.reached < kReachBar * r.planned - 1e-9) ++below;
+    if (r.chance_of_at_most_reached < 0.01)
+      unlikely.push_back(set.names[k] + " (" + std::to_string(r.reached) + " of " + std::to_string(r.planned) +
+                         ", chance " + chanceText(r.chance_of_at_most_reached) + ")");
+  }
+  std::ostringstream md;
+  md << "Chance of so few: the probability of reaching no more paths than were reached if every path were "
+        "reached with its predicted P, independently (paths sharing a corridor fail together, so real "
+        "results spread wider). "
+     << below << " of " << with_paths << " terrains with paths are below " << fixed(100 * kReachBar, 0)
+     << " %; the maps' own P put " << fixed(expected_below, 1) << " there by chance. ";
+  if (unlikely.empty()) md << "None falls short beyond chance (< 0.01).\n";
+  for (size_t k = 0; k < unlikely.size(); ++k)
+    md << (k ? ", " : "Short beyond chance (< 0.01): ") << unlikely[k] << (k + 1 == unlikely.size() ? ".\n" : "");
+  return md.str();
+}
+
+}  // namespace
+
 void writeValidationSet(const std::string& dir, const ValidationSet& set, const ValidateConfig& cfg,
                         const std::string& title) {
   if (set.names.size() != set.results.size()) throw std::invalid_argument("writeValidationSet: a name per result");
@@ -429,17 +484,18 @@ void writeValidationSet(const std::string& dir, const ValidationSet& set, const 
      << fixed(100 * s.planned_share, 1) << " %) got a path.\n\n"
      << cfg.pairs << " seeded pairs (seed " << cfg.seed << ") on each terrain, planned and driven as in each terrain's "
      << "own `validate.md` (NAME/); gap = mean predicted P - reach rate.\n\n"
-     << "| terrain | pairs | planned | reached | reach rate | mean predicted P | gap | ECE (paths) | failures: trial fails / trial succeeds | failing transitions (most failures on one) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| terrain | pairs | planned | reached | reach rate | mean predicted P | gap | chance of so few | ECE (paths) | failures: trial fails / trial succeeds | failing transitions (most failures on one) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto row = [&](const std::string& name, const ValidateSummary& r) {
     md << "| " << name << " | " << r.pairs << " | " << r.planned << " | " << r.reached << " | " << fixed(r.reach_rate)
        << " | " << fixed(r.mean_predicted_p) << " | " << fixed(r.mean_predicted_p - r.reach_rate) << " | "
+       << chanceText(r.chance_of_at_most_reached) << " | "
        << fixed(r.paths.ece) << " | " << r.failures_trial_failed << " / " << r.failures_trial_succeeded << " | "
        << r.failing_transitions << " (" << r.most_failures_on_one_transition << ") |\n";
   };
   for (size_t k = 0; k < set.results.size(); ++k) row("[" + set.names[k] + "](" + set.names[k] + "/validate.md)", set.results[k].summary);
   row("**all**", s);
-  md << "\n" << repeatsSentence(s);
+  md << "\n" << chanceSentence(set) << repeatsSentence(s);
   md << "\n## Paths, all terrains\n\n" << reliabilityTableMarkdown(s.paths, "path P") << "\n## Transitions driven, all terrains ("
      << s.transitions.count << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p");
   writeFileAtomically((fs::path(dir) / "validate.md").string(), md.str());
@@ -543,7 +599,11 @@ void writeValidation(const std::string& dir, const terrain::Heightmap& terrain, 
         "|---|---|---|---|---|---|---|---|\n| "
      << s.pairs << " | " << s.planned << " | " << s.reached << " | " << fixed(s.reach_rate) << " | "
      << fixed(s.mean_predicted_p) << " | " << fixed(s.paths.ece) << " | " << fixed(s.paths.brier) << " | "
-     << fixed(s.transitions.ece) << " |\n\n## Paths\n\n"
+     << fixed(s.transitions.ece) << " |\n\n"
+     << (s.planned ? "Were every path reached with its predicted P, independently, reaching " + std::to_string(s.reached) +
+                         " or fewer would have a chance of " + chanceText(s.chance_of_at_most_reached) + ".\n\n"
+                   : std::string())
+     << "## Paths\n\n"
      << reliabilityTableMarkdown(s.paths, "path P") << "\n## Transitions driven (" << s.transitions.count
      << ")\n\n" << reliabilityTableMarkdown(s.transitions, "edge p") << "\n![paths](validate.png)\n\n## Failures\n\n";
   int failures = 0;

@@ -84,6 +84,13 @@ struct FailingTransition {
 /// The failed paths' failing transitions, each once: most pairs first, then by tile and direction.
 std::vector<FailingTransition> failingTransitions(const std::vector<PairResult>& pairs);
 
+/// How many of the planned paths get reached if each is reached with its predicted P, independently
+/// (a Poisson-binomial): element k is the probability of exactly k; size planned + 1.
+std::vector<double> reachedCountDistribution(const std::vector<PairResult>& pairs);
+
+/// The share of planned paths issue 19 asks a robot to reach on a terrain.
+constexpr double kReachBar = 0.9;
+
 struct ValidateSummary {
   std::string robot;
   int pairs = 0, planned = 0, reached = 0;
@@ -101,6 +108,11 @@ struct ValidateSummary {
   /// Distinct failing transitions (failingTransitions; pooled: summed over terrains) and the most
   /// failed paths any one of them accounts for.
   int failing_transitions = 0, most_failures_on_one_transition = 0;
+  /// Under the maps' own P (reachedCountDistribution): the chance of reaching no more paths than were
+  /// reached, and of reaching fewer than kReachBar of them. Small: the terrain did worse than its maps
+  /// say beyond chance. Paths sharing a corridor fail together, so outcomes spread wider than this
+  /// independent model: read it against 0.01, not 0.05.
+  double chance_of_at_most_reached = 1, chance_below_reach_bar = 0;
   double turn_exponent = 1;  ///< what the planner weighed entry turns with (plan::CostModel)
   bool entry_turns = false;  ///< the maps hold a value per entry turn (label::TraversabilityMaps::entry_p)
   double wall_s = 0;

@@ -269,6 +269,61 @@ TEST(Validate, SeveralTerrainsArePooledPairByPair) {
   EXPECT_THROW(poolValidations({}), std::invalid_argument);
 }
 
+// A terrain's shortfall is read against what its maps predict: the chance of reaching so few if
+// every path were reached with its own predicted P.
+TEST(Validate, ChanceOfSoFewIsThePoissonBinomialOfThePredictedPathP) {
+  auto path = [](int index, double p, bool reached) {
+    PairResult r;
+    r.index = index, r.planned = true, r.reached = reached, r.predicted_p = p;
+    r.tiles = {{2, 2}, {2, 3}};
+    r.edge_p = {p};
+    r.failed_step = reached ? -1 : 0;
+    return r;
+  };
+  PairResult refused;
+  refused.index = 3;  // not planned: no part of the count
+  const std::vector<PairResult> pairs = {path(0, 0.5, true), path(1, 0.8, false), path(2, 0.9, false), refused};
+  const std::vector<double> pmf = reachedCountDistribution(pairs);
+  ASSERT_EQ(pmf.size(), 4u);
+  EXPECT_NEAR(pmf[0], 0.5 * 0.2 * 0.1, 1e-12);
+  EXPECT_NEAR(pmf[1], 0.5 * 0.2 * 0.1 + 0.5 * 0.8 * 0.1 + 0.5 * 0.2 * 0.9, 1e-12);
+  EXPECT_NEAR(pmf[3], 0.5 * 0.8 * 0.9, 1e-12);
+  EXPECT_NEAR(pmf[0] + pmf[1] + pmf[2] + pmf[3], 1.0, 1e-12);
+
+  ValidateResult one;
+  one.summary.robot = "summit_xl";
+  one.pairs = pairs;
+  const ValidateSummary s = poolValidations({one});
+  EXPECT_EQ(s.reached, 1);
+  EXPECT_NEAR(s.chance_of_at_most_reached, pmf[0] + pmf[1], 1e-12);
+  EXPECT_NEAR(s.chance_below_reach_bar, pmf[0] + pmf[1] + pmf[2], 1e-12);  // below 90 % of 3: 2 or fewer
+
+  // Ten paths at 0.99 with three failures: far short of the maps; all reached: no shortfall at all.
+  std::vector<PairResult> short_pairs, fine_pairs;
+  for (int k = 0; k < 10; ++k) short_pairs.push_back(path(k, 0.99, k >= 3)), fine_pairs.push_back(path(k, 0.99, true));
+  ValidateResult bad, good;
+  bad.summary.robot = good.summary.robot = "summit_xl";
+  bad.pairs = short_pairs, good.pairs = fine_pairs;
+  bad.summary = poolValidations({bad}), good.summary = poolValidations({good});
+  EXPECT_LT(bad.summary.chance_of_at_most_reached, 0.001);
+  EXPECT_NEAR(good.summary.chance_of_at_most_reached, 1.0, 1e-12);
+  EXPECT_NEAR(good.summary.chance_below_reach_bar, 1 - std::pow(0.99, 10) - 10 * 0.01 * std::pow(0.99, 9), 1e-12);
+
+  ValidationSet set;
+  set.names = {"short", "fine"};
+  set.results = {bad, good};
+  set.pooled = poolValidations(set.results);
+  const auto dir = scratchDir("validate_chance");
+  ValidateConfig cfg;
+  writeValidationSet(dir.string(), set, cfg, "chance");
+  const std::string md = slurp((dir / "validate.md").string());
+  EXPECT_NE(md.find("1 of 2 terrains with paths are below 90 %"), std::string::npos) << md;
+  EXPECT_NE(md.find("Short beyond chance (< 0.01): short (7 of 10, chance < 0.001)."), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(slurp((dir / "validate.json").string()));
+  EXPECT_NEAR(j["terrains"][1]["chance_of_at_most_reached"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(j["reach_bar"], kReachBar);
+}
+
 TEST(Validate, BadConfigsAndHopelessMapsAreClearErrors) {
   const terrain::Heightmap flat = flatTerrain(5.2);
   const label::TraversabilityMaps maps = uniformMaps(flat, "summit_xl", 0.99f);
