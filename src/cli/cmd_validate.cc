@@ -20,9 +20,13 @@ void printSummary(const std::string& what, const app::ValidateSummary& s) {
               "%d of %d pairs got a path",
               what.c_str(), s.reached, s.planned, 100 * s.reach_rate, s.mean_predicted_p, s.paths.ece, s.transitions.ece,
               s.planned, s.pairs);
-  if (s.failing_transitions > 0)
+  if (s.failing_transitions > 0) {
     std::printf("; %d failures on %d transitions (%d on one)", s.planned - s.reached, s.failing_transitions,
                 s.most_failures_on_one_transition);
+    // Against the maps' own P: small says this terrain fell short beyond chance (validate.md).
+    if (s.chance_of_at_most_reached < 0.001) std::printf(", chance of so few < 0.001");
+    else std::printf(", chance of so few %.3f", s.chance_of_at_most_reached);
+  }
   std::printf("; %.1f s (%.2f pairs/s)\n", s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0);
 }
 

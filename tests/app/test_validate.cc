@@ -183,7 +183,7 @@ TEST(Validate, AWallTheMapsIgnoreFailsThePathAndSaysWhere) {
   EXPECT_EQ(cli.exit_code, 0) << cli.output;
   EXPECT_NE(cli.output.find("; " + std::to_string(r.summary.planned - r.summary.reached) + " failures on " +
                             std::to_string(r.summary.failing_transitions) + " transitions (" +
-                            std::to_string(r.summary.most_failures_on_one_transition) + " on one)"),
+                            std::to_string(r.summary.most_failures_on_one_transition) + " on one), chance of so few "),
             std::string::npos)
       << cli.output;
   // The repeats are seeded by the pair: one thread writes the same pairs.csv.
