@@ -1,6 +1,7 @@
 #include "app/pipeline.h"
 
 #include "app/calibrate.h"
+#include "app/refine.h"
 #include "app/dataset.h"
 #include "app/train_map.h"
 
@@ -244,7 +245,8 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
                "robot_calibration_pairs", "calibration_fit_turns",
                "calibration_rounds", "tile_m", "seed", "threads", "start_m", "goal_m",
                "lambda", "min_probability", "min_path_probability", "robot_min_path_probability", "validation_pairs",
-               "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames"},
+               "validation_min_distance_m", "repeats", "hidden", "max_depth", "render_width", "render_height", "dataset_frames",
+               "refine_rounds", "refine_trials", "refine_pairs"},
            path);
   PipelineConfig c;
   c.robots = get<std::vector<std::string>>(j, "robots", path, c.robots);
@@ -278,6 +280,9 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   c.render_width = get<int>(j, "render_width", path, c.render_width);
   c.render_height = get<int>(j, "render_height", path, c.render_height);
   c.dataset_frames = get<int>(j, "dataset_frames", path, c.dataset_frames);
+  c.refine_rounds = get<int>(j, "refine_rounds", path, c.refine_rounds);
+  c.refine_trials = get<int>(j, "refine_trials", path, c.refine_trials);
+  c.refine_pairs = get<int>(j, "refine_pairs", path, c.refine_pairs);
   auto range = [&](const char* field, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))
       throw PipelineError(path + ": field '" + field + "' = " + fixed(v, 6) + " is outside [" + fixed(lo, 3) + ", " + fixed(hi, 3) + "]");
@@ -315,11 +320,14 @@ PipelineConfig loadPipelineConfig(const std::string& path) {
   range("render_width", c.render_width, 16, 4096);
   range("render_height", c.render_height, 16, 4096);
   range("dataset_frames", c.dataset_frames, 0, 1000000);
+  range("refine_rounds", c.refine_rounds, 0, 20);
+  range("refine_trials", c.refine_trials, 1, 1000000);
+  range("refine_pairs", c.refine_pairs, 1, 100000);
   return c;
 }
 
 std::string pipelineConfigJson(const PipelineConfig& c) {
-  return json{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
+  json j{{"robots", c.robots}, {"training_terrain", terrainJson(c.training)}, {"target_terrain", terrainJson(c.target)},
               {"trials", c.trials}, {"robot_trials", c.robot_trials}, {"approach_m", c.approach_m},
               {"jitter_m", c.jitter_m}, {"jitter_deg", c.jitter_deg}, {"map_model", c.map_model},
               {"calibration_pairs", c.calibration_pairs}, {"robot_calibration_pairs", c.robot_calibration_pairs},
@@ -331,8 +339,10 @@ std::string pipelineConfigJson(const PipelineConfig& c) {
               {"validation_pairs", c.validation_pairs}, {"validation_min_distance_m", c.validation_min_distance_m},
               {"repeats", c.repeats}, {"hidden", c.hidden},
               {"max_depth", c.max_depth}, {"render_width", c.render_width}, {"render_height", c.render_height},
-              {"dataset_frames", c.dataset_frames}}
-      .dump(2);
+              {"dataset_frames", c.dataset_frames}};
+  // Only when on: a run from before the stage existed keeps its identity (checkOrRecordConfig).
+  if (c.refine_rounds > 0) j["refine_rounds"] = c.refine_rounds, j["refine_trials"] = c.refine_trials, j["refine_pairs"] = c.refine_pairs;
+  return j.dump(2);
 }
 
 namespace {
@@ -399,21 +409,23 @@ json campaignStage(const PipelineConfig& c, const std::string& robot, const fs::
   return {{"trials", s.progress.done}, {"outcomes", outcomes}};
 }
 
+label::TrainParams trainParams(const PipelineConfig& c, const std::string& kind) {
+  label::TrainParams p;
+  p.kind = label::parseModelKind(kind);
+  p.hidden = c.hidden;
+  if (p.kind != label::ModelKind::Forest) p.max_depth = c.max_depth;  // forests keep their depth 8
+  p.seed = c.seed;
+  p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
+  return p;
+}
+
 // Trains (or reloads) the MLP, the tree and the forest; returns config.map_model's, which makes the maps.
 label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r) {
   const label::Dataset data = label::loadDataset((rdir / "campaign").string());
   label::Model chosen;
   for (const char* kind : {"mlp", "tree", "forest"}) {
     const fs::path file = rdir / (std::string("model_") + kind + ".json");
-    if (!fs::exists(file)) {
-      label::TrainParams p;
-      p.kind = label::parseModelKind(kind);
-      p.hidden = c.hidden;
-      if (p.kind != label::ModelKind::Forest) p.max_depth = c.max_depth;  // forests keep their depth 8
-      p.seed = c.seed;
-      p.threads = c.threads;  // splits in parallel: the same numbers with any thread count
-      trainAndSave(data, p, c.repeats, 0.2, file.string());
-    }
+    if (!fs::exists(file)) trainAndSave(data, trainParams(c, kind), c.repeats, 0.2, file.string());
     const label::Model m = label::loadModel(file.string());
     const auto metric = [](const label::Metric& x) { return json{{"mean", x.mean}, {"std", x.std}}; };
     r["models"][kind] = {{"accuracy", metric(m.evaluation.accuracy)}, {"sensitivity", metric(m.evaluation.sensitivity)},
@@ -421,6 +433,42 @@ label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r)
     if (kind == c.map_model) chosen = m;
   }
   return chosen;
+}
+
+// Failure-driven retraining of the map model on the training terrain (app/refine.h; resumes from its
+// rounds): the last round's model goes on to calibration. The models table keeps the campaign's.
+label::Model refineStage(const PipelineConfig& c, const std::string& robot, const fs::path& root, const fs::path& rdir,
+                         label::Model model, json& r) {
+  if (c.refine_rounds < 1) return model;
+  RefineConfig rc;
+  rc.robot = robot;
+  rc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
+  rc.campaigns = {(rdir / "campaign").string()};
+  rc.tile_m = c.tile_m;
+  rc.rounds = c.refine_rounds;
+  rc.trials_per_round = c.refine_trials;
+  rc.paths = pairsConfig(c, c.refine_pairs, c.seed);
+  // The rounds plan on raw model outputs, as calibration's first round does: neither bar means there
+  // what it means on calibrated maps.
+  rc.paths.cost.min_probability = CalibrateConfig{}.first_round_min_p;
+  rc.paths.min_path_probability = 0;
+  rc.paths.diagnose_failures = false;
+  rc.train = trainParams(c, c.map_model);
+  try {
+    const std::vector<RefineRound> rounds = runRefine(rc, (rdir / "refine").string());
+    json rows = json::array();
+    for (const RefineRound& k : rounds) {
+      if (k.round == 0) continue;
+      rows.push_back({{"round", k.round}, {"trials_added", k.trials_added}, {"failures_added", k.failures_added},
+                      {"training_rows", k.training_rows}, {"planned", k.training.planned}, {"reached", k.training.reached},
+                      {"mean_predicted_p", k.training.mean_predicted_p}, {"transition_ece", k.training.transitions.ece}});
+    }
+    r["refine"] = rows;
+    return label::loadModel(rounds.back().model_path);
+  } catch (const PlanInputError& e) {
+    r["refine"] = {{"error", e.what()}};  // no pairs to plan: the campaign's model goes on
+    return model;
+  }
 }
 
 // Closed-loop calibration of the map model on the training terrain (the target stays unseen).
@@ -542,6 +590,7 @@ RobotRun runRobot(const PipelineConfig& c, const std::string& robot, const fs::p
   stages.run(robot + " campaign", [&] { r["campaign"] = campaignStage(c, robot, root, rdir); });
   label::Model model;
   stages.run(robot + " models", [&] { model = modelsStage(c, rdir, r); });
+  if (c.refine_rounds > 0) stages.run(robot + " refine", [&] { model = refineStage(c, robot, root, rdir, model, r); });
   stages.run(robot + " calibrate", [&] { model = calibrateStage(c, model, training, rdir, r); });
   label::TraversabilityMaps maps;
   stages.run(robot + " maps", [&] { maps = mapsStage(c, model, target, rdir); });
@@ -581,6 +630,33 @@ std::string calibrationTable(const json& robots) {
        << fixed(k["ece"].get<double>()) << " | " << last["reached"].get<int>() << " / " << last["planned"].get<int>() << " |\n";
   }
   if (!notes.str().empty()) md << "\nNot calibrated:\n\n" << notes.str();
+  return any ? md.str() : std::string();
+}
+
+// Each refine round per robot (refine_rounds > 0): what it added and how the paths that chose the
+// trials fared; empty when no robot refined.
+std::string refineTable(const json& robots) {
+  std::ostringstream md;
+  bool any = false;
+  md << "\n## Failure-driven retraining (training terrain)\n\nEach round plans seeded pairs on the training terrain "
+        "with the current model, drives them, runs the transitions along them as new trials (failures first) and "
+        "retrains on everything (app/refine.h); the last round's model is calibrated and makes the maps.\n\n"
+        "| robot | round | trials added | of them failed | training rows | paths reached / planned | mean predicted P | "
+        "transition ECE |\n|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : robots) {
+    if (!r.contains("refine")) continue;
+    any = true;
+    const std::string name = r["robot"].get<std::string>();
+    if (r["refine"].is_object()) {
+      md << "| " << name << " | - | " << r["refine"].value("error", std::string("not refined")) << " | | | | | |\n";
+      continue;
+    }
+    for (const json& k : r["refine"])
+      md << "| " << name << " | " << k["round"].get<int>() << " | " << k["trials_added"].get<long long>() << " | "
+         << k["failures_added"].get<long long>() << " | " << k["training_rows"].get<long long>() << " | "
+         << k["reached"].get<int>() << " / " << k["planned"].get<int>() << " | " << fixed(k["mean_predicted_p"].get<double>())
+         << " | " << fixed(k["transition_ece"].get<double>()) << " |\n";
+  }
   return any ? md.str() : std::string();
 }
 
@@ -670,6 +746,11 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
                                        " rounds of " + std::to_string(c.calibration_pairs) + " replayed paths" +
                                        calibrationOverrides(c) + (c.calibration_fit_turns ? ", with a turn exponent" : "") + ")"
                                  : std::string())
+     << (c.refine_rounds > 0 ? ", retrained first on " + std::to_string(c.refine_rounds) +
+                                   (c.refine_rounds == 1 ? " round" : " rounds") + " of up to " +
+                                   std::to_string(c.refine_trials) + " trials along " + std::to_string(c.refine_pairs) +
+                                   " replayed paths (failure-driven retraining, below)"
+                             : std::string())
      << ".\n\n## Models (mean ± std over " << c.repeats
      << " random splits)\n\n| robot | model | accuracy | sensitivity | specificity | ROC AUC | trials (success / all) |\n"
         "|---|---|---|---|---|---|---|\n";
@@ -687,7 +768,7 @@ std::string reportMarkdown(const PipelineConfig& c, const json& robots, const st
      << " seeded start/goal pairs at least " << c.validation_min_distance_m
      << " m apart per robot, planned on the robot's maps and driven in MuJoCo (each robot's `validation/validate.md` lists "
         "every failure).\n\n"
-     << vtable << calibrationTable(robots) << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
+     << vtable << refineTable(robots) << calibrationTable(robots) << "\n## Comparison on the target terrain\n\n" << comparison << "\n![all paths](paths.png)\n\n## Robots\n\n";
   for (const json& r : robots) {
     const std::string robot = r["robot"].get<std::string>();
     md << "### " << robot << "\n\n![" << robot << " scene](" << robot << "/scene.png)\n\n![" << robot << " maps](" << robot

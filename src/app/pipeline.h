@@ -100,6 +100,11 @@ struct PipelineConfig {
     const auto it = robot_calibration_pairs.find(robot);
     return it == robot_calibration_pairs.end() ? calibration_pairs : it->second;
   }
+  /// Failure-driven retraining (app/refine.h) of the map model on the training terrain before its
+  /// calibration: rounds (0: none, the default), new trials a round at most, pairs planned a round.
+  /// Off by default: on tradr, 2 x 300 trials gave held-out 107 / 125 (0.856) against 129 / 149
+  /// (0.866) without, calibrated either way, for about 70 s of the demo (README, Failure-driven retraining).
+  int refine_rounds = 0, refine_trials = 300, refine_pairs = 40;
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
   /// Random splits behind the models' metrics (the saved model trains on every row either way): 30,

@@ -1,5 +1,6 @@
 // The pipeline end to end on a small config: same seed, same numbers; re-runs skip; bad configs.
 #include "app/pipeline.h"
+#include "label/label.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -74,6 +75,39 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
   EXPECT_EQ(robotsOf(dir / "a"), a);
 }
 
+// Failure-driven retraining as a stage: the rounds' trials land in the robot's refine/ folder, the
+// last round's model is what gets calibrated, and the report has a row per round.
+TEST(Pipeline, RefineRoundsRetrainTheMapModelBeforeItsCalibration) {
+  const auto dir = scratchDir("pipeline_refine");
+  nlohmann::json config = nlohmann::json::parse(kSmall);
+  config["refine_rounds"] = 1, config["refine_trials"] = 12, config["refine_pairs"] = 4;
+  std::ofstream(dir / "config.json") << config.dump();
+  const app::PipelineConfig c = app::loadPipelineConfig((dir / "config.json").string());
+  EXPECT_EQ(c.refine_rounds, 1);
+  app::runPipeline(c, (dir / "run").string());
+  const auto robots = robotsOf(dir / "run");
+  ASSERT_TRUE(robots[0].contains("refine"));
+  ASSERT_TRUE(robots[0]["refine"].is_array()) << robots[0]["refine"];
+  ASSERT_EQ(robots[0]["refine"].size(), 1u);
+  const auto& round = robots[0]["refine"][0];
+  EXPECT_EQ(round["round"], 1);
+  const auto added = round["trials_added"].get<long long>();
+  EXPECT_GE(added, 1);
+  EXPECT_LE(added, 12);
+  const auto rounds_dir = dir / "run" / "summit_xl" / "refine";
+  EXPECT_EQ(label::loadDatasetPart((rounds_dir / "round_1" / "campaign").string()).x.size(), static_cast<size_t>(added));
+  EXPECT_EQ(round["training_rows"].get<long long>(), 40 + added);
+  std::ifstream md(dir / "run" / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_NE(report.find("## Failure-driven retraining (training terrain)"), std::string::npos) << report;
+  EXPECT_NE(report.find("| summit_xl | 1 | " + std::to_string(added) + " | "), std::string::npos) << report;
+  EXPECT_NE(report.find("retrained first on 1 round of up to 12 trials along 4 replayed paths"), std::string::npos);
+  std::ifstream pc(dir / "run" / "pipeline_config.json");
+  EXPECT_EQ(nlohmann::json::parse(pc)["refine_rounds"], 1);
+  // Off (the default), the config file does not name the stage: runs from before it resume unchanged.
+  EXPECT_FALSE(nlohmann::json::parse(app::pipelineConfigJson(app::defaultPipelineConfig())).contains("refine_rounds"));
+}
+
 TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
   const auto dir = scratchDir("pipeline_bad");
   auto expect2 = [&](const std::string& text, const std::string& fragment) {
@@ -85,6 +119,7 @@ TEST(Pipeline, BadConfigsAreExitTwoNamingTheField) {
   expect2("{ \"robots\": [\"summit_xl\"], \"trails\": 5 }", "unknown field 'trails'");
   expect2("{ \"trials\": \"many\" }", "field 'trials' has the wrong type");
   expect2("{ \"trials\": 0 }", "field 'trials'");
+  expect2("{ \"refine_rounds\": 21 }", "field 'refine_rounds'");
   expect2("{ \"robots\": [\"hovercraft\"] }", "unknown robot 'hovercraft'");
   expect2("{ \"robot_trials\": {\"bspl5\": 0} }", "field 'robot_trials.bspl5'");
   expect2("{ \"robot_trials\": {\"bspl5\": \"few\"} }", "field 'robot_trials' has the wrong type");
