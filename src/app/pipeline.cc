@@ -436,10 +436,10 @@ label::Model modelsStage(const PipelineConfig& c, const fs::path& rdir, json& r)
 }
 
 // Failure-driven retraining of the map model on the training terrain (app/refine.h; resumes from its
-// rounds): the last round's model goes on to calibration. The models table keeps the campaign's.
+// rounds; run only with refine_rounds > 0): the last round's model goes on to calibration. The models
+// table keeps the campaign's.
 label::Model refineStage(const PipelineConfig& c, const std::string& robot, const fs::path& root, const fs::path& rdir,
                          label::Model model, json& r) {
-  if (c.refine_rounds < 1) return model;
   RefineConfig rc;
   rc.robot = robot;
   rc.terrain_path = c.training.file.empty() ? (root / "training_terrain.tif").string() : c.training.file;
