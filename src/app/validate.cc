@@ -285,9 +285,8 @@ ValidateSummary summarise(const std::string& robot, const std::vector<PairResult
   s.mean_predicted_p = s.paths.mean_predicted;
   const std::vector<double> pmf = reachedCountDistribution(pairs);
   s.chance_of_at_most_reached = std::min(1.0, std::accumulate(pmf.begin(), pmf.begin() + s.reached + 1, 0.0));
-  // Fewer than the bar: k < kReachBar x planned (a terrain with no path has nothing to fall short of).
   s.chance_below_reach_bar = 0;
-  for (int k = 0; k < s.planned && k < kReachBar * s.planned - 1e-9; ++k) s.chance_below_reach_bar += pmf[k];
+  for (int k = 0; belowReachBar(k, s.planned); ++k) s.chance_below_reach_bar += pmf[k];
   return s;
 }
 
@@ -427,9 +426,9 @@ ValidationSet validateOnTerrains(const label::Model& model, const std::string& r
   return set;
 }
 
-namespace {
-
 std::string chanceText(double chance) { return chance < 0.001 ? std::string("< 0.001") : fixed(chance, 3); }
+
+namespace {
 
 // Whether the terrains below the bar are what the maps' own P lead one to expect: how many fall
 // below it by chance, and which fall short beyond chance (the ones to open first).
@@ -442,7 +441,7 @@ std::string chanceSentence(const ValidationSet& set) {
     if (r.planned == 0) continue;
     ++with_paths;
     expected_below += r.chance_below_reach_bar;
-    if (r.reached < kReachBar * r.planned - 1e-9) ++below;
+    if (belowReachBar(r.reached, r.planned)) ++below;
     if (r.chance_of_at_most_reached < 0.01)
       unlikely.push_back(set.names[k] + " (" + std::to_string(r.reached) + " of " + std::to_string(r.planned) +
                          ", chance " + chanceText(r.chance_of_at_most_reached) + ")");

@@ -90,6 +90,10 @@ std::vector<double> reachedCountDistribution(const std::vector<PairResult>& pair
 
 /// The share of planned paths issue 19 asks a robot to reach on a terrain.
 constexpr double kReachBar = 0.9;
+/// Fewer than kReachBar of `planned` paths (none planned: nothing to fall short of).
+inline bool belowReachBar(int reached, int planned) { return reached < kReachBar * planned - 1e-9; }
+/// A chance as validate writes it: three decimals, or "< 0.001".
+std::string chanceText(double chance);
 
 struct ValidateSummary {
   std::string robot;

@@ -24,8 +24,7 @@ void printSummary(const std::string& what, const app::ValidateSummary& s) {
     std::printf("; %d failures on %d transitions (%d on one)", s.planned - s.reached, s.failing_transitions,
                 s.most_failures_on_one_transition);
     // Against the maps' own P: small says this terrain fell short beyond chance (validate.md).
-    if (s.chance_of_at_most_reached < 0.001) std::printf(", chance of so few < 0.001");
-    else std::printf(", chance of so few %.3f", s.chance_of_at_most_reached);
+    std::printf(", chance of so few %s", app::chanceText(s.chance_of_at_most_reached).c_str());
   }
   std::printf("; %.1f s (%.2f pairs/s)\n", s.wall_s, s.wall_s > 0 ? s.pairs / s.wall_s : 0);
 }
