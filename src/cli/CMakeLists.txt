@@ -2,6 +2,7 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/version.h 
 add_executable(travsim
   main.cc
   cli_common.cc
+  frames.cc
   cmd_terrain.cc
   cmd_sim.cc
   cmd_label.cc

@@ -2,6 +2,7 @@
 #include "common/units.h"
 #include "app/trial.h"
 #include "cli/cli_common.h"
+#include "cli/frames.h"
 #include "label/label.h"
 #include "sim/sim.h"
 
@@ -29,9 +30,7 @@ struct TrialArgs {
   std::uint64_t seed = 0;
   double approach_m = 0;
   std::optional<double> approach_turn_deg;
-  std::string frames;
-  double fps = 30;
-  int width = 640, height = 480;
+  FrameOptions frames;
   terrain::RasterLoadOptions load;
 };
 
@@ -48,35 +47,13 @@ void runTrialCmd(const TrialArgs& a) {
   spec.row = tile[0], spec.col = tile[1], spec.dir = dir, spec.seed = a.seed;
   spec.approach_m = a.approach_m;
   spec.approach_turn_rad = a.approach_turn_deg ? degToRad(*a.approach_turn_deg) : sim::approachTurnFromSeed(a.seed);
-  // Frames render from a copy of the state, so recording never changes the trial's numbers.
-  std::unique_ptr<sim::Renderer> renderer;
-  sim::DataPtr scratch;
-  int frame = 0;
-  double next_frame_t = 0;
-  if (!a.frames.empty()) {
-    if (!(a.fps > 0 && a.fps <= 240)) throw UsageError("--fps must be in (0, 240]");
-    std::filesystem::create_directories(a.frames);
-    renderer = std::make_unique<sim::Renderer>(world, a.width, a.height, sim::Quality::Fast, a.tile_m);
-    scratch = sim::makeData(world);
-    spec.observer = [&](const mjData* d) {
-      if (d->time + 1e-9 < next_frame_t) return;
-      next_frame_t += 1.0 / a.fps;
-      mj_copyData(scratch.get(), world.model(), d);
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%05d.png", frame++);
-      sim::writePng((std::filesystem::path(a.frames) / name).string(), renderer->render(scratch.get(), {}));
-    };
+  std::unique_ptr<FrameRecorder> recorder;
+  if (!a.frames.dir.empty()) {
+    recorder = std::make_unique<FrameRecorder>(world, a.frames, a.tile_m);
+    spec.observer = recorder->observer();
   }
   const nlohmann::json j = app::runTrialReport(world, grid, spec);
-  if (!a.frames.empty()) {
-    std::cerr << "trial: " << frame << " frames in " << a.frames << " at " << a.fps << " fps";
-    if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
-      const std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(a.fps) + " -i '" + a.frames +
-                              "/frame_%05d.png' -pix_fmt yuv420p '" + a.frames + "/trial.mp4'";
-      std::cerr << (std::system(cmd.c_str()) == 0 ? ", and trial.mp4" : ", (ffmpeg failed: no MP4)");
-    }
-    std::cerr << "\n";
-  }
+  if (recorder) recorder->finish("trial", "trial.mp4");
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return;
@@ -173,10 +150,7 @@ void registerLabelCommands(CLI::App& app) {
   t->add_option("--approach-turn-deg", trial->approach_turn_deg,
                 "Approach heading minus the direction's heading (default: -45, 0 or +45 from --seed, as in campaigns)");
   t->add_flag("--json", trial->json, "Print one JSON object");
-  t->add_option("--frames", trial->frames, "Write the trial as PNG frames into this directory (and trial.mp4 with ffmpeg)");
-  t->add_option("--fps", trial->fps, "Frames per simulated second")->capture_default_str();
-  t->add_option("--width", trial->width, "Frame width (px)")->capture_default_str()->check(CLI::Range(16, 4096));
-  t->add_option("--height", trial->height, "Frame height (px)")->capture_default_str()->check(CLI::Range(16, 4096));
+  addFrameOptions(*t, trial->frames, "trial");
   addRasterLoadOptions(*t, trial->load);
   t->callback([trial] { runTrialCmd(*trial); });
 

@@ -1,5 +1,6 @@
 // travsim plan | compare | replay
 #include "cli/cli_common.h"
+#include "cli/frames.h"
 #include "app/compare.h"
 #include "common/files.h"
 #include "label/label.h"
@@ -95,6 +96,7 @@ struct ReplayArgs {
   std::string robot, terrain, path;
   double tile_m = 0;  // 0: the path file's tile_m, else 0.65
   bool json = false;
+  FrameOptions frames;
   terrain::RasterLoadOptions load;
 };
 
@@ -107,7 +109,14 @@ void runReplay(const ReplayArgs& a) {
   }
   plan::ReplayOptions options;
   options.tile_m = a.tile_m > 0 ? a.tile_m : plan::readRouteTileSize(a.path).value_or(0.65);
-  const plan::ReplayResult r = plan::replayRoute(a.robot, terrain, pts, options);
+  const sim::World world = sim::buildWorld(terrain, sim::loadRobot(a.robot));
+  std::unique_ptr<FrameRecorder> recorder;
+  if (!a.frames.dir.empty()) {
+    recorder = std::make_unique<FrameRecorder>(world, a.frames, options.tile_m);
+    options.observer = recorder->observer();
+  }
+  const plan::ReplayResult r = plan::replayRoute(world, pts, options);
+  if (recorder) recorder->finish("replay", "replay.mp4");
   if (a.json) {
     std::cout << nlohmann::json{{"robot", a.robot}, {"reached", r.reached}, {"outcome", sim::outcomeName(r.outcome)},
                                 {"detail", r.detail}, {"failed_leg", r.failed_leg},
@@ -177,6 +186,7 @@ void registerPlanCommands(CLI::App& app) {
   r->add_option("--tile-m", ra->tile_m, "Tile size of the maps the path was planned on: the final tolerance is 0.25 x it "
                                         "(default: the path file's tile_m, else 0.65)");
   r->add_flag("--json", ra->json, "Print one JSON object");
+  addFrameOptions(*r, ra->frames, "replay");
   r->footer("One continuous drive: the next waypoint within max(0.3 m, 0.25 x tile), the last within 0.25 x tile; time "
             "budget the sum of the legs' trial budgets + 3 s a leg; stuck after 4 s without 5 cm of progress.");
   addRasterLoadOptions(*r, ra->load);

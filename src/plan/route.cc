@@ -251,7 +251,7 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
   };
   sim::placeRobotOnGround(world, d.get(), pts[0].x, pts[0].y, std::atan2(pts[1].y - pts[0].y, pts[1].x - pts[0].x), 0.02);
   double settle_s = 0;
-  if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s)) {
+  if (!sim::settle(world, d.get(), *controller, 2.0, &settle_s, options.observer)) {
     sim::DriveResult dr;
     dr.outcome = sim::Outcome::SimError;
     dr.detail = "MuJoCo instability while settling";
@@ -272,6 +272,7 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
     spec.goal_x_m = pts[i].x;
     spec.goal_y_m = pts[i].y;
     spec.follow_line = true;
+    spec.observer = options.observer;
     spec.line_from_x_m = pts[i - 1].x;
     spec.line_from_y_m = pts[i - 1].y;
     budget_s += 3.0 * std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y) / robot.nominal_speed_mps + 3.0;

@@ -8,6 +8,7 @@
 #include "sim/drive.h"
 #include "terrain/heightmap.h"
 
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -76,6 +77,8 @@ struct ReplayOptions {
   /// Into a tile where the path turns, arrive at no more than this fraction of the nominal speed
   /// (sim::DriveSpec::arrive_speed_mps); 1: no slowing.
   double corner_speed_fraction = 0.5;
+  /// Called after every step, the settle too, with the current state (read only). May be empty.
+  std::function<void(const mjData*)> observer;
 };
 struct ReplayResult {
   bool reached = false;

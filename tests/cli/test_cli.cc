@@ -221,7 +221,7 @@ TEST(CliSim, BadRobotInputIsExitTwo) {
 namespace travsim {
 namespace {
 
-TEST(CliRender, SceneMapsPathsAndTrialFrames) {
+TEST(CliRender, SceneMapsPathsAndTrialAndReplayFrames) {
   const auto dir = testing::scratchDir("cli_render");
   const std::string tif = (dir / "bumps.tif").string();
   ASSERT_EQ(testing::runTravsim("terrain generate --kind bumps --size-m 5,5 --seed 2 -o " + tif).exit_code, 0);
@@ -246,6 +246,21 @@ TEST(CliRender, SceneMapsPathsAndTrialFrames) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_00000.png"));
   EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_00003.png"));
+  // A replay records its settle and drive as well, and recording changes none of its numbers.
+  auto timeLine = [](const std::string& out) {
+    const size_t at = out.find("\"time_s\"");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+  };
+  const std::string replay = "replay --robot asguard --terrain " + tif + " --path " + (dir / "p.geojson").string() + " --json";
+  const auto plain = testing::runTravsim(replay);
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  r = testing::runTravsim(replay + " --frames " + (dir / "replay_frames").string() + " --fps 2 --width 96 --height 72");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(timeLine(plain.output).empty()) << plain.output;
+  EXPECT_EQ(timeLine(r.output), timeLine(plain.output));
+  EXPECT_NE(r.output.find("replay: "), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "replay_frames" / "frame_00000.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "replay_frames" / "frame_00004.png"));
 }
 
 }  // namespace
