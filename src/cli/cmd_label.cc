@@ -9,9 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
-#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <memory>
