@@ -408,8 +408,11 @@ class LeggedController final : public CommandedController {
       // the same way (running a path at 1 m/s, 6 of 7 tips were on transitions that succeed as trials).
       const auto [left, right] = sideSpeeds(spec_, t, careful ? std::min(spec_.careful_speed_mps, spec_.max_speed_mps)
                                                               : spec_.max_speed_mps);
-      raibertTrot(m, d, s, left, right, roll_fb, pitch_fb, careful ? spec_.careful_frequency_hz : spec_.gait_frequency_hz,
-                  careful ? spec_.careful_duty_factor : spec_.duty_factor);
+      // Toward a goal the trot is at most the nominal speed, where more time on four feet keeps the
+      // body from rolling over in motion (bspl5: 30 -> 5 failures in 3,250 transitions of safe
+      // ground); the top speed of a twist needs the shorter stance's longer swing.
+      const double duty = careful ? spec_.careful_duty_factor : mode_ == Mode::Goal ? spec_.goal_duty_factor : spec_.duty_factor;
+      raibertTrot(m, d, s, left, right, roll_fb, pitch_fb, careful ? spec_.careful_frequency_hz : spec_.gait_frequency_hz, duty);
       return;
     }
     const double v_max = spec_.nominal_speed_mps;

@@ -203,6 +203,7 @@ void readLegs(const Sidecar& s, const std::string& file, RobotSpec& r) {
   r.stance_height_m = s.numberOr("gait.stance_height_m", r.stance_extension_m,
                                  r.distal_m - r.proximal_m + 0.01, r.distal_m + r.proximal_m - 0.01);
   r.duty_factor = s.numberOr("gait.duty_factor", r.duty_factor, 0.2, 0.9);
+  r.goal_duty_factor = s.numberOr("gait.goal_duty_factor", r.duty_factor, 0.2, 0.9);
   r.swing_height_m = s.numberOr("gait.swing_height_m", r.swing_height_m, 0, 1);
   r.step_clearance_m = s.numberOr("gait.step_clearance_m", r.step_clearance_m, 0, 1);
   r.raibert_gain_s = s.numberOr("gait.raibert_gain_s", r.raibert_gain_s, 0, 1);

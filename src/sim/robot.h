@@ -102,6 +102,9 @@ struct RobotSpec {
   /// mean angle gains leverage as it straightens) at a higher centre of mass
   double stance_height_m = 0.20;
   double duty_factor = 0.5;        ///< raibert: share of the cycle a foot is on the ground
+  /// raibert, walking toward a goal (trials, replays, probes) off the careful gait: defaults to
+  /// duty_factor; commanded twists (the top speed, spins) keep duty_factor.
+  double goal_duty_factor = 0.5;
   double swing_height_m = 0.06;    ///< raibert: foot lift over flat ground
   double step_clearance_m = 0.03;  ///< raibert: foot height over the highest ground along its swing
   double raibert_gain_s = 0.05;    ///< raibert: touchdown shift per m/s of speed error

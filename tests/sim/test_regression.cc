@@ -14,7 +14,7 @@ namespace {
 struct Expectation {
   const char* robot;
   // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop and
-  // bspl5 2026-12-18, turns the mean of four spins since then).
+  // bspl5 2026-12-18 at its 75 % goal duty, turns the mean of four spins since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
@@ -24,7 +24,7 @@ const Expectation kRobots[] = {
     {"asguard", 35, 0.22, 0.25, 1.28},
     {"asguard_coop", 35, 0.38, 0.60, 0.39},
     {"tradr", 40, 0.32, 0.30, 1.27},
-    {"bspl5", 25, 0.14, 0.10, 0.80},
+    {"bspl5", 20, 0.14, 0.10, 0.80},
     {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
