@@ -102,8 +102,8 @@ struct PipelineConfig {
   }
   /// Failure-driven retraining (app/refine.h) of the map model on the training terrain before its
   /// calibration: rounds (0: none, the default), new trials a round at most, pairs planned a round.
-  /// Off by default: on tradr, 2 x 300 trials gave held-out 107 / 125 (0.856) against 129 / 149
-  /// (0.866) without, calibrated either way, for about 70 s of the demo (README, Failure-driven retraining).
+  /// Off by default: on tradr, 2 x 300 trials gave sixteen held-out terrains 440 / 491 (0.896,
+  /// predicted 0.949) against 379 / 413 (0.918, 0.952) without, for about 80 s of the demo (README).
   int refine_rounds = 0, refine_trials = 300, refine_pairs = 40;
   int validation_pairs = 20;                    ///< closed-loop validation on the target terrain
   double validation_min_distance_m = 8.0;
