@@ -377,7 +377,12 @@ class LeggedController final : public CommandedController {
     // Standing uses it too: a robot dropped onto a cross-slope catches itself instead of rolling over.
     const mjtNum* omega = d->qvel + w_.root_dof + 3;  // body frame
     const auto [ground_roll, ground_pitch] = groundTilt(s);
-    const double roll_fb = spec_.posture_kp * (s.roll - spec_.roll_ground_follow * ground_roll) + spec_.posture_kd * omega[0];
+    // The feedforward sets the legs for the target roll on the ground's plane; the feedback (a P term)
+    // alone left bspl5 rolled toward the low side by half a side slope while it walked.
+    const double roll_ff =
+        spec_.roll_feedforward * (std::tan(ground_roll) - std::tan(spec_.roll_ground_follow * ground_roll));
+    const double roll_fb =
+        spec_.posture_kp * (s.roll - spec_.roll_ground_follow * ground_roll) + spec_.posture_kd * omega[0] + roll_ff;
     const double pitch_fb = spec_.posture_kp * (s.pitch - ground_pitch) + spec_.posture_kd * omega[1];
     auto level = [&](const Leg& leg) { return (pitch_fb * leg.hip_x - roll_fb * leg.hip_y) / extension_per_rad_; };
     if (mode_ == Mode::Stop) {

@@ -197,6 +197,7 @@ void readLegs(const Sidecar& s, const std::string& file, RobotSpec& r) {
   r.posture_kp = s.numberOr("gait.posture_kp", r.posture_kp, 0, 10);
   r.posture_kd = s.numberOr("gait.posture_kd", r.posture_kd, 0, 10);
   r.roll_ground_follow = s.numberOr("gait.roll_ground_follow", r.roll_ground_follow, 0, 1);
+  r.roll_feedforward = s.numberOr("gait.roll_feedforward", r.roll_feedforward, 0, 2);
   r.gait_mode = s.stringOr("gait.mode", r.gait_mode);
   if (r.gait_mode != "open_loop" && r.gait_mode != "raibert")
     throw RobotError(file + ": field 'gait.mode' = '" + r.gait_mode + "' is neither open_loop nor raibert");

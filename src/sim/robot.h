@@ -123,6 +123,10 @@ struct RobotSpec {
   /// Share of the ground's cross-slope the body's roll follows (1: parallel to the ground, 0: level):
   /// a level body on a side slope keeps its centre of mass over the uphill feet too.
   double roll_ground_follow = 1.0;
+  /// Share of the leg-length difference that holds that roll on the ground's cross-slope, set before
+  /// the posture feedback (0: feedback alone, which left bspl5 rolled by half a 15 deg side slope at
+  /// posture_kp 2; 1: none on a plane).
+  double roll_feedforward = 0.0;
   std::string sidecar_hash;       ///< FNV-1a of sidecar + MJCF bytes, for manifests
 };
 

@@ -14,7 +14,7 @@ namespace {
 struct Expectation {
   const char* robot;
   // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop and
-  // bspl5 2026-12-18 at its 75 % goal duty, turns the mean of four spins since then).
+  // bspl5 2026-12-19 with its roll feedforward, turns the mean of four spins since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
@@ -24,7 +24,7 @@ const Expectation kRobots[] = {
     {"asguard", 35, 0.22, 0.25, 1.28},
     {"asguard_coop", 35, 0.38, 0.60, 0.39},
     {"tradr", 40, 0.32, 0.30, 1.27},
-    {"bspl5", 20, 0.14, 0.10, 0.80},
+    {"bspl5", 25, 0.14, 0.10, 0.80},
     {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
@@ -212,6 +212,42 @@ TEST(Bspl5, TrotsAtLeastThirtyCentimetresPerSecondAndHoldsItsHeadingOverFiveMetr
   EXPECT_GE(speed, 0.30);
   EXPECT_LT(worst_heading, 10.0 * M_PI / 180.0);
   EXPECT_GT(s.x - start.x, 4.8);  // it went forward, not round
+}
+
+// Walking along a 15 deg side slope (a ramp rising east, the robot heading north), the legs' roll
+// feedforward keeps the body level: the posture feedback alone (posture_kp 2) leaves it rolled toward
+// the low side by half the slope (0.14 rad, 0.03 with it). Mean |roll| over 3 s of walking, after
+// 1 s to start; the walk must cover a metre.
+double meanRollWalkingAcrossASlope(const RobotSpec& robot) {
+  terrain::GeneratorParams p;
+  p.kind = terrain::TerrainKind::Ramp;
+  p.size_x_m = 6, p.size_y_m = 6, p.slope_deg = 15, p.at_m = 0.5;
+  const World w = buildWorld(terrain::generateTerrain(p), robot);
+  DataPtr d = makeData(w);
+  auto controller = makeController(w);
+  placeRobotOnGround(w, d.get(), 3.0, 1.0, M_PI / 2);
+  EXPECT_TRUE(settle(w, d.get(), *controller, 2.0, nullptr));
+  controller->setTwist(robot.nominal_speed_mps, 0.0);
+  double roll_sum = 0;
+  int n = 0;
+  const double t0 = d->time;
+  while (d->time - t0 < 4.0) {
+    controller->update(w.model(), d.get());
+    if (!stepChecked(w, d.get())) return std::nan("");
+    if (d->time - t0 > 1.0) roll_sum += std::abs(baseState(w, d.get()).roll), ++n;
+  }
+  EXPECT_GT(baseState(w, d.get()).y, 2.0) << "it did not walk along the slope";
+  return roll_sum / n;
+}
+
+TEST(Bspl5, ItsLegsHoldTheBodyLevelAcrossASideSlope) {
+  RobotSpec robot = loadRobot("bspl5");
+  ASSERT_EQ(robot.roll_feedforward, 1.0);
+  const double with_feedforward = meanRollWalkingAcrossASlope(robot);
+  robot.roll_feedforward = 0;
+  const double feedback_only = meanRollWalkingAcrossASlope(robot);
+  EXPECT_LT(with_feedforward, 0.05) << "feedback alone: " << feedback_only;
+  EXPECT_GT(feedback_only, 0.06);
 }
 
 // The toe constraint closes every five-bar leg: while trotting the two distal links' toe points stay
