@@ -14,7 +14,8 @@ namespace {
 struct Expectation {
   const char* robot;
   // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop and
-  // bspl5 2026-12-19 with its roll feedforward, turns the mean of four spins since then).
+  // bspl5 2026-12-19 with its roll feedforward and 65 % careful duty, turns the mean of four spins
+  // since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
@@ -24,7 +25,7 @@ const Expectation kRobots[] = {
     {"asguard", 35, 0.22, 0.25, 1.28},
     {"asguard_coop", 35, 0.38, 0.60, 0.39},
     {"tradr", 40, 0.32, 0.30, 1.27},
-    {"bspl5", 25, 0.14, 0.10, 0.80},
+    {"bspl5", 20, 0.12, 0.15, 0.80},
     {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
@@ -162,6 +163,15 @@ TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond)
   spread.turn_gather_m = 0;
   measureFlat(spread, &speed, &turn);
   EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
+}
+
+// Issue 21's goals for the terrain a Minitaur-class robot must cross, as `travsim envelope` measures
+// them (the largest pass of each sweep): ramp >= 20 deg, step >= 0.10 m, ditch >= 0.10 m.
+TEST(Bspl5, ItsEnvelopeMeetsTheRampStepAndDitchGoals) {
+  const Envelope e = runEnvelope(loadRobot("bspl5"));
+  EXPECT_GE(e.ramp_up_deg, 20.0);
+  EXPECT_GE(e.step_m, 0.10 - 1e-9);
+  EXPECT_GE(e.ditch_m, 0.10 - 1e-9);
 }
 
 // Commanded 1.5 rad/s on the spot, the gathered trot rolls bspl5 over (5 of 8 spins; 1 rad/s: 2 of
