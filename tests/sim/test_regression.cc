@@ -14,8 +14,8 @@ namespace {
 struct Expectation {
   const char* robot;
   // `travsim envelope` as models/README.md's table gives it (2026-12-17 physics; asguard_coop and
-  // bspl5 2026-12-19 with its roll feedforward and 65 % careful duty, turns the mean of four spins
-  // since then).
+  // bspl5 2026-12-18 (twentieth session) with its roll feedforward and 65 % careful duty, turns the
+  // mean of four spins since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
 };
