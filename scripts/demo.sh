@@ -31,6 +31,6 @@ if [ "${DEMO_ENVELOPES:-0}" = 1 ]; then
     xargs -P "$jobs" -I{} sh -c '"$0" envelope --robot "$1" -o "$2/envelope_$1.json" 2>/dev/null' "$travsim" {} "$out"
 fi
 
-echo "== the main job: travsim pipeline (default config: every robot, 1500 trials each, asguard_coop 500 and bspl5 750; resumes if interrupted)"
+echo "== the main job: travsim pipeline (default config: every robot, 1500 trials each, asguard_coop 500; resumes if interrupted)"
 "$travsim" pipeline --threads "$jobs" -o "$out/pipeline"
 echo "== done: $(ls "$out" | tr '\n' ' ')"

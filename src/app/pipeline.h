@@ -41,10 +41,12 @@ struct PipelineConfig {
   /// 0.3 m further back and many turn), and the demo must stay within 15 min on 2 cores (1,500:
   /// 14 m 02 s from a fresh clone; 1,000: 9 m 23 s, but maps that refused 95 of 100 pairs).
   long long trials = 1500;
-  /// Per-robot trial counts that replace `trials`. bspl5: 750, asguard_coop: 500. Their trials cost
-  /// 2-3 x a summit_xl's (asguard_coop's 750 were 76 s of a 16 m 46 s demo) and the coop got no
-  /// held-out path at edges >= 0.9 with 750 either; bspl5's 750 gave 57 held-out paths, 84 % reached.
-  std::map<std::string, long long> robot_trials{{"asguard_coop", 500}, {"bspl5", 750}};
+  /// Per-robot trial counts that replace `trials`. asguard_coop: 500; its trials cost 2-3 x a
+  /// summit_xl's (750 were 76 s of a 16 m 46 s demo) and it got no held-out path at edges >= 0.9 with
+  /// 750 either. bspl5 has the default since its gait runs 35 x real time: with 1,500 (68 s of
+  /// campaign, 750: 34 s) sixteen held-out terrains got 219 paths, 208 reached (0.950, predicted
+  /// 0.934), against 168 and 163 (0.970, 0.928) with 750 (README, Closed-loop validation).
+  std::map<std::string, long long> robot_trials{{"asguard_coop", 500}};
   long long trialsFor(const std::string& robot) const {
     const auto it = robot_trials.find(robot);
     return it == robot_trials.end() ? trials : it->second;
