@@ -84,14 +84,15 @@ struct PipelineConfig {
   std::string map_model = "forest";
   /// Closed-loop calibration on the training terrain (app/calibrate.h): pairs a round, rounds; 0 pairs: none.
   int calibration_pairs = 40, calibration_rounds = 3;
-  /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 20, bspl5 30 (slow robots'
-  /// paths take long to drive: 37 and 42 s of the demo). With 10 and 15 (13-19 replayed paths) their
-  /// fits swung with any change of the forest: after the entry features bspl5's floor hazard b came out
-  /// 0.013 and 2 x 100 held-out pairs got 3 paths (37 before), the coop's turn exponent fell 4.9 -> 1
-  /// and it got 40 paths, 22 reached; with 30 and 20: bspl5 62 / 69 reached (predicted 0.87), the coop
-  /// 0 / 1. Not tradr with fewer: with 30 its turn exponent came out 1 and 2 x 100 held-out pairs were
-  /// reached 47 / 63 at a predicted 0.86, against 54 / 66 with 40.
-  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}, {"bspl5", 30}};
+  /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 20 (its paths take long to
+  /// drive). With 10 (13-19 replayed paths) its fit swung with any change of the forest: the turn
+  /// exponent fell 4.9 -> 1 and 2 x 100 held-out pairs got 40 paths, 22 reached; with 20: 0 / 1. Not
+  /// tradr with fewer: with 30 its turn exponent came out 1 and 2 x 100 held-out pairs were reached
+  /// 47 / 63 at a predicted 0.86, against 54 / 66 with 40. bspl5 has the default since its faster gait
+  /// (30 until then): with 30 its fit (8 failures in 889 transitions) came out a 0.43, with 40 a 0.17
+  /// (7 in 1,184; 60: 0.17 again), and sixteen held-out terrains got 352 paths, 333 reached (0.946,
+  /// predicted 0.938), against 219 / 208 (0.950, 0.934), for 8 s more of the demo.
+  std::map<std::string, int> robot_calibration_pairs{{"asguard_coop", 20}};
   /// Fit how much harder a transition entered turning is (CalibrateConfig::fit_turns). On: with maps
   /// per entry turn, the bend k and slowing into corners, 2 x 100 held-out pairs were reached 75 / 78,
   /// 111 / 118, 54 / 66 (summit_xl, asguard, tradr; gaps -0.03, -0.01, +0.04) against 78 / 80, 87 / 91,
