@@ -86,7 +86,8 @@ struct PipelineConfig {
   int calibration_pairs = 40, calibration_rounds = 3;
   /// Per-robot pairs a round that replace `calibration_pairs`: asguard_coop 20 (its paths take long to
   /// drive). With 10 (13-19 replayed paths) its fit swung with any change of the forest: the turn
-  /// exponent fell 4.9 -> 1 and 2 x 100 held-out pairs got 40 paths, 22 reached; with 20: 0 / 1. Not
+  /// exponent fell 4.9 -> 1 and 2 x 100 held-out pairs got 40 paths, 22 reached; with 20: 0 / 1; with 40
+  /// (2026-12-18) sixteen held-out terrains got 60 paths, 58 reached, against 72 / 67 with 20. Not
   /// tradr with fewer: with 30 its turn exponent came out 1 and 2 x 100 held-out pairs were reached
   /// 47 / 63 at a predicted 0.86, against 54 / 66 with 40. bspl5 has the default since its faster gait
   /// (30 until then): with 30 its fit (8 failures in 889 transitions) came out a 0.43, with 40 a 0.17
