@@ -7,6 +7,7 @@
 #include "plan/plan.h"
 #include "terrain/terrain.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -95,6 +96,8 @@ void runCompareCmd(const CompareArgs& a) {
 struct ReplayArgs {
   std::string robot, terrain, path;
   double tile_m = 0;  // 0: the path file's tile_m, else 0.65
+  int repeats = 1;
+  double shift_m = 1e-6;
   bool json = false;
   FrameOptions frames;
   terrain::RasterLoadOptions load;
@@ -115,19 +118,41 @@ void runReplay(const ReplayArgs& a) {
     recorder = std::make_unique<FrameRecorder>(world, a.frames, options.tile_m);
     options.observer = recorder->observer();
   }
-  const plan::ReplayResult r = plan::replayRoute(world, pts, options);
+  const std::vector<plan::ReplayResult> all = plan::replayRepeated(world, pts, options, a.repeats, a.shift_m);
+  const plan::ReplayResult& r = all.front();
   if (recorder) recorder->finish("replay", "replay.mp4");
+  const auto reached = std::count_if(all.begin(), all.end(), [](const plan::ReplayResult& x) { return x.reached; });
   if (a.json) {
-    std::cout << nlohmann::json{{"robot", a.robot}, {"reached", r.reached}, {"outcome", sim::outcomeName(r.outcome)},
-                                {"detail", r.detail}, {"failed_leg", r.failed_leg},
-                                {"tile_m", options.tile_m},
-                                {"fail_at_m", {r.fail_x_m, r.fail_y_m}}, {"time_s", r.time_s},
-                                {"distance_m", r.distance_m}, {"legs", r.legs}, {"waypoints", pts.size()}}
-                     .dump(2)
-              << "\n";
+    nlohmann::json j{{"robot", a.robot}, {"reached", r.reached}, {"outcome", sim::outcomeName(r.outcome)},
+                     {"detail", r.detail}, {"failed_leg", r.failed_leg},
+                     {"tile_m", options.tile_m},
+                     {"fail_at_m", {r.fail_x_m, r.fail_y_m}}, {"time_s", r.time_s},
+                     {"distance_m", r.distance_m}, {"legs", r.legs}, {"waypoints", pts.size()}};
+    if (a.repeats > 1) {
+      j["shift_m"] = a.shift_m, j["repeats_reached"] = reached;
+      for (const plan::ReplayResult& x : all)
+        j["repeats"].push_back({{"reached", x.reached}, {"outcome", sim::outcomeName(x.outcome)},
+                                {"failed_leg", x.failed_leg}, {"fail_at_m", {x.fail_x_m, x.fail_y_m}},
+                                {"time_s", x.time_s}});
+    }
+    std::cout << j.dump(2) << "\n";
     return;
   }
   std::cout << std::fixed << std::setprecision(2);
+  if (a.repeats > 1) {
+    for (size_t k = 0; k < all.size(); ++k) {
+      const plan::ReplayResult& x = all[k];
+      std::cout << "  repeat " << k << " (moved " << std::setprecision(1) << k * a.shift_m * 1e6 << " um east): "
+                << std::setprecision(2);
+      if (x.reached) std::cout << "reached in " << x.time_s << " s\n";
+      else
+        std::cout << sim::outcomeName(x.outcome) << " on leg " << x.failed_leg << " at (" << x.fail_x_m << ", "
+                  << x.fail_y_m << ") m\n";
+    }
+    std::cout << a.robot << " reached the end of " << a.path << " in " << reached << " of " << all.size()
+              << " repeats\n";
+    return;
+  }
   if (r.reached)
     std::cout << a.robot << " reached the end of " << a.path << ": " << pts.size() << " waypoints, " << r.distance_m
               << " m in " << r.time_s << " s (simulated)\n";
@@ -185,6 +210,13 @@ void registerPlanCommands(CLI::App& app) {
   r->add_option("--path", ra->path, "Path GeoJSON (terrain CRS)")->required();
   r->add_option("--tile-m", ra->tile_m, "Tile size of the maps the path was planned on: the final tolerance is 0.25 x it "
                                         "(default: the path file's tile_m, else 0.65)");
+  r->add_option("--repeats", ra->repeats,
+                "Replay the path this many times, repeat k with every waypoint moved k x --shift-m east: how often "
+                "the simulation's chaos lets it through (frames: repeat 0 only)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  r->add_option("--shift-m", ra->shift_m, "The repeats' step (m); the last repeat may move at most 0.01 m")
+      ->capture_default_str();
   r->add_flag("--json", ra->json, "Print one JSON object");
   addFrameOptions(*r, ra->frames, "replay");
   r->footer("One continuous drive: the next waypoint within max(0.3 m, 0.25 x tile), the last within 0.25 x tile; time "

@@ -295,6 +295,23 @@ ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& p
   return r;
 }
 
+std::vector<ReplayResult> replayRepeated(const sim::World& world, const std::vector<Waypoint>& pts,
+                                         const ReplayOptions& options, int repeats, double shift_m) {
+  if (repeats < 1) throw PlanInputError("replay: repeats must be at least 1");
+  // A centimetre is still below a map's 0.05 m cells; beyond it the repeats are other paths.
+  if (!(shift_m > 0 && (repeats - 1) * shift_m <= 0.01 + 1e-12))
+    throw PlanInputError("replay: the repeats' shift must be positive and move the last repeat at most 0.01 m");
+  std::vector<ReplayResult> out;
+  ReplayOptions quiet = options;
+  quiet.observer = nullptr;
+  for (int k = 0; k < repeats; ++k) {
+    std::vector<Waypoint> moved = pts;
+    for (Waypoint& p : moved) p.x += k * shift_m;
+    out.push_back(replayRoute(world, moved, k == 0 ? options : quiet));
+  }
+  return out;
+}
+
 ReplayResult replayRoute(const std::string& robot_name, const terrain::Heightmap& terrain, const std::vector<Waypoint>& pts,
                          const ReplayOptions& options) {
   if (pts.size() < 2) throw PlanInputError("replay: a path needs at least two points");

@@ -90,6 +90,13 @@ struct ReplayResult {
   int legs = 0;                     ///< legs completed
 };
 ReplayResult replayRoute(const sim::World& world, const std::vector<Waypoint>& points, const ReplayOptions& options);
+/// How robust one path is: the replay run `repeats` times, repeat k with every waypoint moved
+/// k x shift_m east (repeat 0 is replayRoute's own; (repeats - 1) x shift_m at most 0.01 m). Shifts far below what a map resolves (a micrometre)
+/// leave the path the same and let the simulation's chaos show: a bspl5 path that reached its goal
+/// failed 6 of 6 times moved 0.5-5 mm (README, How much one draw is worth). The observer sees repeat 0
+/// only.
+std::vector<ReplayResult> replayRepeated(const sim::World& world, const std::vector<Waypoint>& points,
+                                         const ReplayOptions& options, int repeats, double shift_m);
 /// Convenience: builds the robot's world on the terrain first.
 ReplayResult replayRoute(const std::string& robot, const terrain::Heightmap& terrain, const std::vector<Waypoint>& points,
                          const ReplayOptions& options = {});

@@ -336,6 +336,38 @@ TEST(Replay, DrivesAPlannedPathOnFlatGround) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
+TEST(Replay, RepeatsTheSamePathMovedByMicrometresAndCountsTheReached) {
+  const auto dir = scratchDir("replay_repeats");
+  const std::string flat = (dir / "flat.tif").string(), wall = (dir / "wall.tif").string();
+  ASSERT_EQ(runTravsim("terrain generate --kind flat --size-m 8,6 -o " + flat).exit_code, 0);
+  ASSERT_EQ(runTravsim("terrain generate --kind step --step-height-m 0.6 --at-m 4 --size-m 8,6 -o " + wall).exit_code, 0);
+  const std::string path = (dir / "path.geojson").string();
+  std::ofstream(path) << R"({"type":"LineString","coordinates":[[1.5,1.5],[3.5,1.5],[5.5,3.5]]})";
+  const std::string replay = "replay --robot summit_xl --path " + path + " --json --terrain ";
+  const auto plain = nlohmann::json::parse(runTravsim(replay + flat).output);
+  auto r = runTravsim(replay + flat + " --repeats 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["repeats"].size(), 3u);
+  EXPECT_EQ(j["repeats_reached"], 3);
+  // Repeat 0 is the plain replay; the others are moved, so chaos gives them their own times.
+  EXPECT_EQ(j["repeats"][0]["time_s"], plain["time_s"]);
+  EXPECT_EQ(j["time_s"], plain["time_s"]);
+  EXPECT_DOUBLE_EQ(j["shift_m"].get<double>(), 1e-6);
+  r = runTravsim(replay + wall + " --repeats 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto k = nlohmann::json::parse(r.output);
+  EXPECT_EQ(k["repeats_reached"], 0);
+  for (const auto& x : k["repeats"]) EXPECT_EQ(x["failed_leg"], 2) << r.output;
+  // Moving the last repeat more than a centimetre would replay another path.
+  r = runTravsim(replay + flat + " --repeats 3 --shift-m 0.01");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("at most 0.01 m"), std::string::npos) << r.output;
+  r = runTravsim("replay --robot summit_xl --path " + path + " --terrain " + flat + " --repeats 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("in 2 of 2 repeats"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace travsim::plan
 
