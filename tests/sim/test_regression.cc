@@ -18,6 +18,9 @@ struct Expectation {
   // mean of four spins since then).
   double envelope_ramp_deg, envelope_step_m, envelope_ditch_m;
   double envelope_turn_radps;  ///< pinned to at least 0.8 x this (a spin's rate scatters)
+  /// An issue's goals, held exactly (the largest pass of each sweep); 0: none. bspl5: issue 21's
+  /// ramp >= 20 deg, step >= 0.10 m, ditch >= 0.10 m for a Minitaur-class robot.
+  double goal_ramp_deg = 0, goal_step_m = 0, goal_ditch_m = 0;
 };
 
 const Expectation kRobots[] = {
@@ -25,7 +28,7 @@ const Expectation kRobots[] = {
     {"asguard", 35, 0.22, 0.25, 1.28},
     {"asguard_coop", 35, 0.38, 0.60, 0.39},
     {"tradr", 40, 0.32, 0.30, 1.27},
-    {"bspl5", 20, 0.12, 0.15, 0.80},
+    {"bspl5", 20, 0.12, 0.15, 0.80, 20, 0.10, 0.10},
     {"trx4", 45, 0.08, 0.10, 0.14},
 };
 
@@ -77,7 +80,8 @@ TEST_P(RobotRegression, AWallOfSixtyCentimetresStopsIt) {
 
 // The whole sweep, pinned to the documented envelope within one probe step (issue 21): a model change
 // that moves a robot's ramp, step or ditch further than that must update models/README.md too. The
-// on-the-spot turn must keep at least 0.8 of its documented rate, upright.
+// on-the-spot turn must keep at least 0.8 of its documented rate, upright, and the sweep must meet
+// the robot's goals.
 TEST_P(RobotRegression, ItsEnvelopeIsTheDocumentedOneWithinOneProbeStep) {
   const Envelope e = runEnvelope(loadRobot(GetParam().robot));
   constexpr double kSlack = 1e-9;
@@ -85,6 +89,9 @@ TEST_P(RobotRegression, ItsEnvelopeIsTheDocumentedOneWithinOneProbeStep) {
   EXPECT_NEAR(e.step_m, GetParam().envelope_step_m, kStepProbeStepM + kSlack);
   EXPECT_NEAR(e.ditch_m, GetParam().envelope_ditch_m, kDitchProbeStepM + kSlack);
   EXPECT_GE(e.turn_rate_radps, 0.8 * GetParam().envelope_turn_radps) << "NaN: it tipped turning on the spot";
+  EXPECT_GE(e.ramp_up_deg, GetParam().goal_ramp_deg);
+  EXPECT_GE(e.step_m, GetParam().goal_step_m - kSlack);
+  EXPECT_GE(e.ditch_m, GetParam().goal_ditch_m - kSlack);
 }
 
 TEST_P(RobotRegression, SameProbeSameNumbers) {
@@ -163,15 +170,6 @@ TEST(Bspl5, RunsAMetrePerSecondAndTurnsOnTheSpotAtEightTenthsOfARadianPerSecond)
   spread.turn_gather_m = 0;
   measureFlat(spread, &speed, &turn);
   EXPECT_LT(turn, 0.7) << "feet left at the hips turn as well: the gathered stance is not what turns it";
-}
-
-// Issue 21's goals for the terrain a Minitaur-class robot must cross, as `travsim envelope` measures
-// them (the largest pass of each sweep): ramp >= 20 deg, step >= 0.10 m, ditch >= 0.10 m.
-TEST(Bspl5, ItsEnvelopeMeetsTheRampStepAndDitchGoals) {
-  const Envelope e = runEnvelope(loadRobot("bspl5"));
-  EXPECT_GE(e.ramp_up_deg, 20.0);
-  EXPECT_GE(e.step_m, 0.10 - 1e-9);
-  EXPECT_GE(e.ditch_m, 0.10 - 1e-9);
 }
 
 // Commanded 1.5 rad/s on the spot, the gathered trot rolls bspl5 over (5 of 8 spins; 1 rad/s: 2 of
