@@ -170,8 +170,16 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, const Pipe
     if (p.contains("why_not")) demo += ": " + p["why_not"].get<std::string>();
     // Refused, not absent: say how close the safest path came to the bar.
     const double best = p.value("best_success_probability", 0.0);
-    if (!p["found"].get<bool>() && best > 0)
-      demo = "the demo path was refused (its safest P " + fixed(best, 2) + " is below " + fixed(min_path_probability, 2) + ")";
+    if (!p["found"].get<bool>() && best > 0) {
+      demo = "the demo path was refused (its safest P " + fixed(best, 2) + " is below " + fixed(min_path_probability, 2);
+      // Where its P went: the reader sees whether one bad spot or the whole way refused it.
+      std::string worst;
+      for (const json& t : p.value("riskiest_transitions", json::array()))
+        worst += std::string(worst.empty() ? "" : ", ") + fixed(t["p"].get<double>(), 3) + " toward " +
+                 t["dir"].get<std::string>() + " at (" + fixed(t["x_m"].get<double>(), 1) + ", " +
+                 fixed(t["y_m"].get<double>(), 1) + ") m";
+      demo += worst.empty() ? ")" : "; its riskiest transitions: " + worst + ")";
+    }
     if (p["found"].get<bool>() && r.contains("replay"))
       demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
                                                 : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
@@ -540,6 +548,11 @@ Route pathStage(const PipelineConfig& c, const label::TraversabilityMaps& maps, 
   r["path"] = {{"found", route.found}, {"tiles_crossed", route.tiles.size()}, {"length_m", route.length_m},
                {"cost", route.cost}, {"success_probability", route.success_probability},
                {"best_success_probability", route.best_success_probability}};
+  json riskiest = json::array();
+  for (const plan::PathTransition& t : plan::riskiestTransitions(route.transitions, 3))
+    riskiest.push_back({{"step", t.step}, {"row", t.from.row}, {"col", t.from.col}, {"x_m", t.x_m}, {"y_m", t.y_m},
+                        {"dir", terrain::directionName(t.dir)}, {"entry_turn_deg", t.entry_turn_deg}, {"p", t.p}});
+  r["path"]["riskiest_transitions"] = riskiest;
   if (route.found) writeRoute((rdir / "path.geojson").string(), maps, route);
   else r["path"]["why_not"] = route.why_not;
   return route;

@@ -8,10 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 using nlohmann::json;
@@ -106,8 +108,10 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
       r.why_not = o.str();
       return r;
     }
+    r.transitions = pathTransitions(maps, p.tiles, p.edge_p);
     if (!r.found) {
-      r.why_not = belowRequired("the safest path", p.success_probability, req.min_path_probability);
+      r.why_not = belowRequired("the safest path", p.success_probability, req.min_path_probability) +
+                  "; its riskiest transitions: " + describeTransitions(riskiestTransitions(r.transitions, 3));
       return r;
     }
     r.tiles = p.tiles;
@@ -147,6 +151,47 @@ Route planRoute(const label::TraversabilityMaps& maps, const RouteRequest& req) 
   return r;
 }
 
+std::vector<PathTransition> pathTransitions(const label::TraversabilityMaps& maps, const std::vector<Tile>& tiles,
+                                            const std::vector<double>& edge_p) {
+  std::vector<PathTransition> out;
+  if (tiles.size() < 2 || edge_p.size() + 1 != tiles.size()) return out;
+  std::optional<terrain::Direction> previous;
+  for (size_t i = 0; i + 1 < tiles.size(); ++i) {
+    const auto dir = stepDirection(tiles[i], tiles[i + 1]);
+    if (!dir) return {};
+    PathTransition t;
+    t.step = static_cast<int>(i);
+    t.from = tiles[i];
+    t.dir = *dir;
+    t.entry_turn_deg = previous ? 45 * terrain::entryTurnSteps(*previous, *dir) : 0;
+    t.p = edge_p[i];
+    t.x_m = (tiles[i].col + 0.5) * maps.tile_m;
+    t.y_m = maps.terrain_height_m - (tiles[i].row + 0.5) * maps.tile_m;
+    out.push_back(t);
+    previous = dir;
+  }
+  return out;
+}
+
+std::vector<PathTransition> riskiestTransitions(std::vector<PathTransition> transitions, size_t count) {
+  std::stable_sort(transitions.begin(), transitions.end(),
+                   [](const PathTransition& a, const PathTransition& b) { return a.p < b.p; });
+  if (transitions.size() > count) transitions.resize(count);
+  return transitions;
+}
+
+std::string describeTransitions(const std::vector<PathTransition>& transitions) {
+  std::ostringstream o;
+  o << std::fixed;
+  for (size_t i = 0; i < transitions.size(); ++i) {
+    const PathTransition& t = transitions[i];
+    o << (i ? "; " : "") << "p " << std::setprecision(3) << t.p << " leaving (" << std::setprecision(2) << t.x_m << ", "
+      << t.y_m << ") m toward " << terrain::directionName(t.dir);
+    if (t.entry_turn_deg != 0) o << ", entered at " << std::showpos << t.entry_turn_deg << std::noshowpos << " deg";
+  }
+  return o.str();
+}
+
 Waypoint mapsToCrs(const label::TraversabilityMaps& maps, Waypoint w) {
   const auto& gt = maps.geometry.geotransform;
   const double k = gt[1] / maps.tile_m;  // CRS units per metre
@@ -174,13 +219,24 @@ void writeRoute(const std::string& path, const label::TraversabilityMaps& maps, 
                  {"tile_m", maps.tile_m},
                  {"crs", terrain::crsName(maps.geometry.crs_wkt)}}}};
   writeFileAtomically(path, feature.dump(2) + "\n");
-  std::string csv = "step,row,col,x_m,y_m\n";
-  char buf[128];
+  // Each row also says how the path leaves the tile (the last row: nothing) and P of the path so far.
+  std::string csv = "step,row,col,x_m,y_m,dir,entry_turn_deg,p,path_p\n";
+  char buf[192];
+  const bool weighed = route.transitions.size() + 1 == route.tiles.size();
+  double path_p = 1;
   for (size_t i = 0; i < route.tiles.size(); ++i) {
     const Tile t = route.tiles[i];
-    std::snprintf(buf, sizeof buf, "%zu,%d,%d,%.4f,%.4f\n", i, t.row, t.col, (t.col + 0.5) * maps.tile_m,
+    std::snprintf(buf, sizeof buf, "%zu,%d,%d,%.4f,%.4f", i, t.row, t.col, (t.col + 0.5) * maps.tile_m,
                   maps.terrain_height_m - (t.row + 0.5) * maps.tile_m);
     csv += buf;
+    if (weighed && i < route.transitions.size()) {
+      const PathTransition& e = route.transitions[i];
+      path_p *= e.p;
+      std::snprintf(buf, sizeof buf, ",%s,%d,%.6f,%.6f\n", terrain::directionName(e.dir), e.entry_turn_deg, e.p, path_p);
+      csv += buf;
+    } else {
+      csv += ",,,,\n";
+    }
   }
   std::string csv_path = path;
   const auto dot = csv_path.rfind('.');

@@ -39,6 +39,24 @@ struct RouteRequest {
   double min_path_probability = 0;
 };
 
+/// One transition of a graph path as the planner weighed it: where a path's risk sits.
+struct PathTransition {
+  int step = 0;  ///< 0: leaving the first tile
+  Tile from;
+  terrain::Direction dir = terrain::Direction::N;
+  int entry_turn_deg = 0;  ///< the turn onto it (terrain::entryTurnSteps x 45; the first edge 0)
+  double p = 0;            ///< P(success), the turn exponent applied (PlannedPath::edge_p)
+  double x_m = 0, y_m = 0; ///< centre of `from`, terrain local frame
+};
+
+/// The transitions of a graph path (empty when edge_p does not hold one p per transition).
+std::vector<PathTransition> pathTransitions(const label::TraversabilityMaps& maps, const std::vector<Tile>& tiles,
+                                            const std::vector<double>& edge_p);
+/// The `count` lowest-p transitions, lowest first (ties: the earlier step first).
+std::vector<PathTransition> riskiestTransitions(std::vector<PathTransition> transitions, size_t count);
+/// "p 0.950 leaving (10.73, 6.68) m toward NE, entered at -45 deg; p 0.983 ..." (the maps' NE@-45 band)
+std::string describeTransitions(const std::vector<PathTransition>& transitions);
+
 /// One planned route: tile centres (graph planners) or planner states, scored the same way.
 /// A planned path with what it was planned for and with.
 struct Route : PlannedPath {
@@ -47,6 +65,9 @@ struct Route : PlannedPath {
   /// Safest path's P when none cleared min_path_probability (found = false); else success_probability.
   double best_success_probability = 0;
   std::string why_not;        ///< when found = false: what stopped it
+  /// Graph planners: the path's transitions (found), or the refused safest path's (found = false,
+  /// tiles empty), so a refusal can say which transitions cost the path its P.
+  std::vector<PathTransition> transitions;
 };
 
 /// Plans on the maps. Throws PlanInputError when start/goal are outside the map or blocked.

@@ -514,6 +514,13 @@ PYBIND11_MODULE(_travsim, mod) {
         for (const auto& t : r.tiles) tiles.append(py::make_tuple(t.row, t.col));
         for (const auto& p : r.points) points.append(py::make_tuple(p.x, p.y));
         d["tiles"] = tiles, d["points_m"] = points, d["edge_p"] = r.edge_p;
+        // Found or refused (then the safest path's): how each transition was weighed.
+        py::list transitions;
+        for (const auto& t : r.transitions)
+          transitions.append(py::dict(py::arg("step") = t.step, py::arg("row") = t.from.row, py::arg("col") = t.from.col,
+                                      py::arg("dir") = terrain::directionName(t.dir),
+                                      py::arg("entry_turn_deg") = t.entry_turn_deg, py::arg("p") = t.p));
+        d["transitions"] = transitions;
         d["success_probability"] = r.success_probability, d["best_success_probability"] = r.best_success_probability;
         d["length_m"] = r.length_m, d["cost"] = r.cost, d["lambda_used"] = r.lambda_used;
         return d;

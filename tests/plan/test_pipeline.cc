@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <fstream>
 
 namespace travsim {
@@ -73,6 +74,35 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
   r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());  // every stage is done
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(robotsOf(dir / "a"), a);
+}
+
+// A demo path below the robot's bar is refused, and the front page says where its P went: the safest
+// path's three riskiest transitions, lowest first, as summary.json lists them.
+TEST(Pipeline, ARefusedDemoPathNamesItsRiskiestTransitions) {
+  const auto dir = scratchDir("pipeline_refused");
+  std::string config = kSmall;
+  const std::string bar = R"("summit_xl": 0.5})";
+  config.replace(config.find(bar), bar.size(), R"("summit_xl": 0.995})");
+  std::ofstream(dir / "config.json") << config;
+  const auto r = runTravsim("pipeline --config " + (dir / "config.json").string() + " -o " + (dir / "run").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto path = robotsOf(dir / "run")[0]["path"];
+  ASSERT_FALSE(path["found"].get<bool>()) << path;
+  const double best = path["best_success_probability"].get<double>();
+  ASSERT_GT(best, 0) << path;
+  const auto& worst = path["riskiest_transitions"];
+  ASSERT_EQ(worst.size(), 3u) << path;
+  for (size_t i = 1; i < worst.size(); ++i) EXPECT_LE(worst[i - 1]["p"].get<double>(), worst[i]["p"].get<double>());
+  // No edge is less likely than the whole path.
+  EXPECT_GE(worst[0]["p"].get<double>(), best - 1e-12);
+  EXPECT_LT(worst[0]["p"].get<double>(), 1.0);
+  std::ifstream md(dir / "run" / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), {});
+  char first[96];
+  std::snprintf(first, sizeof first, "its riskiest transitions: %.3f toward %s at (%.1f, %.1f) m, ", worst[0]["p"].get<double>(),
+                worst[0]["dir"].get<std::string>().c_str(), worst[0]["x_m"].get<double>(), worst[0]["y_m"].get<double>());
+  EXPECT_NE(report.find("the demo path was refused (its safest P "), std::string::npos) << report;
+  EXPECT_NE(report.find(first), std::string::npos) << first << "\n" << report;
 }
 
 // Failure-driven retraining as a stage: the rounds' trials land in the robot's refine/ folder, the

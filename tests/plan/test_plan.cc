@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -516,6 +517,25 @@ TEST(MinPathProbability, TradesLengthForSafetyOrRefusesNamingTheBestP) {
   EXPECT_GT(none.best_success_probability, 0.8);
   EXPECT_LT(none.best_success_probability, 0.9999);
   EXPECT_NE(none.why_not.find("safest path has P(success)"), std::string::npos) << none.why_not;
+  // A refusal keeps the safest path's transitions: their product is its P, and the riskiest is the
+  // one leaving the start on the 0.9 row (every other edge is 0.999), named in why_not.
+  ASSERT_FALSE(none.transitions.empty());
+  double product = 1;
+  for (const PathTransition& t : none.transitions) product *= t.p;
+  EXPECT_NEAR(product, none.best_success_probability, 1e-9);
+  const auto worst = riskiestTransitions(none.transitions, 2);
+  ASSERT_EQ(worst.size(), 2u);
+  EXPECT_EQ(worst[0].step, 0);
+  EXPECT_EQ(worst[0].from.row, 2);
+  EXPECT_NEAR(worst[0].p, 0.9, 1e-6);
+  EXPECT_NEAR(worst[1].p, 0.999, 1e-6);
+  EXPECT_NE(none.why_not.find("its riskiest transitions: p 0.900 leaving (0.50, 2.50) m toward "), std::string::npos)
+      << none.why_not;
+  ASSERT_EQ(safe.transitions.size(), safe.edge_p.size());
+  for (size_t i = 0; i < safe.transitions.size(); ++i) {
+    EXPECT_EQ(safe.transitions[i].p, safe.edge_p[i]);
+    EXPECT_EQ(stepDirection(safe.tiles[i], safe.tiles[i + 1]), safe.transitions[i].dir);
+  }
   // No chain at all says so, with the bar as given (the pipeline's report quotes it): nothing leaves
   // column 6.
   label::TraversabilityMaps walled = maps;
@@ -535,8 +555,23 @@ TEST(MinPathProbability, TheCliExitsThreeAndNamesTheBestP) {
                       (dir / "p.geojson").string());
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("safest path has P(success) 0.89"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("its riskiest transitions: p 0.900 leaving (0.50, 2.50) m"), std::string::npos) << r.output;
   r = runTravsim("plan --maps " + maps_tif + " --from 0.5,2.5 --to 11.5,2.5 --min-path-p 0.8 -o " + (dir / "p.geojson").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
+  // The tile CSV says how the path leaves each tile and P so far; its last row leaves nothing.
+  std::ifstream csv(dir / "p.csv");
+  std::string line, last, before_last;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "step,row,col,x_m,y_m,dir,entry_turn_deg,p,path_p");
+  int rows = 0;
+  while (std::getline(csv, line)) before_last = last, last = line, ++rows;
+  EXPECT_GE(rows, 12);
+  EXPECT_EQ(last.substr(last.size() - 4), ",,,,") << last;
+  const double path_p = std::stod(before_last.substr(before_last.rfind(',') + 1));
+  const size_t at = r.output.find("P(success) ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_NEAR(path_p, std::stod(r.output.substr(at + 11)), 1e-3) << before_last;
+  EXPECT_NE(before_last.find(",0.999000,"), std::string::npos) << before_last;  // it enters the goal from row 1 or 3
   r = runTravsim("plan --maps " + maps_tif + " --from 0.5,2.5 --to 11.5,2.5 --min-path-p 1.5 -o " + (dir / "p.geojson").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
