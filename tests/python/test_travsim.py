@@ -98,6 +98,9 @@ def test_maps_equal_the_cli_maps_tif_and_predict_agrees(cli, scratch):
     route = travsim.plan(mine, (1.0, 1.0), (5.0, 5.0), terrain_height_m=t.height_m, min_p=0.0)
     assert route["found"] and route["tiles"][0] != route["tiles"][-1]
     assert route["success_probability"] == pytest.approx(np.prod(route["edge_p"]))
+    # One transition per edge, leaving each tile of the path but the goal.
+    assert [e["p"] for e in route["transitions"]] == route["edge_p"]
+    assert [(e["row"], e["col"]) for e in route["transitions"]] == route["tiles"][:-1]
 
 
 def test_bad_input_raises_value_errors_with_the_library_message(scratch):
