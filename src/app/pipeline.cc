@@ -154,6 +154,16 @@ json validateOnTarget(const PipelineConfig& c, const std::string& robot, const t
 // The report's opening: one line per robot (does it reach its goal?) and the validation table.
 constexpr int kMinPathsToJudge = 5;
 
+// "the demo path failed (tipped on leg 2 of 25, at (14.6, 13.1) m)": where, so a reader can look.
+std::string demoFailure(const json& replay) {
+  std::string what = "the demo path failed (" + replay["outcome"].get<std::string>();
+  if (replay.value("failed_leg", -1) > 0 && replay.contains("legs"))
+    what += " on leg " + std::to_string(replay["failed_leg"].get<int>()) + " of " + std::to_string(replay["legs"].get<int>());
+  if (replay.contains("fail_x_m"))
+    what += ", at (" + fixed(replay["fail_x_m"].get<double>(), 1) + ", " + fixed(replay["fail_y_m"].get<double>(), 1) + ") m";
+  return what + ")";
+}
+
 std::pair<std::string, std::string> robotVerdicts(const json& robots, const PipelineConfig& c) {
   std::ostringstream headline, vtable;
   // The failures columns split the failed paths: the failing transition also fails as the trial that
@@ -181,8 +191,7 @@ std::pair<std::string, std::string> robotVerdicts(const json& robots, const Pipe
       demo += worst.empty() ? ")" : "; its riskiest transitions: " + worst + ")";
     }
     if (p["found"].get<bool>() && r.contains("replay"))
-      demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal"
-                                                : "the demo path failed (" + r["replay"]["outcome"].get<std::string>() + ")";
+      demo = r["replay"]["reached"].get<bool>() ? "the demo path was driven to the goal" : demoFailure(r["replay"]);
     const json v = r.value("validation", json());
     if (v.is_null() || v.contains("error")) {
       headline << "- **" << name << "**: " << demo << "; no validation"
@@ -566,7 +575,8 @@ std::string replayStage(const PipelineConfig& c, const std::string& robot, const
   options.tile_m = c.tile_m;
   const ReplayResult rr = replayRoute(robot, target, route.points, options);
   r["replay"] = {{"reached", rr.reached}, {"outcome", sim::outcomeName(rr.outcome)}, {"failed_leg", rr.failed_leg},
-                 {"time_s", rr.time_s}};
+                 {"legs", route.points.size() - 1}, {"time_s", rr.time_s}};
+  if (!rr.reached) r["replay"]["fail_x_m"] = rr.fail_x_m, r["replay"]["fail_y_m"] = rr.fail_y_m;
   return rr.reached ? "reached in " + fixed(rr.time_s, 1) + " s"
                     : std::string(sim::outcomeName(rr.outcome)) + " on leg " + std::to_string(rr.failed_leg);
 }

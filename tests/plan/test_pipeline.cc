@@ -71,6 +71,16 @@ TEST(Pipeline, SameSeedSameNumbersAndReRunsSkipFinishedStages) {
                               : reached == planned ? "reached the goal on all " + std::to_string(planned) + " planned paths"
                                                    : "reached the goal on " + std::to_string(reached) + " of " + std::to_string(planned) + " planned paths";
   EXPECT_NE(report.find("**summit_xl**: " + verdict), std::string::npos) << report;
+  // A demo path that fails says how, on which leg and where.
+  if (a[0].contains("replay") && !a[0]["replay"]["reached"].get<bool>()) {
+    const auto& rp = a[0]["replay"];
+    char where[160];
+    std::snprintf(where, sizeof where, "the demo path failed (%s on leg %d of %d, at (%.1f, %.1f) m)",
+                  rp["outcome"].get<std::string>().c_str(), rp["failed_leg"].get<int>(), rp["legs"].get<int>(),
+                  rp["fail_x_m"].get<double>(), rp["fail_y_m"].get<double>());
+    EXPECT_NE(report.find(where), std::string::npos) << where << "\n" << report;
+    EXPECT_EQ(rp["legs"].get<int>() + 1, a[0]["path"]["tiles_crossed"].get<int>());
+  }
   r = runTravsim("pipeline --config " + config + " -o " + (dir / "a").string());  // every stage is done
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(robotsOf(dir / "a"), a);
