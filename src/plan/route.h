@@ -54,7 +54,7 @@ std::vector<PathTransition> pathTransitions(const label::TraversabilityMaps& map
                                             const std::vector<double>& edge_p);
 /// The `count` lowest-p transitions, lowest first (ties: the earlier step first).
 std::vector<PathTransition> riskiestTransitions(std::vector<PathTransition> transitions, size_t count);
-/// "p 0.950 leaving (10.73, 6.68) m toward NE, entered at -45 deg; p 0.983 ..." (the maps' NE@-45 band)
+/// "p 0.950 leaving (10.72, 6.67) m toward NE, entered at -45 deg; p 0.983 ..." (the maps' NE@-45 band)
 std::string describeTransitions(const std::vector<PathTransition>& transitions);
 
 /// One planned route: tile centres (graph planners) or planner states, scored the same way.
@@ -78,7 +78,8 @@ Waypoint mapsToCrs(const label::TraversabilityMaps& maps, Waypoint local);
 Waypoint mapsFromCrs(const label::TraversabilityMaps& maps, Waypoint crs);
 
 /// GeoJSON Feature with a LineString in the maps' CRS and the route's numbers as properties, plus a
-/// CSV of tiles (row,col,x_m,y_m) next to it (same name, .csv). Atomic writes.
+/// CSV of tiles next to it (same name, .csv: step,row,col,x_m,y_m and, from route.transitions, how the
+/// path leaves each tile: dir,entry_turn_deg,p,path_p). Atomic writes.
 void writeRoute(const std::string& geojson_path, const label::TraversabilityMaps& maps, const Route& route);
 
 /// The `tile_m` property of a path file written by writeRoute, if it has one.
