@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -110,12 +111,23 @@ struct Renderer::Impl {
       : world(w), model(copyModel(w)), width(wd), height(ht), quality(q), tile_m(tile) {}
 };
 
+// Making and freeing GL contexts one thread at a time: MuJoCo's GL loader keeps its extension list in
+// globals that each mjr_makeContext frees and refills, so renderers built at once in several threads
+// (render dataset's workers) could corrupt the heap. Drawing stays parallel.
+namespace {
+std::mutex& contextMutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
 Renderer::Renderer(const World& world, int width, int height, Quality quality, double tile_m)
     : impl_(std::make_unique<Impl>(world, width, height, quality, tile_m)) {
   if (width < 16 || height < 16 || width > 4096 || height > 4096)
     throw SimError("image size " + std::to_string(width) + " x " + std::to_string(height) + " is outside 16..4096");
   if (!(tile_m > 0 && tile_m <= 100)) throw SimError("render: tile size " + std::to_string(tile_m) + " m is outside (0, 100]");
   Impl& r = *impl_;
+  const std::lock_guard<std::mutex> lock(contextMutex());
   r.gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!r.gl) throw SimError("cannot create an OSMesa context (is libosmesa6 installed?)");
   r.buffer.assign(static_cast<size_t>(width) * height * 4, 0);
@@ -144,6 +156,9 @@ Renderer::Renderer(const World& world, int width, int height, Quality quality, d
 
 Renderer::~Renderer() {
   if (!impl_) return;
+  const std::lock_guard<std::mutex> lock(contextMutex());
+  // Its own context current: freed on another renderer's, the GL names would delete that one's objects.
+  if (impl_->gl) OSMesaMakeCurrent(impl_->gl, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->width, impl_->height);
   mjr_freeContext(&impl_->context);
   mjv_freeScene(&impl_->scene);
   if (impl_->gl) OSMesaDestroyContext(impl_->gl);
