@@ -155,6 +155,7 @@ std::vector<PathTransition> pathTransitions(const label::TraversabilityMaps& map
                                             const std::vector<double>& edge_p) {
   std::vector<PathTransition> out;
   if (tiles.size() < 2 || edge_p.size() + 1 != tiles.size()) return out;
+  const MapFrame frame = mapFrame(maps);
   std::optional<terrain::Direction> previous;
   for (size_t i = 0; i + 1 < tiles.size(); ++i) {
     const auto dir = stepDirection(tiles[i], tiles[i + 1]);
@@ -165,8 +166,8 @@ std::vector<PathTransition> pathTransitions(const label::TraversabilityMaps& map
     t.dir = *dir;
     t.entry_turn_deg = previous ? 45 * terrain::entryTurnSteps(*previous, *dir) : 0;
     t.p = edge_p[i];
-    t.x_m = (tiles[i].col + 0.5) * maps.tile_m;
-    t.y_m = maps.terrain_height_m - (tiles[i].row + 0.5) * maps.tile_m;
+    t.x_m = frame.centerX(tiles[i].col);
+    t.y_m = frame.centerY(tiles[i].row);
     out.push_back(t);
     previous = dir;
   }

@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cerrno>
 #include <cstring>
-#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <mutex>
 
 namespace travsim::sim {
 
